@@ -1,0 +1,322 @@
+"""The ``fswgen`` command line. The only module that reads arguments and prints.
+
+Every error a user can cause is one line on stderr and exit code 2, no traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from fswgen import __version__
+from fswgen.errors import FswgenError
+from fswgen.inverse_geometry import inverse_geometric_model
+from fswgen.kinematics import direct_geometric_model, frame_transform
+from fswgen.robot import Robot, bundled_robot_path, load_robot
+
+
+def _robot_option(function):
+    return click.option(
+        "--robot",
+        "-r",
+        "robot_path",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=None,
+        help="Robot file (YAML). Default: the bundled KUKA KR500-2MT.",
+    )(function)
+
+
+def _load(robot_path: Path | None) -> Robot:
+    robot = load_robot(robot_path if robot_path is not None else bundled_robot_path())
+    for warning in robot.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    return robot
+
+
+def _vector(text: str, option: str, count: int, degrees_mask: list[bool] | None = None) -> np.ndarray:
+    parts = [p for p in text.replace(",", " ").split() if p]
+    if len(parts) != count:
+        raise FswgenError(f"{option}: expected {count} values, got {len(parts)}")
+    values = []
+    for part in parts:
+        try:
+            value = float(part)
+        except ValueError:
+            raise FswgenError(f"{option}: '{part}' is not a number") from None
+        if not math.isfinite(value):
+            raise FswgenError(f"{option}: '{part}' is not finite")
+        values.append(value)
+    array = np.array(values)
+    if degrees_mask is not None:
+        array = np.where(degrees_mask, np.radians(array), array)
+    return array
+
+
+def _revolute_mask(robot: Robot) -> list[bool]:
+    return [f.sigma == 0 for f in robot.joint_frames]
+
+
+def _joint_out(robot: Robot, q, deg: bool) -> list[float]:
+    return [math.degrees(v) if deg and rev else float(v) for v, rev in zip(q, _revolute_mask(robot), strict=True)]
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="fswgen")
+def cli() -> None:
+    """fswgen: a model compiler for model-based force control of industrial robots."""
+
+
+@cli.command()
+@_robot_option
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def info(robot_path: Path | None, as_json: bool) -> None:
+    """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
+    robot = _load(robot_path)
+    data = _robot_summary(robot)
+    if as_json:
+        click.echo(json.dumps(data, indent=2, sort_keys=True))
+        return
+    click.echo(_format_info(robot, data))
+
+
+def _robot_summary(robot: Robot) -> dict[str, Any]:
+    bodies = []
+    for body in robot.inertia:
+        com = body.center_of_mass()
+        bodies.append(
+            {
+                "j": body.j,
+                "M": body.M,
+                "com": None if com is None else [float(c) for c in com],
+                "parameters": {
+                    k: getattr(body, k) for k in ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "Ia")
+                },
+            }
+        )
+    summary: dict[str, Any] = {
+        "name": robot.name,
+        "source": robot.source,
+        "sha256": robot.sha256,
+        "joints": robot.n,
+        "tool_frame": robot.tool_frame,
+        "gravity": list(robot.gravity),
+        "frames": [
+            {
+                "j": f.j,
+                "ant": f.ant,
+                "sigma": f.sigma,
+                "mu": f.mu,
+                **{k: str(getattr(f, k)) for k in ("gamma", "b", "alpha", "d", "theta", "r")},
+            }
+            for f in robot.frames
+        ],
+        "geometry": dict(sorted(robot.geometry.items())),
+        "bodies": bodies,
+        "total_mass": sum(b.M for b in robot.inertia),
+        "friction": [{"Fc": f.Fc, "Fv": f.Fv} for f in robot.friction],
+        "limits": {"q": robot.limits.q, "qd": robot.limits.qd, "qdd": robot.limits.qdd},
+        "joint_torques": {str(j): str(e) for j, e in robot.joint_torques.items()},
+        "warnings": list(robot.warnings),
+    }
+    if robot.drives is not None:
+        d = robot.drives
+        summary["drives"] = {
+            "ratio": d.ratio,
+            "rotor_inertia": d.rotor_inertia,
+            "stiffness": d.stiffness,
+            "damping": d.damping,
+            "torque_constant": d.torque_constant,
+            "friction": [{"Fc": f.Fc, "Fv": f.Fv} for f in d.friction],
+        }
+    return summary
+
+
+def _table(headers: list[str], rows: list[list[str]]) -> str:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(headers)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join(lines)
+
+
+def _format_info(robot: Robot, data: dict[str, Any]) -> str:
+    out = [
+        f"robot {robot.name}  ({robot.n} joints, tool frame {robot.tool_frame})",
+        f"file  {robot.source}",
+        f"sha256 {robot.sha256}",
+        f"gravity {list(robot.gravity)} m/s^2 in frame 0",
+        "",
+        "frames (modified DH, Khalil-Kleinfinger):",
+    ]
+    rows = [
+        [
+            str(f["j"]),
+            str(f["ant"]),
+            str(f["sigma"]),
+            str(f["mu"]),
+            f["gamma"],
+            f["b"],
+            f["alpha"],
+            f["d"],
+            f["theta"],
+            f["r"],
+        ]
+        for f in data["frames"]
+    ]
+    out.append(_table(["j", "ant", "sigma", "mu", "gamma", "b", "alpha", "d", "theta", "r"], rows))
+    out += ["", "geometry:"] + [f"  {k} = {v:g}" for k, v in data["geometry"].items()]
+    out += ["", "bodies (standard parameters about O_j in frame j):"]
+    rows = []
+    for body in data["bodies"]:
+        p = body["parameters"]
+        com = "-" if body["com"] is None else "[" + ", ".join(f"{c:.4f}" for c in body["com"]) + "]"
+        rows.append(
+            [str(body["j"]), f"{p['M']:g}", com] + [f"{p[k]:g}" for k in ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "Ia")]
+        )
+    out.append(_table(["j", "M kg", "CoM m (frame j)", "XX", "XY", "XZ", "YY", "YZ", "ZZ", "Ia"], rows))
+    out.append(f"total mass {data['total_mass']:g} kg")
+    out += ["", "limits:"]
+    rows = []
+    for i, f in enumerate(robot.joint_frames):
+        unit = ("deg", "deg/s", "deg/s^2") if f.sigma == 0 else ("m", "m/s", "m/s^2")
+        scale = math.degrees(1) if f.sigma == 0 else 1.0
+        cells = [f"q{i + 1}", f.kind]
+        for key, u in zip(("q", "qd", "qdd"), unit, strict=True):
+            lo, hi = getattr(robot.limits, key)[i]
+            cells.append(f"[{lo * scale:.6g}, {hi * scale:.6g}] {u}")
+        fr = robot.friction[i]
+        cells.append(f"Fc {fr.Fc:g}, Fv {fr.Fv:g}")
+        rows.append(cells)
+    out.append(_table(["joint", "type", "q", "qd", "qdd", "friction"], rows))
+    if robot.drives is not None:
+        d = robot.drives
+        out += ["", "drives (theta_motor = N theta_l, Gamma = Kr (theta_l - q)):", "  N ="]
+        out += ["    [" + ", ".join(f"{v:8g}" for v in row) + "]" for row in d.ratio]
+        for name in ("rotor_inertia", "stiffness", "damping", "torque_constant"):
+            out.append(f"  {name} = [" + ", ".join(f"{v:g}" for v in getattr(d, name)) + "]")
+        out.append("  motor friction = [" + ", ".join(f"(Fc {f.Fc:g}, Fv {f.Fv:g})" for f in d.friction) + "]")
+    if robot.joint_torques:
+        out += ["", "joint torques (added to T):"]
+        out += [f"  {j}: {e}" for j, e in robot.joint_torques.items()]
+    out += ["", "warnings:" if robot.warnings else "warnings: none"]
+    out += [f"  {w}" for w in robot.warnings]
+    return "\n".join(out)
+
+
+@cli.command()
+@_robot_option
+@click.option("--q", "q_text", required=True, help="Joint values, comma separated (rad, m).")
+@click.option("--deg", is_flag=True, help="Revolute joints and output angles in degrees.")
+@click.option("--frame", type=int, default=None, help="Frame number (default: the tool frame).")
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_json: bool) -> None:
+    """Direct geometric model: X = [Px, Py, Pz, gamma, beta, alpha] of a frame (eq. 2.17-2.21)."""
+    robot = _load(robot_path)
+    q = _vector(q_text, "--q", robot.n, _revolute_mask(robot) if deg else None)
+    target = robot.tool_frame if frame is None else frame
+    T = frame_transform(robot, q, target)
+    X = direct_geometric_model(robot, q, target)
+    angles = [math.degrees(a) for a in X[3:]] if deg else [float(a) for a in X[3:]]
+    if as_json:
+        click.echo(
+            json.dumps(
+                {
+                    "frame": target,
+                    "position": [float(v) for v in X[:3]],
+                    "angles": angles,
+                    "angle_unit": "deg" if deg else "rad",
+                    "transform": T.tolist(),
+                },
+                indent=2,
+            )
+        )
+        return
+    unit = "deg" if deg else "rad"
+    click.echo(f"frame {target}")
+    click.echo("position m        " + "  ".join(f"{v: .9f}" for v in X[:3]))
+    click.echo("gamma beta alpha  " + "  ".join(f"{v: .9f}" for v in angles) + f"  ({unit}, X-Y-Z fixed)")
+    click.echo("transform 0T" + str(target) + ":")
+    for row in T:
+        click.echo("  " + "  ".join(f"{v: .12f}" for v in row))
+
+
+@cli.command()
+@_robot_option
+@click.option(
+    "--pose",
+    "pose_text",
+    required=True,
+    help="Tool pose x,y,z,gamma,beta,alpha (m; rad, or deg with --deg; X-Y-Z fixed angles).",
+)
+@click.option("--near", "near_text", default=None, help="Reference joint values (default: middle of the limits).")
+@click.option("--deg", is_flag=True, help="Angles in and out in degrees.")
+@click.option(
+    "--method",
+    type=click.Choice(["auto", "closed", "numeric"]),
+    default="auto",
+    show_default=True,
+    help="Closed form (KR500 structure) or damped least squares.",
+)
+@click.option("--all", "show_all", is_flag=True, help="List every solution found.")
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def ik(
+    robot_path: Path | None,
+    pose_text: str,
+    near_text: str | None,
+    deg: bool,
+    method: str,
+    show_all: bool,
+    as_json: bool,
+) -> None:
+    """Inverse geometric model: the solution inside the limits closest to --near (eq. 2.24-2.42)."""
+    robot = _load(robot_path)
+    pose = _vector(pose_text, "--pose", 6, [False, False, False, True, True, True] if deg else None)
+    near = None if near_text is None else _vector(near_text, "--near", robot.n, _revolute_mask(robot) if deg else None)
+    chosen, solutions = inverse_geometric_model(robot, pose, near, method)
+    if as_json:
+        click.echo(
+            json.dumps(
+                {
+                    "q": _joint_out(robot, chosen.q, deg),
+                    "unit": "deg" if deg else "rad",
+                    "solutions": [
+                        {"q": _joint_out(robot, s.q, deg), "within_limits": s.within_limits, "residual": s.residual}
+                        for s in solutions
+                    ],
+                },
+                indent=2,
+            )
+        )
+        return
+    click.echo("q = " + "  ".join(f"{v: .9f}" for v in _joint_out(robot, chosen.q, deg)))
+    if show_all:
+        click.echo(f"{len(solutions)} solutions:")
+        for s in solutions:
+            flag = "" if s.within_limits else "  (outside limits)"
+            click.echo("  " + "  ".join(f"{v: .9f}" for v in _joint_out(robot, s.q, deg)) + flag)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: click's usage errors and fswgen errors become one line and exit code 2."""
+    try:
+        code = cli.main(args=argv, prog_name="fswgen", standalone_mode=False)
+    except FswgenError as exc:
+        click.echo(f"fswgen: error: {exc}", err=True)
+        sys.exit(2)
+    except click.ClickException as exc:
+        click.echo(f"fswgen: error: {exc.format_message()}", err=True)
+        sys.exit(2)
+    except click.exceptions.Abort:
+        click.echo("fswgen: aborted", err=True)
+        sys.exit(1)
+    sys.exit(code if isinstance(code, int) else 0)
+
+
+if __name__ == "__main__":
+    main()

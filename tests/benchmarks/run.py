@@ -1,0 +1,75 @@
+"""`make bench`: speed checks, printed as ratios against a reference measured in the same run.
+
+Not a test: nothing here asserts a wall-clock time. Each line names the reference it is
+measured against (Pinocchio, C++, called from Python, on the same machine in the same run).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from pinocchio_reference import pinocchio_model
+
+from fswgen.inverse_geometry import closed_form_solutions, numeric_solution
+from fswgen.kinematics import frame_transform, jacobian
+from fswgen.robot import bundled_robot_path, load_robot
+
+
+def best_of(function, repeats: int = 3) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def main() -> None:
+    robot = load_robot(bundled_robot_path())
+    model, ids = pinocchio_model(robot)
+    data = model.createData()
+    tool = ids[robot.tool_frame]
+    rng = np.random.default_rng(0)
+    points = 100_000
+    Q = rng.uniform(-1.5, 1.5, size=(points, robot.n))
+    sample = Q[:5000]
+
+    def pin_fk():
+        for q in sample:
+            pin.framesForwardKinematics(model, data, q)
+            _ = data.oMf[tool]
+
+    def pin_jac():
+        for q in sample:
+            pin.computeFrameJacobian(model, data, q, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+
+    t_ours = best_of(lambda: frame_transform(robot, Q)) / points
+    t_pin = best_of(pin_fk) / len(sample)
+    print(
+        f"tool pose, {points} configurations vectorised: {t_ours * 1e6:.3f} us/config; "
+        f"Pinocchio from Python {t_pin * 1e6:.3f} us/config; ratio ours/pinocchio {t_ours / t_pin:.2f}"
+    )
+    t_ours = best_of(lambda: jacobian(robot, Q)) / points
+    t_pin = best_of(pin_jac) / len(sample)
+    print(
+        f"tool Jacobian, {points} configurations vectorised: {t_ours * 1e6:.3f} us/config; "
+        f"Pinocchio from Python {t_pin * 1e6:.3f} us/config; ratio ours/pinocchio {t_ours / t_pin:.2f}"
+    )
+    targets = [frame_transform(robot, q) for q in Q[:300]]
+    t_closed = best_of(lambda: [closed_form_solutions(robot, T) for T in targets], 1) / len(targets)
+    t_numeric = best_of(lambda: [numeric_solution(robot, T, np.zeros(6)) for T in targets[:30]], 1) / 30
+    print(
+        f"IGM: closed form (all solutions) {t_closed * 1e6:.0f} us/pose; damped least squares "
+        f"(one solution) {t_numeric * 1e6:.0f} us/pose; ratio closed/numeric {t_closed / t_numeric:.3f}"
+    )
+
+
+if __name__ == "__main__":
+    main()

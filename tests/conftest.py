@@ -1,0 +1,35 @@
+"""Shared fixtures: the bundled robots and their Pinocchio references."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fswgen.robot import Robot, bundled_robot_names, bundled_robot_path, load_robot
+
+ROBOTS = ("kr500_2mt", "puma560", "scara_rrpr")
+
+
+@pytest.fixture(scope="session")
+def robots() -> dict[str, Robot]:
+    return {name: load_robot(bundled_robot_path(name)) for name in bundled_robot_names()}
+
+
+@pytest.fixture(scope="session")
+def kr500(robots) -> Robot:
+    return robots["kr500_2mt"]
+
+
+def random_states(robot: Robot, count: int, seed: int = 0) -> np.ndarray:
+    """Configurations uniform in limits.q."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([a for a, _ in robot.limits.q])
+    hi = np.array([b for _, b in robot.limits.q])
+    return rng.uniform(lo, hi, size=(count, robot.n))
+
+
+def random_rates(robot: Robot, count: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    lo = np.array([a for a, _ in robot.limits.qd])
+    hi = np.array([b for _, b in robot.limits.qd])
+    return rng.uniform(lo, hi, size=(count, robot.n))
