@@ -44,8 +44,12 @@ def pinocchio_model(robot: Robot, with_armature: bool = True) -> tuple[pin.Model
             joint = pin.JointModelRevoluteUnaligned(axis) if f.sigma == 0 else pin.JointModelPrismaticUnaligned(axis)
             jid = model.addJoint(parent_joint, joint, placement, f"joint{f.j}")
             body = robot.inertia[f.j - 1]
-            params = np.array([body.M, body.MX, body.MY, body.MZ, body.XX, body.XY, body.YY, body.XZ, body.YZ, body.ZZ])
-            model.appendBodyToJoint(jid, pin.Inertia.FromDynamicParameters(params), pin.SE3.Identity())
+            if body.M > 0:
+                params = [body.M, body.MX, body.MY, body.MZ, body.XX, body.XY, body.YY, body.XZ, body.YZ, body.ZZ]
+                inertia = pin.Inertia.FromDynamicParameters(np.array(params))
+            else:  # a massless body (PUMA link 1): a pure rotational inertia about O_j
+                inertia = pin.Inertia(0.0, np.zeros(3), body.tensor())
+            model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
             joint_of[f.j] = jid
             offset_of[f.j] = pin.SE3.Identity()
             frame_ids[f.j] = model.addFrame(pin.Frame(f"frame{f.j}", jid, pin.SE3.Identity(), pin.FrameType.OP_FRAME))

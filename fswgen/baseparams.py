@@ -1,0 +1,249 @@
+"""Base (regrouped) inertial parameters (thesis §3.3; Khalil & Dombre ch. 12; conventions.md).
+
+Two stages, both exact:
+
+1. The regrouping rules, from the tip to the base. Revolute joint j: the part of link j that is
+   invariant under rotation about z_j — inertia YY_j·diag(1, 1, 0), first moment (0, 0, MZ_j) and
+   mass M_j — is welded onto link j−1 (moved with the fixed part of ^{j−1}T_j), leaving
+   XXR_j = XX_j − YY_j. Prismatic joint j: link j does not rotate relative to link j−1, so its
+   inertia tensor is welded onto link j−1 (rotated by ^{j−1}R_j). Link 1 welds onto the fixed
+   base, i.e. those parameters vanish. This reproduces the rules of conventions.md.
+2. The special cases, found instead of listed: the model's regressor columns in harmonic form
+   (exact rationals, one row per component × harmonic × state monomial × geometry/gravity
+   monomial) are reduced by exact Gaussian elimination in parameter order. A zero column is a
+   parameter without effect (e.g. XX1R … M1 when axis 1 is parallel to gravity); a column that is
+   a rational combination of earlier ones is absorbed into them (e.g. Ia2 into ZZ2R when axis 2 is
+   perpendicular to axis 1).
+
+A parameter whose final expression differs from itself gets the suffix R (ZZ4R = ZZ4 + YY5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+from sympy.polys.domains import QQ
+from sympy.polys.rings import PolyElement
+
+from fswgen.dynamics import INERTIAL_NAMES, SymbolTable, inertial_parameter_names
+from fswgen.robot import Robot
+
+Harmonic = dict[tuple, tuple[PolyElement, PolyElement]]
+
+
+@dataclass(frozen=True)
+class BaseParameter:
+    """One base parameter: its name (R suffix when regrouped), the standard-parameter symbol that
+    stands for it in the model polynomials, its expression and its numeric value."""
+
+    name: str
+    symbol: str
+    expression: sp.Expr
+    value: float
+
+
+@dataclass(frozen=True)
+class BaseParameters:
+    parameters: tuple[BaseParameter, ...]
+    eliminated: tuple[str, ...]  # standard parameters that no longer appear
+
+    def names(self) -> list[str]:
+        return [p.name for p in self.parameters]
+
+    def rename(self) -> dict[str, str]:
+        """Standard-parameter symbol → base-parameter name."""
+        return {p.symbol: p.name for p in self.parameters}
+
+
+def _rot_x(a):
+    return sp.Matrix([[1, 0, 0], [0, sp.cos(a), -sp.sin(a)], [0, sp.sin(a), sp.cos(a)]])
+
+
+def _rot_z(a):
+    return sp.Matrix([[sp.cos(a), -sp.sin(a), 0], [sp.sin(a), sp.cos(a), 0], [0, 0, 1]])
+
+
+def _tensor(params: dict[str, sp.Expr], j: int) -> sp.Matrix:
+    p = {k: params[f"{k}{j}"] for k in ("XX", "XY", "XZ", "YY", "YZ", "ZZ")}
+    return sp.Matrix([[p["XX"], p["XY"], p["XZ"]], [p["XY"], p["YY"], p["YZ"]], [p["XZ"], p["YZ"], p["ZZ"]]])
+
+
+def _add_body(params: dict[str, sp.Expr], j: int, J: sp.Matrix, MS: sp.Matrix, mass: sp.Expr) -> None:
+    for (a, b), key in {(0, 0): "XX", (0, 1): "XY", (0, 2): "XZ", (1, 1): "YY", (1, 2): "YZ", (2, 2): "ZZ"}.items():
+        params[f"{key}{j}"] = sp.expand(params[f"{key}{j}"] + J[a, b])
+    for i, key in enumerate(("MX", "MY", "MZ")):
+        params[f"{key}{j}"] = sp.expand(params[f"{key}{j}"] + MS[i])
+    params[f"M{j}"] = sp.expand(params[f"M{j}"] + mass)
+
+
+def move_body(J: sp.Matrix, MS: sp.Matrix, mass: sp.Expr, R: sp.Matrix, P: sp.Matrix) -> tuple:
+    """Inertia about O', first moment and mass of a body given about O in a frame (R, P) from O'.
+
+    J' = R J Rᵀ + M(|P|² 1 − P Pᵀ) + 2(P·m) 1 − P mᵀ − m Pᵀ, MS' = m + M P, m = R MS.
+    """
+    m = R * MS
+    eye = sp.eye(3)
+    Jp = R * J * R.T + mass * ((P.T * P)[0] * eye - P * P.T) + 2 * (P.T * m)[0] * eye - P * m.T - m * P.T
+    return Jp, m + mass * P
+
+
+def regrouping_rules(robot: Robot) -> tuple[dict[str, sp.Expr], set[str]]:
+    """Stage 1: {standard parameter: regrouped expression} and the eliminated set."""
+    names = inertial_parameter_names(robot)
+    params = {name: sp.Symbol(name) for name in names}
+    eliminated: set[str] = set()
+    geometry = {sp.Symbol(k, real=True): sp.Symbol(k) for k in robot.geometry}
+    for f in reversed(robot.joint_frames):
+        j = f.j
+        alpha, gamma = f.alpha.subs(geometry), f.gamma.subs(geometry)
+        d, b = f.d.subs(geometry), f.b.subs(geometry)
+        q = sp.Symbol(f"q{j}", real=True)
+        if f.sigma == 0:
+            YY, MZ, M = params[f"YY{j}"], params[f"MZ{j}"], params[f"M{j}"]
+            params[f"XX{j}"] = sp.expand(params[f"XX{j}"] - YY)
+            for key in ("YY", "MZ", "M"):
+                params[f"{key}{j}"] = sp.Integer(0)
+                eliminated.add(f"{key}{j}")
+            r = f.r.subs(geometry)
+            R = _rot_z(gamma) * _rot_x(alpha)
+            P = _rot_z(gamma) * sp.Matrix([d, -r * sp.sin(alpha), b + r * sp.cos(alpha)])
+            J = sp.diag(YY, YY, 0)
+            Jp, MSp = move_body(J, sp.Matrix([0, 0, MZ]), M, R, P)
+            if f.ant > 0:
+                _add_body(params, f.ant, Jp, MSp, M)
+        else:
+            theta = f.theta.subs(geometry)
+            R = _rot_z(gamma) * _rot_x(alpha) * _rot_z(theta)
+            J = _tensor(params, j)
+            for key in ("XX", "XY", "XZ", "YY", "YZ", "ZZ"):
+                params[f"{key}{j}"] = sp.Integer(0)
+                eliminated.add(f"{key}{j}")
+            if f.ant > 0:
+                _add_body(params, f.ant, R * J * R.T, sp.zeros(3, 1), sp.Integer(0))
+        del q
+    return params, eliminated
+
+
+def _columns(harmonic: dict[str, Harmonic], table: SymbolTable, kept: list[str]) -> dict[str, dict]:
+    """Exact regressor columns: {parameter: {row: rational}}, linear in the inertial parameters."""
+    index = {name: table.index(name) for name in kept}
+    inertial_idx = {table.index(name) for name in table.inertial}
+    columns: dict[str, dict] = {name: {} for name in kept}
+    by_index = {v: k for k, v in index.items()}
+    for comp, terms in harmonic.items():
+        for key, (a, b) in terms.items():
+            for part, poly in (("c", a), ("s", b)):
+                for monom, coeff in poly.items():
+                    hits = [i for i in inertial_idx if monom[i]]
+                    if len(hits) != 1 or monom[hits[0]] != 1:
+                        raise AssertionError("the model must be linear in the inertial parameters")
+                    i = hits[0]
+                    name = by_index.get(i)
+                    if name is None:
+                        continue
+                    rest = list(monom)
+                    rest[i] = 0
+                    columns[name][(comp, key, part, tuple(rest))] = coeff
+    return columns
+
+
+def eliminate_dependencies(
+    columns: dict[str, dict], order: list[str]
+) -> tuple[list[str], dict[str, dict[str, object]], list[str]]:
+    """Stage 2: exact Gaussian elimination of the columns, in ``order``.
+
+    Returns (independent, dependencies, zero): dependencies[p] = {independent q: β} with
+    column(p) = Σ β column(q); zero lists the parameters without effect.
+    """
+    basis: list[tuple[object, dict, dict[str, object]]] = []  # (pivot row, reduced vector, combination)
+    independent, zero = [], []
+    dependencies: dict[str, dict[str, object]] = {}
+    for name in order:
+        vec = dict(columns[name])
+        combo: dict[str, object] = {name: QQ(1)}
+        for pivot, bvec, bcombo in basis:
+            factor = vec.get(pivot)
+            if not factor:
+                continue
+            for row, value in bvec.items():
+                new = vec.get(row, QQ(0)) - factor * value
+                if new:
+                    vec[row] = new
+                else:
+                    vec.pop(row, None)
+            for p, value in bcombo.items():
+                new = combo.get(p, QQ(0)) - factor * value
+                if new:
+                    combo[p] = new
+                else:
+                    combo.pop(p, None)
+        if not vec:
+            if not columns[name]:
+                zero.append(name)
+            else:
+                # 0 = column(name) − Σ …  ⇒ column(name) = −Σ_{q≠name} combo[q] column(q)
+                scale = combo.pop(name)
+                dependencies[name] = {p: -v / scale for p, v in combo.items()}
+            continue
+        pivot = min(vec, key=repr)
+        pv = vec[pivot]
+        vec = {row: v / pv for row, v in vec.items()}
+        combo = {p: v / pv for p, v in combo.items()}
+        basis.append((pivot, vec, combo))
+        independent.append(name)
+    return independent, dependencies, zero
+
+
+def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) -> dict[str, Harmonic]:
+    """The components with the given generators set to 0 (monomials containing them dropped)."""
+    idx = [table.index(n) for n in names]
+    if not idx:
+        return harmonic
+    ring = table.ring
+    out: dict[str, Harmonic] = {}
+    for comp, terms in harmonic.items():
+        new = {}
+        for key, (a, b) in terms.items():
+            a2 = ring.from_dict({m: c for m, c in a.items() if not any(m[i] for i in idx)}) if a else a
+            b2 = ring.from_dict({m: c for m, c in b.items() if not any(m[i] for i in idx)}) if b else b
+            if a2 or b2:
+                new[key] = (a2, b2)
+        out[comp] = new
+    return out
+
+
+def base_parameters(
+    robot: Robot, table: SymbolTable, harmonic: dict[str, Harmonic], rules: tuple[dict, set] | None = None
+) -> tuple[BaseParameters, dict[str, Harmonic]]:
+    """Base parameters and the model components rewritten in them.
+
+    ``harmonic`` may be in standard parameters, or already have the parameters eliminated by
+    the rules at 0 (pass ``rules`` then, to avoid computing them twice).
+    """
+    expressions, eliminated = rules if rules is not None else regrouping_rules(robot)
+    expressions = dict(expressions)
+    stage1 = zero_parameters(harmonic, table, sorted(eliminated))
+    kept = [name for name in table.inertial if name not in eliminated]
+    columns = _columns(stage1, table, kept)
+    order = [n for n in kept if not n.startswith("Ia")] + [n for n in kept if n.startswith("Ia")]
+    independent, dependencies, zero = eliminate_dependencies(columns, order)
+    for dep, combo in dependencies.items():
+        for target, beta in combo.items():
+            expressions[target] = sp.expand(expressions[target] + sp.Rational(str(beta)) * expressions[dep])
+    removed = sorted(set(dependencies) | set(zero))
+    final = zero_parameters(stage1, table, removed)
+    values = {sp.Symbol(k): v for k, v in table.values.items()}
+    params = []
+    for name in [n for n in table.inertial if n in independent]:
+        expr = expressions[name]
+        label = name if expr == sp.Symbol(name) else _regrouped_name(name)
+        params.append(BaseParameter(label, name, expr, float(expr.subs(values))))
+    return BaseParameters(tuple(params), tuple(sorted(set(eliminated) | set(removed)))), final
+
+
+def _regrouped_name(name: str) -> str:
+    return name + "R"
+
+
+__all__ = ["INERTIAL_NAMES", "BaseParameter", "BaseParameters", "base_parameters", "regrouping_rules"]

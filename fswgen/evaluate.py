@@ -1,0 +1,186 @@
+"""Vectorised numeric evaluation of the model IR: M, H, G, T and the drive models.
+
+Parameter values are substituted once (:class:`NumericModel`); evaluating P states is then a
+few dense numpy operations: phases Q·Kᵀ, cos/sin, the q̇ and prismatic-q monomials, and a sum per
+component. T = M q̈ + H + Ffr + extra joint torques (eq. 3.24, 3.45); Me = M + NᵀIaN (eq. 5.62).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from fswgen.kinematics import frame_transform, jacobian
+from fswgen.model import SymbolicModel, Term
+from fswgen.robot import Robot
+
+
+@dataclass(frozen=True)
+class TermArrays:
+    """The terms of a group of components, numeric, stacked."""
+
+    K: np.ndarray  # (T, n) harmonics
+    QP: np.ndarray  # (T, n) prismatic-q exponents
+    QD: np.ndarray  # (T, n) q̇ exponents
+    A: np.ndarray  # (T,) cos coefficients
+    B: np.ndarray  # (T,) sin coefficients
+    owner: np.ndarray  # (T,) index of the component each term belongs to
+    count: int  # number of components
+    assignment: np.ndarray  # (T, count): 1 where a term belongs to a component
+
+    def evaluate(self, q: np.ndarray, qd: np.ndarray | None = None) -> np.ndarray:
+        """Values (P, count) at states q (P, n) and q̇ (P, n)."""
+        phase = q @ self.K.T
+        value = np.cos(phase) * self.A + np.sin(phase) * self.B
+        if self.QP.any():
+            value = value * np.prod(q[:, None, :] ** self.QP[None, :, :], axis=2)
+        if qd is not None and self.QD.any():
+            value = value * np.prod(qd[:, None, :] ** self.QD[None, :, :], axis=2)
+        return value @ self.assignment
+
+
+def coefficient_value(poly, values: np.ndarray) -> float:
+    """Numeric value of a constant polynomial given the value of every ring generator."""
+    total = 0.0
+    for monom, coeff in poly.items():
+        term = float(coeff)
+        for i, e in enumerate(monom):
+            if e:
+                term *= values[i] ** e
+        total += term
+    return total
+
+
+def generator_values(model: SymbolicModel) -> np.ndarray:
+    """Value of each ring generator (state generators 0); base symbols take base values."""
+    table = model.table
+    values = dict(table.values)
+    for p in model.base.parameters:
+        values[p.symbol] = p.value
+    return np.array([values.get(str(s), 0.0) for s in table.ring.symbols])
+
+
+def term_arrays(model: SymbolicModel, names: list[str], values: np.ndarray | None = None) -> TermArrays:
+    vals = generator_values(model) if values is None else values
+    rows: list[tuple[Term, int]] = []
+    for c, name in enumerate(names):
+        rows += [(t, c) for t in model.components[name].terms]
+    n = model.n
+    K = np.array([t.k for t, _ in rows], dtype=float).reshape(-1, n)
+    QP = np.array([t.qp for t, _ in rows], dtype=float).reshape(-1, n)
+    QD = np.array([t.qd for t, _ in rows], dtype=float).reshape(-1, n)
+    A = np.array([coefficient_value(t.cos, vals) for t, _ in rows])
+    B = np.array([coefficient_value(t.sin, vals) for t, _ in rows])
+    owner = np.array([c for _, c in rows], dtype=int)
+    S = np.zeros((len(rows), len(names)))
+    S[np.arange(len(rows)), owner] = 1.0
+    return TermArrays(K, QP, QD, A, B, owner, len(names), S)
+
+
+class NumericModel:
+    """M(q), H(q, q̇), G(q) and T(q, q̇, q̈) of a model with its robot's parameter values."""
+
+    def __init__(self, model: SymbolicModel, values: np.ndarray | None = None) -> None:
+        self.model = model
+        self.robot: Robot = model.robot
+        n = model.n
+        self.n = n
+        self._m_names = [f"M{i}{j}" for i in range(1, n + 1) for j in range(1, i + 1)]
+        self._M = term_arrays(model, self._m_names, values)
+        self._H = term_arrays(model, [f"H{i}" for i in range(1, n + 1)], values)
+        self._G = term_arrays(model, [f"G{i}" for i in range(1, n + 1)], values)
+        self._lower = [(i, j) for i in range(n) for j in range(i + 1)]
+        q_symbols = [sp.Symbol(q, real=True) for q in self.robot.joint_names]
+        geometry = {sp.Symbol(k, real=True): v for k, v in self.robot.geometry.items()}
+        self._extra = {
+            j - 1: sp.lambdify([q_symbols], expr.subs(geometry), "numpy")
+            for j, expr in self.robot.joint_torques.items()
+        }
+
+    @staticmethod
+    def _batch(x: np.ndarray, n: int) -> tuple[np.ndarray, bool]:
+        x = np.asarray(x, dtype=float)
+        return (x.reshape(1, n), True) if x.ndim == 1 else (x, False)
+
+    def inertia_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q): (n, n) or (P, n, n), symmetric."""
+        Q, single = self._batch(q, self.n)
+        lower = self._M.evaluate(Q)
+        M = np.zeros((Q.shape[0], self.n, self.n))
+        for c, (i, j) in enumerate(self._lower):
+            M[:, i, j] = lower[:, c]
+            M[:, j, i] = lower[:, c]
+        return M[0] if single else M
+
+    def bias(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """H(q, q̇) = B(q)(q̇q̇) + C(q)(q̇²) + G(q) (eq. 3.26)."""
+        Q, single = self._batch(q, self.n)
+        QD, _ = self._batch(qd, self.n)
+        H = self._H.evaluate(Q, QD)
+        return H[0] if single else H
+
+    def gravity(self, q: np.ndarray) -> np.ndarray:
+        Q, single = self._batch(q, self.n)
+        G = self._G.evaluate(Q)
+        return G[0] if single else G
+
+    def friction(self, qd: np.ndarray) -> np.ndarray:
+        """Ffr = Fc sign(q̇) + Fv q̇ (eq. 3.45)."""
+        Fc = np.array([f.Fc for f in self.robot.friction])
+        Fv = np.array([f.Fv for f in self.robot.friction])
+        qd = np.asarray(qd, dtype=float)
+        return Fc * np.sign(qd) + Fv * qd
+
+    def extra_torques(self, q: np.ndarray) -> np.ndarray:
+        """The robot file's ``joint_torques`` (e.g. the axis-2 gravity compensator)."""
+        Q, single = self._batch(q, self.n)
+        out = np.zeros_like(Q)
+        for j, function in self._extra.items():
+            out[:, j] = function(Q.T)
+        return out[0] if single else out
+
+    def torque(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """T = M(q) q̈ + H(q, q̇) + Ffr(q̇) + joint_torques(q) (eq. 3.24)."""
+        M = self.inertia_matrix(q)
+        return (
+            np.einsum("...ij,...j->...i", M, np.asarray(qdd, dtype=float))
+            + self.bias(q, qd)
+            + self.friction(qd)
+            + self.extra_torques(q)
+        )
+
+    def equivalent_inertia(self, q: np.ndarray) -> np.ndarray:
+        """Me(q) = M(q) + Nᵀ Ia N (eq. 5.62); M itself when the robot has no drives."""
+        M = self.inertia_matrix(q)
+        drives = self.robot.drives
+        if drives is None:
+            return M
+        N = drives.ratio_matrix()
+        return M + N.T @ np.diag(drives.rotor_inertia) @ N
+
+    def equivalent_friction(self, qd: np.ndarray) -> np.ndarray:
+        """Ffe(q̇) = Ffr(q̇) + Nᵀ Ffm(N q̇) (eq. 5.63)."""
+        qd = np.asarray(qd, dtype=float)
+        out = self.friction(qd)
+        drives = self.robot.drives
+        if drives is None:
+            return out
+        N = drives.ratio_matrix()
+        motor_rate = np.einsum("ij,...j->...i", N, qd)
+        Fc = np.array([f.Fc for f in drives.friction])
+        Fv = np.array([f.Fv for f in drives.friction])
+        motor = Fc * np.sign(motor_rate) + Fv * motor_rate
+        return out + np.einsum("ji,...j->...i", N, motor)
+
+
+def external_wrench_torque(robot: Robot, q: np.ndarray, wrench_tool: np.ndarray) -> np.ndarray:
+    """Jᵀ(q) Fe for a wrench Fe = [f; m] on the tool, expressed in the tool frame (eq. 2.46, 3.24)."""
+    T = frame_transform(robot, q)
+    R = T[..., :3, :3]
+    w = np.asarray(wrench_tool, dtype=float)
+    base = np.concatenate(
+        [np.einsum("...ij,...j->...i", R, w[..., :3]), np.einsum("...ij,...j->...i", R, w[..., 3:])], axis=-1
+    )
+    return np.einsum("...ji,...j->...i", jacobian(robot, q), base)

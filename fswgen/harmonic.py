@@ -1,0 +1,151 @@
+"""Exact harmonic (Fourier) form of trigonometric polynomials: step 1 of the simplification.
+
+Thesis §3.4, eq. 3.33–3.34: substituting cos q = (z + z⁻¹)/2 and sin q = (z − z⁻¹)/(2i) in every
+monomial of cos q_j / sin q_j and collecting powers of z gives the unique form
+Σ_k [a_k cos(k·q) + b_k sin(k·q)], k an integer vector whose first non-zero entry is positive
+(the canonical sign). Coefficients stay exact polynomials in the parameters; the state part
+(q̇ monomial, powers of prismatic q) is carried alongside k.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+from sympy.polys.domains import QQ
+from sympy.polys.rings import PolyElement
+
+from fswgen.dynamics import SymbolTable
+
+Key = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
+"""(k harmonic vector, prismatic-q exponents, q̇ exponents), each of length n."""
+
+_ZERO = QQ(0)
+_HALF = QQ(1, 2)
+
+
+def _gauss_mul(a: tuple, b: tuple) -> tuple:
+    return (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+
+@cache
+def power_series(a: int, b: int) -> tuple[tuple[int, tuple], ...]:
+    """cos^a x · sin^b x = Σ_m C_m e^{imx}: ((m, (Re C_m, Im C_m)), …), exact rationals."""
+    series = {0: (QQ(1), _ZERO)}
+    factors = [{1: (_HALF, _ZERO), -1: (_HALF, _ZERO)}] * a  # cos = (z + 1/z)/2
+    factors += [{1: (_ZERO, -_HALF), -1: (_ZERO, _HALF)}] * b  # sin = −i(z − 1/z)/2
+    for factor in factors:
+        out: dict[int, tuple] = {}
+        for m, c in series.items():
+            for m2, c2 in factor.items():
+                prod = _gauss_mul(c, c2)
+                old = out.get(m + m2, (_ZERO, _ZERO))
+                out[m + m2] = (old[0] + prod[0], old[1] + prod[1])
+        series = {m: c for m, c in out.items() if c[0] != 0 or c[1] != 0}
+    return tuple(sorted(series.items()))
+
+
+_CONSTANT_SERIES = ((0, (QQ(1), _ZERO)),)
+
+
+def _canonical_products(series: list) -> list[tuple[tuple[int, ...], tuple]]:
+    """All (k, Π C) of the product of 1-D series with k canonical, sharing prefix products."""
+    # partial products: (k prefix, coefficient, whether a non-zero entry has been seen)
+    partial = [((), (QQ(1), _ZERO), False)]
+    for terms in series:
+        grown = []
+        for k, c, decided in partial:
+            for m, cm in terms:
+                if decided:
+                    grown.append(((*k, m), _gauss_mul(c, cm), True))
+                elif m >= 0:  # the first non-zero entry must be positive
+                    grown.append(((*k, m), _gauss_mul(c, cm), m > 0))
+        partial = grown
+    return [(k, c) for k, c, _ in partial]
+
+
+@cache
+def _trig_expansion(trig: tuple, revolute_mask: tuple) -> tuple[tuple[tuple[int, ...], object, object], ...]:
+    """(k, cos scale, sin scale) of Π_j cos^a_j q_j sin^b_j q_j over canonical k (cached)."""
+    series = [power_series(a, b) if rev else _CONSTANT_SERIES for (a, b), rev in zip(trig, revolute_mask, strict=True)]
+    out = []
+    for k, c in _canonical_products(series):
+        if any(k):
+            out.append((k, 2 * c[0], -2 * c[1]))  # a = 2 Re C_k, b = −2 Im C_k
+        else:
+            out.append((k, c[0], _ZERO))
+    return tuple(out)
+
+
+def canonical(k: tuple[int, ...]) -> bool:
+    """True for k = 0 or k whose first non-zero entry is positive."""
+    for x in k:
+        if x:
+            return x > 0
+    return True
+
+
+def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[PolyElement, PolyElement]]:
+    """{(k, qp, qd): (cos coefficient, sin coefficient)} of a component, zero terms dropped.
+
+    The value is Σ (a cos(k·q) + b sin(k·q)) · Π q_p^{qp} · Π q̇^{qd}; a, b are polynomials in the
+    constant generators (parameters, geometry, gravity) of ``table.ring``.
+    """
+    n = table.n
+    R = table.ring
+    state_pos = []  # per joint: (cos index, sin index) or (q index,)
+    for j in range(1, n + 1):
+        if j in table.revolute:
+            state_pos.append((table.index(f"c{j}"), table.index(f"s{j}")))
+        else:
+            state_pos.append((table.index(f"q{j}"),))
+    qd_pos = [table.index(f"qd{j}") for j in range(1, n + 1)]
+    qdd_pos = [table.index(f"qdd{j}") for j in range(1, n + 1)]
+    state_set = {i for pos in state_pos for i in pos} | set(qd_pos) | set(qdd_pos)
+    revolute_mask = tuple(j + 1 in table.revolute for j in range(n))
+    width = max(state_set) + 1
+    if sorted(state_set) != list(range(width)):
+        raise AssertionError("state generators must come first in the ring")
+    prefix = (0,) * width
+    # group monomials by their trigonometric part; keep (qp, qd, parameter monomial) inside
+    groups: dict[tuple, dict[tuple, object]] = {}
+    for monom, coeff in poly.items():
+        state = monom[:width]
+        if any(state[i] for i in qdd_pos):
+            raise ValueError("harmonic_form expects a component without joint accelerations")
+        trig = tuple((state[p[0]], state[p[1]]) if len(p) == 2 else (0, 0) for p in state_pos)
+        qp = tuple(0 if len(p) == 2 else state[p[0]] for p in state_pos)
+        qd = tuple(state[i] for i in qd_pos)
+        sub = (qp, qd, prefix + monom[width:])
+        bucket = groups.get(trig)
+        if bucket is None:
+            bucket = groups[trig] = {}
+        bucket[sub] = bucket.get(sub, _ZERO) + coeff
+    accum: dict[Key, list[dict, dict]] = {}
+    for trig, entries in groups.items():
+        for k, scale_cos, scale_sin in _trig_expansion(trig, revolute_mask):
+            for (qp, qd, rest), value in entries.items():
+                slot = accum.get((k, qp, qd))
+                if slot is None:
+                    slot = accum[(k, qp, qd)] = [{}, {}]
+                if scale_cos:
+                    target = slot[0]
+                    target[rest] = target.get(rest, _ZERO) + scale_cos * value
+                if scale_sin:
+                    target = slot[1]
+                    target[rest] = target.get(rest, _ZERO) + scale_sin * value
+    result: dict[Key, tuple[PolyElement, PolyElement]] = {}
+    for key, (cos_terms, sin_terms) in accum.items():
+        a = R.from_dict({m: v for m, v in cos_terms.items() if v != 0}) if cos_terms else R(0)
+        b = R.from_dict({m: v for m, v in sin_terms.items() if v != 0}) if sin_terms else R(0)
+        if a or b:
+            result[key] = (a, b)
+    return result
+
+
+def compressed_count(terms: dict[Key, tuple[PolyElement, PolyElement]]) -> int:
+    """Terms after step 1 (conventions.md): one per non-constant harmonic (k ≠ 0, per state
+    monomial), plus the number of parameter monomials of each constant part (k = 0)."""
+    count = 0
+    for (k, _qp, _qd), (a, _b) in terms.items():
+        count += 1 if any(k) else len(a)
+    return count
