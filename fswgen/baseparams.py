@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import sympy as sp
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
@@ -128,17 +129,19 @@ def regrouping_rules(robot: Robot) -> tuple[dict[str, sp.Expr], set[str]]:
 def _columns(harmonic: dict[str, Harmonic], table: SymbolTable, kept: list[str]) -> dict[str, dict]:
     """Exact regressor columns: {parameter: {row: rational}}, linear in the inertial parameters."""
     index = {name: table.index(name) for name in kept}
-    inertial_idx = {table.index(name) for name in table.inertial}
+    first = min(table.index(name) for name in table.inertial)
+    if sorted(table.index(name) for name in table.inertial) != list(range(first, len(table.ring.symbols))):
+        raise AssertionError("inertial parameters must be the last generators of the ring")
     columns: dict[str, dict] = {name: {} for name in kept}
     by_index = {v: k for k, v in index.items()}
     for comp, terms in harmonic.items():
         for key, (a, b) in terms.items():
             for part, poly in (("c", a), ("s", b)):
                 for monom, coeff in poly.items():
-                    hits = [i for i in inertial_idx if monom[i]]
-                    if len(hits) != 1 or monom[hits[0]] != 1:
+                    tail = monom[first:]
+                    if sum(tail) != 1:
                         raise AssertionError("the model must be linear in the inertial parameters")
-                    i = hits[0]
+                    i = first + tail.index(1)
                     name = by_index.get(i)
                     if name is None:
                         continue
@@ -213,6 +216,81 @@ def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) ->
     return out
 
 
+def geometric_dependencies(
+    columns: dict[str, dict], order: list[str], table: SymbolTable
+) -> tuple[list[str], dict[str, dict[str, sp.Expr]]]:
+    """Stage 2b: dependencies whose coefficients depend on the geometry (β ∈ QQ(lengths, g)).
+
+    E.g. the SCARA's MX3 = MX2 column + 2·A2·(ZZ2 column). Found numerically (columns evaluated at
+    random lengths, incremental least squares in ``order``), then solved and verified exactly
+    with sympy on the participating columns. Returns (independent, dependencies).
+    """
+    rows = sorted({row[:3] for name in order for row in columns[name]}, key=repr)
+    row_index = {row: i for i, row in enumerate(rows)}
+    symbols = [sp.Symbol(str(s)) for s in table.ring.symbols]
+    constant_idx = [table.index(n) for n in (*table.geometry, *table.gravity)]
+    rng = np.random.default_rng(20260101)
+    point = {i: rng.uniform(0.5, 2.0) for i in constant_idx}
+
+    def numeric(name: str) -> np.ndarray:
+        v = np.zeros(len(rows))
+        for (comp, key, part, rest), coeff in columns[name].items():
+            value = float(coeff)
+            for i, e in enumerate(rest):
+                if e:
+                    value *= point[i] ** e
+            v[row_index[(comp, key, part)]] += value
+        return v
+
+    def exact(name: str) -> dict[tuple, sp.Expr]:
+        out: dict[tuple, sp.Expr] = {}
+        for (comp, key, part, rest), coeff in columns[name].items():
+            mono = sp.Rational(int(coeff.numerator), int(coeff.denominator))
+            for i, e in enumerate(rest):
+                if e:
+                    mono *= symbols[i] ** e
+            out[(comp, key, part)] = out.get((comp, key, part), 0) + mono
+        return out
+
+    independent: list[str] = []
+    basis = np.zeros((len(rows), 0))
+    dependencies: dict[str, dict[str, sp.Expr]] = {}
+    for name in order:
+        v = numeric(name)
+        if basis.shape[1]:
+            beta, *_ = np.linalg.lstsq(basis, v, rcond=None)
+            residual = np.linalg.norm(v - basis @ beta)
+        else:
+            beta, residual = np.zeros(0), np.linalg.norm(v)
+        if residual > 1e-9 * max(np.linalg.norm(v), 1e-300):
+            independent.append(name)
+            basis = np.column_stack([basis, v])
+            continue
+        used = [independent[i] for i in range(len(independent)) if abs(beta[i]) > 1e-9 * np.abs(beta).max()]
+        target = exact(name)
+        cols = {p: exact(p) for p in used}
+        # square subsystem on well-conditioned rows, solved exactly
+        sub = np.column_stack([numeric(p) for p in used])
+        chosen: list[int] = []
+        for i in np.argsort(-np.abs(sub).max(axis=1)):
+            trial = [*chosen, int(i)]
+            if np.linalg.matrix_rank(sub[trial]) == len(trial):
+                chosen = trial
+            if len(chosen) == len(used):
+                break
+        A = sp.Matrix([[cols[p].get(rows[i], 0) for p in used] for i in chosen])
+        b = sp.Matrix([target.get(rows[i], 0) for i in chosen])
+        solution = [sp.factor(sp.cancel(x)) for x in A.LUsolve(b)]
+        for row in set(target) | {r for p in used for r in cols[p]}:
+            check = target.get(row, 0) - sum(
+                beta_p * cols[p].get(row, 0) for beta_p, p in zip(solution, used, strict=False)
+            )
+            if sp.cancel(check) != 0:
+                raise AssertionError(f"dependency of {name} on {used} does not hold exactly")
+        dependencies[name] = dict(zip(used, solution, strict=True))
+    return independent, dependencies
+
+
 def base_parameters(
     robot: Robot, table: SymbolTable, harmonic: dict[str, Harmonic], rules: tuple[dict, set] | None = None
 ) -> tuple[BaseParameters, dict[str, Harmonic]]:
@@ -228,10 +306,13 @@ def base_parameters(
     columns = _columns(stage1, table, kept)
     order = [n for n in kept if not n.startswith("Ia")] + [n for n in kept if n.startswith("Ia")]
     independent, dependencies, zero = eliminate_dependencies(columns, order)
-    for dep, combo in dependencies.items():
+    independent, geometric = geometric_dependencies(columns, independent, table)
+    combos = {d: {p: sp.Rational(str(b)) for p, b in c.items()} for d, c in dependencies.items()}
+    combos.update(geometric)
+    for dep, combo in combos.items():
         for target, beta in combo.items():
-            expressions[target] = sp.expand(expressions[target] + sp.Rational(str(beta)) * expressions[dep])
-    removed = sorted(set(dependencies) | set(zero))
+            expressions[target] = sp.expand(expressions[target] + beta * expressions[dep])
+    removed = sorted(set(combos) | set(zero))
     final = zero_parameters(stage1, table, removed)
     values = {sp.Symbol(k): v for k, v in table.values.items()}
     params = []

@@ -16,8 +16,10 @@ import numpy as np
 
 from fswgen import __version__
 from fswgen.errors import FswgenError
+from fswgen.files import atomic_write_text, dump_json, model_for
 from fswgen.inverse_geometry import inverse_geometric_model
 from fswgen.kinematics import direct_geometric_model, frame_transform
+from fswgen.model import SymbolicModel, model_to_json
 from fswgen.robot import Robot, bundled_robot_path, load_robot
 
 
@@ -75,14 +77,90 @@ def cli() -> None:
 @cli.command()
 @_robot_option
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
-def info(robot_path: Path | None, as_json: bool) -> None:
+@click.option(
+    "--base",
+    "with_base",
+    is_flag=True,
+    help="Also list the base parameters (derives the model, or reads generated/<robot>/model.json).",
+)
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Folder of the model cache for --base (default generated/<robot>/).",
+)
+def info(robot_path: Path | None, as_json: bool, with_base: bool, out: Path | None) -> None:
     """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
     robot = _load(robot_path)
     data = _robot_summary(robot)
+    model = model_for(robot, out)[0] if with_base else None
+    if model is not None:
+        data["base_parameters"] = [
+            {"name": p.name, "expression": str(p.expression), "value": p.value} for p in model.base.parameters
+        ]
     if as_json:
         click.echo(json.dumps(data, indent=2, sort_keys=True))
         return
     click.echo(_format_info(robot, data))
+    if model is not None:
+        click.echo("")
+        click.echo(_format_base(model))
+
+
+def _format_base(model: SymbolicModel) -> str:
+    rows = [[p.name, f"{p.value:.10g}", str(p.expression)] for p in model.base.parameters]
+    lines = [f"base parameters ({len(rows)}; R = regrouped, expressions in standard parameters):"]
+    lines.append(_table(["name", "value", "expression"], rows))
+    lines.append("eliminated: " + ", ".join(model.base.eliminated))
+    return "\n".join(lines)
+
+
+def _format_counts(model: SymbolicModel) -> str:
+    rows = []
+    totals = {"M": [0, 0], "H": [0, 0]}
+    for name, comp in model.components.items():
+        rows.append([name, str(comp.expanded), str(comp.compressed)])
+        if name[0] in totals:
+            totals[name[0]][0] += comp.expanded
+            totals[name[0]][1] += comp.compressed
+    lines = [_table(["component", "expanded", "compressed"], rows)]
+    for key, (e, c) in totals.items():
+        lines.append(f"total {key}: expanded {e}, compressed {c}")
+    return "\n".join(lines)
+
+
+@cli.command()
+@_robot_option
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Output folder (default generated/<robot>/, relative to the working directory).",
+)
+@click.option(
+    "--json",
+    "json_copy",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also write a copy of model.json here.",
+)
+@click.option("--force", is_flag=True, help="Recompute even when the cached model matches the robot file.")
+@click.option("--quiet", is_flag=True, help="Print only where the model went.")
+def derive(robot_path: Path | None, out: Path | None, json_copy: Path | None, force: bool, quiet: bool) -> None:
+    """Symbolic M, H, G in harmonic form with base parameters -> generated/<robot>/model.json."""
+    import time
+
+    robot = _load(robot_path)
+    start = time.perf_counter()
+    model, cached, path = model_for(robot, out, force)
+    elapsed = time.perf_counter() - start
+    if json_copy is not None:
+        atomic_write_text(json_copy, dump_json(model_to_json(model)))
+    if not quiet:
+        click.echo(_format_counts(model))
+        click.echo(f"base parameters: {len(model.base.parameters)}")
+    how = "read from cache" if cached else "derived"
+    click.echo(f"model {how} in {elapsed:.2f} s: {path}")
 
 
 def _robot_summary(robot: Robot) -> dict[str, Any]:

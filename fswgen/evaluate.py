@@ -42,9 +42,13 @@ class TermArrays:
 
 
 def coefficient_value(poly, values: np.ndarray) -> float:
-    """Numeric value of a constant polynomial given the value of every ring generator."""
+    """Numeric value of a constant polynomial given the value of every ring generator.
+
+    Summed in sorted monomial order, so the value does not depend on how the polynomial was
+    built (derived or read back from model.json): same input, same bits.
+    """
     total = 0.0
-    for monom, coeff in poly.items():
+    for monom, coeff in sorted(poly.items()):
         term = float(coeff)
         for i, e in enumerate(monom):
             if e:
@@ -184,3 +188,39 @@ def external_wrench_torque(robot: Robot, q: np.ndarray, wrench_tool: np.ndarray)
         [np.einsum("...ij,...j->...i", R, w[..., :3]), np.einsum("...ij,...j->...i", R, w[..., 3:])], axis=-1
     )
     return np.einsum("...ji,...j->...i", jacobian(robot, q), base)
+
+
+def christoffel_matrix(numeric: NumericModel, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    """C̃(q, q̇) with C̃ q̇ = B(q)(q̇q̇) + C(q)(q̇²) (eq. 3.26), C̃_ij = Σ_k c_ijk q̇_k.
+
+    c_ijk = B_i,(jk)/2 for j ≠ k and c_ijj = C_ij: the Christoffel symbols of M, for which
+    Ṁ − 2C̃ is skew-symmetric. One configuration.
+    """
+    from fswgen.model import coriolis_centrifugal_terms  # local: model imports nothing from here
+
+    model = numeric.model
+    n = model.n
+    values = generator_values(model)
+    q = np.asarray(q, dtype=float)
+    qd = np.asarray(qd, dtype=float)
+
+    def value(terms: list[Term]) -> float:
+        total = 0.0
+        for t in terms:
+            phase = float(np.dot(t.k, q))
+            prismatic = float(np.prod(q ** np.array(t.qp)))
+            total += (
+                coefficient_value(t.cos, values) * np.cos(phase) + coefficient_value(t.sin, values) * np.sin(phase)
+            ) * prismatic
+        return total
+
+    out = np.zeros((n, n))
+    for i in range(n):
+        B, C = coriolis_centrifugal_terms(model, i)
+        for (a, b), terms in B.items():
+            c = value(terms) / 2.0
+            out[i, a] += c * qd[b]
+            out[i, b] += c * qd[a]
+        for a, terms in C.items():
+            out[i, a] += value(terms) * qd[a]
+    return out

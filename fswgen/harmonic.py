@@ -106,8 +106,11 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
     if sorted(state_set) != list(range(width)):
         raise AssertionError("state generators must come first in the ring")
     prefix = (0,) * width
-    # group monomials by their trigonometric part; keep (qp, qd, parameter monomial) inside
-    groups: dict[tuple, dict[tuple, object]] = {}
+    # Intern the state part (qp, qd) and the parameter monomial as small integers so that the
+    # inner accumulation hashes ints, not 100-long tuples.
+    state_ids: dict[tuple, int] = {}
+    rest_ids: dict[tuple, int] = {}
+    groups: dict[tuple, dict[int, object]] = {}
     for monom, coeff in poly.items():
         state = monom[:width]
         if any(state[i] for i in qdd_pos):
@@ -115,30 +118,43 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
         trig = tuple((state[p[0]], state[p[1]]) if len(p) == 2 else (0, 0) for p in state_pos)
         qp = tuple(0 if len(p) == 2 else state[p[0]] for p in state_pos)
         qd = tuple(state[i] for i in qd_pos)
-        sub = (qp, qd, prefix + monom[width:])
+        sid = state_ids.setdefault((qp, qd), len(state_ids))
+        rid = rest_ids.setdefault(monom[width:], len(rest_ids))
         bucket = groups.get(trig)
         if bucket is None:
             bucket = groups[trig] = {}
+        sub = (sid << 32) | rid
         bucket[sub] = bucket.get(sub, _ZERO) + coeff
-    accum: dict[Key, list[dict, dict]] = {}
+    n_states = max(len(state_ids), 1)
+    k_ids: dict[tuple, int] = {}
+    acc = ({}, {})  # flat keys: (kid * n_states + sid) << 32 | rid
     for trig, entries in groups.items():
         for k, scale_cos, scale_sin in _trig_expansion(trig, revolute_mask):
-            for (qp, qd, rest), value in entries.items():
-                slot = accum.get((k, qp, qd))
-                if slot is None:
-                    slot = accum[(k, qp, qd)] = [{}, {}]
-                if scale_cos:
-                    target = slot[0]
-                    target[rest] = target.get(rest, _ZERO) + scale_cos * value
-                if scale_sin:
-                    target = slot[1]
-                    target[rest] = target.get(rest, _ZERO) + scale_sin * value
+            kid = k_ids.setdefault(k, len(k_ids))
+            base = kid * n_states
+            for part, scale in ((0, scale_cos), (1, scale_sin)):
+                if not scale:
+                    continue
+                target = acc[part]
+                for sub, value in entries.items():
+                    key = ((base + (sub >> 32)) << 32) | (sub & 0xFFFFFFFF)
+                    target[key] = target.get(key, _ZERO) + scale * value
+    k_list = list(k_ids)
+    state_list = list(state_ids)
+    rest_list = [prefix + r for r in rest_ids]
+    collected: dict[Key, tuple[dict, dict]] = {}
+    for part in (0, 1):
+        for key, value in acc[part].items():
+            if not value:
+                continue
+            rid = key & 0xFFFFFFFF
+            kid, sid = divmod(key >> 32, n_states)
+            qp, qd = state_list[sid]
+            slot = collected.setdefault((k_list[kid], qp, qd), ({}, {}))
+            slot[part][rest_list[rid]] = value
     result: dict[Key, tuple[PolyElement, PolyElement]] = {}
-    for key, (cos_terms, sin_terms) in accum.items():
-        a = R.from_dict({m: v for m, v in cos_terms.items() if v != 0}) if cos_terms else R(0)
-        b = R.from_dict({m: v for m, v in sin_terms.items() if v != 0}) if sin_terms else R(0)
-        if a or b:
-            result[key] = (a, b)
+    for key, (cos_terms, sin_terms) in collected.items():
+        result[key] = (R.from_dict(cos_terms) if cos_terms else R(0), R.from_dict(sin_terms) if sin_terms else R(0))
     return result
 
 

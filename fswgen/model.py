@@ -276,6 +276,8 @@ def model_from_json(data: dict, robot: Robot) -> SymbolicModel:
         symbol = name[:-1] if name.endswith("R") and name[:-1] in table.inertial else name
         rename_back[name] = symbol
         params.append(BaseParameter(name, symbol, sp.sympify(entry["expression"]), float(entry["value"])))
+    order = {name: i for i, name in enumerate(table.inertial)}
+    params.sort(key=lambda p: order[p.symbol])
     base = BaseParameters(tuple(params), tuple(data["parameters"]["eliminated"]))
     index = {str(s): i for i, s in enumerate(table.ring.symbols)}
     for printed, symbol in rename_back.items():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fswgen.model import SymbolicModel, derive_model
 from fswgen.robot import Robot, bundled_robot_names, bundled_robot_path, load_robot
 
 ROBOTS = ("kr500_2mt", "puma560", "scara_rrpr")
@@ -13,6 +14,12 @@ ROBOTS = ("kr500_2mt", "puma560", "scara_rrpr")
 @pytest.fixture(scope="session")
 def robots() -> dict[str, Robot]:
     return {name: load_robot(bundled_robot_path(name)) for name in bundled_robot_names()}
+
+
+@pytest.fixture(scope="session")
+def models(robots) -> dict[str, SymbolicModel]:
+    """The derived models of the bundled robots (a few seconds each, once per session)."""
+    return {name: derive_model(robots[name]) for name in ROBOTS}
 
 
 @pytest.fixture(scope="session")
