@@ -97,8 +97,8 @@ def regrouping_rules(robot: Robot) -> tuple[dict[str, sp.Expr], set[str]]:
     geometry = {sp.Symbol(k, real=True): sp.Symbol(k) for k in robot.geometry}
     for f in reversed(robot.joint_frames):
         j = f.j
-        alpha, gamma = f.alpha.subs(geometry), f.gamma.subs(geometry)
-        d, b = f.d.subs(geometry), f.b.subs(geometry)
+        alpha, gamma = f.alpha.xreplace(geometry), f.gamma.xreplace(geometry)
+        d, b = f.d.xreplace(geometry), f.b.xreplace(geometry)
         q = sp.Symbol(f"q{j}", real=True)
         if f.sigma == 0:
             YY, MZ, M = params[f"YY{j}"], params[f"MZ{j}"], params[f"M{j}"]
@@ -106,7 +106,7 @@ def regrouping_rules(robot: Robot) -> tuple[dict[str, sp.Expr], set[str]]:
             for key in ("YY", "MZ", "M"):
                 params[f"{key}{j}"] = sp.Integer(0)
                 eliminated.add(f"{key}{j}")
-            r = f.r.subs(geometry)
+            r = f.r.xreplace(geometry)
             R = _rot_z(gamma) * _rot_x(alpha)
             P = _rot_z(gamma) * sp.Matrix([d, -r * sp.sin(alpha), b + r * sp.cos(alpha)])
             J = sp.diag(YY, YY, 0)
@@ -114,7 +114,7 @@ def regrouping_rules(robot: Robot) -> tuple[dict[str, sp.Expr], set[str]]:
             if f.ant > 0:
                 _add_body(params, f.ant, Jp, MSp, M)
         else:
-            theta = f.theta.subs(geometry)
+            theta = f.theta.xreplace(geometry)
             R = _rot_z(gamma) * _rot_x(alpha) * _rot_z(theta)
             J = _tensor(params, j)
             for key in ("XX", "XY", "XZ", "YY", "YZ", "ZZ"):
@@ -319,7 +319,7 @@ def base_parameters(
     for name in [n for n in table.inertial if n in independent]:
         expr = expressions[name]
         label = name if expr == sp.Symbol(name) else _regrouped_name(name)
-        params.append(BaseParameter(label, name, expr, float(expr.subs(values))))
+        params.append(BaseParameter(label, name, expr, float(expr.xreplace(values))))
     return BaseParameters(tuple(params), tuple(sorted(set(eliminated) | set(removed)))), final
 
 

@@ -163,7 +163,7 @@ def build_symbol_table(robot: Robot) -> tuple[SymbolTable, dict[int, FrameGeomet
     def to_ring(expr) -> PolyElement:
         expr = sp.sympify(expr)
         subs = {sp.Symbol(k, real=True): sp.Symbol(k) for k in geometry_names}
-        return R.from_expr(expr.subs(subs)) if expr.free_symbols else R(sp.Rational(expr))
+        return R.from_expr(expr.xreplace(subs)) if expr.free_symbols else R(sp.Rational(expr))
 
     table = SymbolTable(
         ring=R,

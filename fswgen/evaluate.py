@@ -67,20 +67,25 @@ def generator_values(model: SymbolicModel) -> np.ndarray:
 
 
 def term_arrays(model: SymbolicModel, names: list[str], values: np.ndarray | None = None) -> TermArrays:
+    """Stacked numeric terms of the named components."""
+    return arrays_of_terms([model.components[name].terms for name in names], model.n, model, values)
+
+
+def arrays_of_terms(
+    groups: list[tuple[Term, ...] | list[Term]], n: int, model: SymbolicModel, values: np.ndarray | None = None
+) -> TermArrays:
+    """Stacked numeric terms of several sums (one output column per group)."""
     vals = generator_values(model) if values is None else values
-    rows: list[tuple[Term, int]] = []
-    for c, name in enumerate(names):
-        rows += [(t, c) for t in model.components[name].terms]
-    n = model.n
+    rows: list[tuple[Term, int]] = [(t, c) for c, terms in enumerate(groups) for t in terms]
     K = np.array([t.k for t, _ in rows], dtype=float).reshape(-1, n)
     QP = np.array([t.qp for t, _ in rows], dtype=float).reshape(-1, n)
     QD = np.array([t.qd for t, _ in rows], dtype=float).reshape(-1, n)
     A = np.array([coefficient_value(t.cos, vals) for t, _ in rows])
     B = np.array([coefficient_value(t.sin, vals) for t, _ in rows])
     owner = np.array([c for _, c in rows], dtype=int)
-    S = np.zeros((len(rows), len(names)))
+    S = np.zeros((len(rows), len(groups)))
     S[np.arange(len(rows)), owner] = 1.0
-    return TermArrays(K, QP, QD, A, B, owner, len(names), S)
+    return TermArrays(K, QP, QD, A, B, owner, len(groups), S)
 
 
 class NumericModel:
@@ -89,6 +94,8 @@ class NumericModel:
     def __init__(self, model: SymbolicModel, values: np.ndarray | None = None) -> None:
         self.model = model
         self.robot: Robot = model.robot
+        self._values = values
+        self._BC: TermArrays | None = None
         n = model.n
         self.n = n
         self._m_names = [f"M{i}{j}" for i in range(1, n + 1) for j in range(1, i + 1)]
@@ -129,6 +136,22 @@ class NumericModel:
         Q, single = self._batch(q, self.n)
         G = self._G.evaluate(Q)
         return G[0] if single else G
+
+    def coriolis_centrifugal(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(B(q), C(q)) of eq. 3.26: B is n × n(n−1)/2 over (q̇q̇) = [q̇1q̇2, …, q̇(n−1)q̇n], C is n × n over q̇²."""
+        if self._BC is None:
+            from fswgen.model import coriolis_centrifugal_terms, velocity_pairs
+
+            groups = []
+            for i in range(self.n):
+                B, C = coriolis_centrifugal_terms(self.model, i)
+                groups += [B[p] for p in velocity_pairs(self.n)] + [C[a] for a in range(self.n)]
+            self._BC = arrays_of_terms(groups, self.n, self.model, self._values)
+        Q, single = self._batch(q, self.n)
+        pairs = self.n * (self.n - 1) // 2
+        values = self._BC.evaluate(Q).reshape(Q.shape[0], self.n, pairs + self.n)
+        B, C = values[:, :, :pairs], values[:, :, pairs:]
+        return (B[0], C[0]) if single else (B, C)
 
     def friction(self, qd: np.ndarray) -> np.ndarray:
         """Ffr = Fc sign(q̇) + Fv q̇ (eq. 3.45)."""

@@ -165,3 +165,65 @@ def compressed_count(terms: dict[Key, tuple[PolyElement, PolyElement]]) -> int:
     for (k, _qp, _qd), (a, _b) in terms.items():
         count += 1 if any(k) else len(a)
     return count
+
+
+_PENDING: list[PolyElement] = []
+_PENDING_TABLE: list[SymbolTable] = []
+
+
+def _harmonic_plain(index: int) -> dict:
+    """Worker: the harmonic form of the index-th pending component, as plain dicts (picklable)."""
+    terms = harmonic_form(_PENDING[index], _PENDING_TABLE[0])
+    return {key: (dict(a), dict(b)) for key, (a, b) in terms.items()}
+
+
+def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: int | None = None) -> dict:
+    """:func:`harmonic_form` of many components, on up to ``workers`` processes (default: CPUs).
+
+    The harmonic form is linear, so big components are cut into chunks of monomials whose forms
+    are added back together; exact arithmetic makes the result independent of the split. Uses
+    fork, so the polynomials are inherited rather than pickled; small jobs stay in this process.
+    """
+    import multiprocessing
+    import os
+
+    names = list(polys)
+    size = sum(len(p) for p in polys.values())
+    count = workers if workers is not None else (os.cpu_count() or 1)
+    if count < 2 or size < 4000 or "fork" not in multiprocessing.get_all_start_methods():
+        return {name: harmonic_form(polys[name], table) for name in names}
+    ring = table.ring
+    limit = max(500, size // (4 * count))
+    jobs: list[tuple[str, PolyElement]] = []
+    for name in names:
+        items = sorted(polys[name].items())
+        for start in range(0, max(len(items), 1), limit):
+            jobs.append((name, ring.from_dict(dict(items[start : start + limit])) if items else polys[name]))
+    _PENDING[:] = [poly for _, poly in jobs]
+    _PENDING_TABLE[:] = [table]
+    order = sorted(range(len(jobs)), key=lambda i: -len(_PENDING[i]))  # big jobs first
+    try:
+        with multiprocessing.get_context("fork").Pool(min(count, 4)) as pool:
+            plain = dict(zip(order, pool.map(_harmonic_plain, order, chunksize=1), strict=True))
+    finally:
+        _PENDING.clear()
+        _PENDING_TABLE.clear()
+    merged: dict[str, dict] = {name: {} for name in names}
+    for i, (name, _) in enumerate(jobs):
+        target = merged[name]
+        for key, (a, b) in plain[i].items():
+            slot = target.setdefault(key, ({}, {}))
+            for part, terms in ((0, a), (1, b)):
+                acc = slot[part]
+                for monom, value in terms.items():
+                    acc[monom] = acc.get(monom, _ZERO) + value
+    result: dict[str, dict] = {}
+    for name in names:
+        out = {}
+        for key, (a, b) in merged[name].items():
+            a = {m: v for m, v in a.items() if v}
+            b = {m: v for m, v in b.items() if v}
+            if a or b:
+                out[key] = (ring.from_dict(a) if a else ring(0), ring.from_dict(b) if b else ring(0))
+        result[name] = out
+    return result

@@ -18,7 +18,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from fswgen.errors import FswgenError, UnreachablePoseError
 from fswgen.kinematics import chain, frame_transform, jacobian, pose_matrix
@@ -166,6 +165,8 @@ def closed_form_solutions(robot: Robot, target: np.ndarray, reference: np.ndarra
 
 def pose_error(robot: Robot, q: np.ndarray, target: np.ndarray) -> np.ndarray:
     """[P_target − P(q); rotation vector of R_target R(q)ᵀ], in the base frame."""
+    from scipy.spatial.transform import Rotation  # local: scipy is slow to import for the CLI
+
     T = frame_transform(robot, q)
     rot = Rotation.from_matrix(target[:3, :3] @ T[:3, :3].T).as_rotvec()
     return np.concatenate([target[:3, 3] - T[:3, 3], rot])

@@ -20,7 +20,7 @@ from sympy.polys.rings import PolyElement
 from fswgen import __version__
 from fswgen.baseparams import BaseParameter, BaseParameters, base_parameters, regrouping_rules, zero_parameters
 from fswgen.dynamics import SymbolTable, build_symbol_table, newton_euler, split_inertia_and_bias
-from fswgen.harmonic import harmonic_form
+from fswgen.harmonic import harmonic_forms
 from fswgen.robot import Robot
 
 FORMAT = "fswgen-model/1"
@@ -99,7 +99,7 @@ def derive_model(robot: Robot) -> SymbolicModel:
     n = robot.n
     polys = {f"M{i + 1}{j + 1}": M[i][j] for i in range(n) for j in range(i + 1)}
     polys.update({f"H{i + 1}": H[i] for i in range(n)})
-    harmonic = {name: harmonic_form(p, table) for name, p in polys.items()}
+    harmonic = harmonic_forms(polys, table)
     base, final = base_parameters(robot, table, harmonic, rules)
     removed = [p for p in base.eliminated if p not in rules[1]]
     removed_idx = [table.index(p) for p in removed]

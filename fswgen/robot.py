@@ -456,10 +456,10 @@ class _Parser:
                 slots[key] = self.expression(f.get(key, 0), f"{loc}.{key}", names)
             slope = self.joint_slot(slots, loc, j, sigma, joint_names)
             numeric = {}
-            q_zero = {sp.Symbol(q, real=True): 0 for q in joint_names}
+            q_zero = {sp.Symbol(q, real=True): sp.Integer(0) for q in joint_names}
             geo_subs = {sp.Symbol(k, real=True): v for k, v in geometry.items()}
             for key, expr in slots.items():
-                numeric[key] = float(sp.N(expr.subs(q_zero).subs(geo_subs), 17))
+                numeric[key] = float(sp.N(expr.xreplace(q_zero).xreplace(geo_subs), 17))
                 if not math.isfinite(numeric[key]):
                     raise self.fail(f"{loc}.{key}", "value is not finite")
             frames.append(

@@ -131,6 +131,19 @@ def test_mdot_minus_2c_is_skew_symmetric(robots, numeric, name):
         np.testing.assert_allclose(C @ qd + nm.gravity(q), nm.bias(q, qd), atol=1e-9 * np.abs(nm.bias(q, qd)).max())
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_h_is_b_qdqd_plus_c_qd2_plus_g(robots, numeric, name):
+    """eq. 3.26: H = B(q)(q̇q̇) + C(q)(q̇²) + G(q), B and C evaluated without q̇."""
+    robot, nm = robots[name], numeric[name]
+    n = robot.n
+    Q, QD = random_states(robot, 50, 17), random_rates(robot, 50, 18)
+    B, C = nm.coriolis_centrifugal(Q)
+    pairs = np.stack([QD[:, a] * QD[:, b] for a in range(n) for b in range(a + 1, n)], axis=1)
+    H = np.einsum("pik,pk->pi", B, pairs) + np.einsum("pij,pj->pi", C, QD**2) + nm.gravity(Q)
+    np.testing.assert_allclose(H, nm.bias(Q, QD), atol=1e-9 * np.abs(H).max())
+    assert B.shape == (50, n, n * (n - 1) // 2) and C.shape == (50, n, n)
+
+
 def _harmonic_to_trig_polynomial(terms, table):
     """Σ a cos(k·q) + b sin(k·q) back to a polynomial in c_j, s_j: e^{ik·q} = Π (c_j + i s_j)^k_j."""
     ring = table.ring

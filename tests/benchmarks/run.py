@@ -6,7 +6,9 @@ measured against (Pinocchio, C++, called from Python, on the same machine in the
 
 from __future__ import annotations
 
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -31,7 +33,35 @@ def best_of(function, repeats: int = 3) -> float:
     return min(times)
 
 
+DERIVE_BUDGET_S = 5.0
+
+
+def bench_derive() -> None:
+    """`fswgen derive --force` end to end on the KR500 (issue: <= 5 s on this 2-core machine)."""
+    exe = Path(sys.executable).with_name("fswgen")
+    robot_file = Path(__file__).resolve().parents[2] / "robots" / "kr500_2mt.yaml"
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        result = subprocess.run(
+            [str(exe), "derive", "--robot", str(robot_file), "--force", "--out", tmp],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        elapsed = time.perf_counter() - start
+        start = time.perf_counter()
+        subprocess.run([str(exe), "--version"], capture_output=True, check=True)
+        startup = time.perf_counter() - start
+    print(result.stdout.rstrip())
+    print(
+        f"fswgen derive --force (KR500, all inertial parameters symbolic): {elapsed:.2f} s wall, "
+        f"of which {startup:.2f} s interpreter start-up; budget {DERIVE_BUDGET_S:.0f} s, "
+        f"ratio {elapsed / DERIVE_BUDGET_S:.2f}"
+    )
+
+
 def main() -> None:
+    bench_derive()
     robot = load_robot(bundled_robot_path())
     model, ids = pinocchio_model(robot)
     data = model.createData()
