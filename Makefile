@@ -22,7 +22,7 @@ test: setup
 	exit $$rc
 
 demo: setup
-	$(VENV)/bin/fswgen info
+	$(VENV)/bin/fswgen simplify --kt 0.05 --kp 0.01
 
 bench: setup
 	$(PY) tests/benchmarks/run.py

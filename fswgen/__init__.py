@@ -4,4 +4,4 @@ Pipeline (see README): robot description → kinematics → symbolic dynamics �
 simplification → error analysis → C99 / numba emission, plus the FSW application layer.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

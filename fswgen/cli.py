@@ -380,6 +380,176 @@ def ik(
             click.echo("  " + "  ".join(f"{v: .9f}" for v in _joint_out(robot, s.q, deg)) + flag)
 
 
+def _settings_options(function):
+    for option in reversed(
+        [
+            click.option("--kt", type=float, default=None, help="Step 2 factor (eq. 3.31). Default 0.05."),
+            click.option("--kp", type=float, default=None, help="Step 3 factor (eq. 3.32). Default 0.01."),
+            click.option(
+                "--kw", type=float, default=None, help="Factor on the products M_ki qdd_i of T (eq. 3.40). Default 0."
+            ),
+            click.option(
+                "--norm",
+                type=click.Choice(["max", "sum", "rms"]),
+                default=None,
+                help="Mapping g of eq. 3.31. Default max.",
+            ),
+            click.option(
+                "--trajectory",
+                "trajectories",
+                multiple=True,
+                type=click.Path(dir_okay=False, path_type=Path),
+                help="Trajectory CSV (repeatable): the box becomes the union of their ranges; errors along each.",
+            ),
+            click.option(
+                "--margin",
+                type=float,
+                default=0.0,
+                show_default=True,
+                help="Widen the trajectories' box by this fraction of each interval's width on both sides.",
+            ),
+            click.option(
+                "--points",
+                type=click.IntRange(1),
+                default=100_000,
+                show_default=True,
+                help="Random states for the error analysis.",
+            ),
+            click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random states."),
+            click.option(
+                "--out",
+                type=click.Path(file_okay=False, path_type=Path),
+                default=None,
+                help="Output folder (default generated/<robot>/).",
+            ),
+            click.option("--quiet", is_flag=True, help="No progress display."),
+        ]
+    ):
+        function = option(function)
+    return function
+
+
+def _check_factor(name: str, value: float) -> float:
+    if not math.isfinite(value) or value < 0:
+        raise FswgenError(f"--{name}: must be a non-negative number, got {value}")
+    return value
+
+
+def _run_simplification(
+    robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, defaults: dict | None = None
+):
+    """Load or derive the model, simplify it over the box, analyse the errors."""
+    from fswgen.accuracy import ModelPair
+    from fswgen.simplify.box import box_from_limits, box_from_trajectories
+    from fswgen.simplify.steps import Settings, simplify
+    from fswgen.trajectory import read_trajectory
+
+    defaults = defaults or {}
+    settings = Settings(
+        kt=_check_factor("kt", kt if kt is not None else defaults.get("kt", 0.05)),
+        kp=_check_factor("kp", kp if kp is not None else defaults.get("kp", 0.01)),
+        kw=_check_factor("kw", kw if kw is not None else defaults.get("kw", 0.0)),
+        norm=norm if norm is not None else defaults.get("norm", "max"),
+    )
+    robot = _load(robot_path)
+    trajs = [read_trajectory(p, robot.n) for p in trajectories]
+    box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
+    stages = ["model", "simplify", "errors"] + [f"trajectory {t.name}" for t in trajs]
+    results: dict = {}
+    with click.progressbar(
+        stages, label="fswgen", file=sys.stderr, item_show_func=lambda s: s or "", hidden=quiet
+    ) as bar:
+        for stage in bar:
+            if stage == "model":
+                results["model"] = model_for(robot, out)[0]
+            elif stage == "simplify":
+                results["result"] = simplify(results["model"], box, settings)
+                results["pair"] = ModelPair(results["result"])
+            elif stage == "errors":
+                results["errors"] = results["pair"].errors(*box.sample(points, seed))
+            else:
+                t = trajs[stages.index(stage) - 3]
+                results.setdefault("trajectories", {})[t.name] = results["pair"].errors(t.q, t.qd, t.qdd)
+    return robot, results["result"], results["errors"], results.get("trajectories", {})
+
+
+@cli.command(name="simplify")
+@_robot_option
+@_settings_options
+@click.option(
+    "--json",
+    "json_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write the report (fswgen-report/1) here.",
+)
+@click.option(
+    "--markdown",
+    "markdown_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write a Markdown report here.",
+)
+def simplify_command(
+    robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, json_path, markdown_path
+) -> None:
+    """Interval simplification (steps 1-3, kw) with its error analysis -> generated/<robot>/simplified.json."""
+    from fswgen.files import output_dir
+    from fswgen.report import console_table, markdown_report, report_json, simplified_json
+
+    robot, result, errors, trajs = _run_simplification(
+        robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet
+    )
+    target = output_dir(robot, out) / "simplified.json"
+    atomic_write_text(target, dump_json(simplified_json(result)))
+    if json_path is not None:
+        atomic_write_text(json_path, dump_json(report_json(result, errors, points, seed, trajs)))
+    if markdown_path is not None:
+        atomic_write_text(markdown_path, markdown_report(result, errors, trajs))
+    click.echo(console_table(result, errors, trajs))
+    click.echo(f"simplified model: {target}")
+    for label, path in (("report", json_path), ("markdown report", markdown_path)):
+        if path is not None:
+            click.echo(f"{label}: {path}")
+
+
+@cli.command()
+@_robot_option
+@click.option(
+    "--budget",
+    "budget_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Budget file (YAML): global / components / trajectories RMS limits, optional settings.",
+)
+@_settings_options
+def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet) -> None:
+    """CI gate: exit 0 when every RMS budget holds, 1 listing every violation, 2 on bad input."""
+    from fswgen.budget import load_budget, violations
+    from fswgen.model import component_names
+
+    robot = _load(robot_path)
+    names = component_names(robot.n) + [f"T{i}" for i in range(1, robot.n + 1)]
+    budget = load_budget(budget_path, names)
+    paths = list(trajectories) + [Path(p) for p in budget.trajectories if Path(p) not in set(trajectories)]
+    _, result, errors, trajs = _run_simplification(
+        robot_path, kt, kp, kw, norm, tuple(paths), margin, points, seed, out, quiet, budget.settings
+    )
+    trajs = {**trajs, **{p: trajs[str(Path(p))] for p in budget.trajectories if str(Path(p)) in trajs}}
+    found = violations(budget, errors, trajs)
+    s = result.settings
+    click.echo(
+        f"{robot.name}: kt {s.kt:g}, kp {s.kp:g}, kw {s.kw:g}, norm {s.norm}; global RMS error "
+        + ", ".join(f"{k} {100 * v:.4g} %" for k, v in errors.global_rms.items())
+    )
+    if found:
+        for line in found:
+            click.echo(f"VIOLATION {line}")
+        click.echo(f"{len(found)} budget(s) violated ({budget.path})")
+        sys.exit(1)
+    click.echo(f"all budgets hold ({budget.path})")
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: click's usage errors and fswgen errors become one line and exit code 2."""
     try:

@@ -19,26 +19,51 @@ from fswgen.robot import Robot
 
 @dataclass(frozen=True)
 class TermArrays:
-    """The terms of a group of components, numeric, stacked."""
+    """The numerically non-zero terms of a group of sums, stacked for vectorised evaluation.
 
-    K: np.ndarray  # (T, n) harmonics
-    QP: np.ndarray  # (T, n) prismatic-q exponents
-    QD: np.ndarray  # (T, n) q̇ exponents
+    cos/sin are computed once per distinct harmonic k, q̇ and prismatic-q monomials once per
+    distinct exponent vector; states are processed in chunks to bound memory.
+    """
+
+    K: np.ndarray  # (Kd, n) distinct harmonics
+    QP: np.ndarray  # (Pd, n) distinct prismatic-q exponent vectors
+    QD: np.ndarray  # (Dd, n) distinct q̇ exponent vectors
+    kidx: np.ndarray  # (T,) term → row of K
+    pidx: np.ndarray  # (T,) term → row of QP
+    didx: np.ndarray  # (T,) term → row of QD
     A: np.ndarray  # (T,) cos coefficients
     B: np.ndarray  # (T,) sin coefficients
-    owner: np.ndarray  # (T,) index of the component each term belongs to
-    count: int  # number of components
-    assignment: np.ndarray  # (T, count): 1 where a term belongs to a component
+    count: int  # number of sums (output columns)
+    assignment: np.ndarray  # (T, count): 1 where a term belongs to a sum
+    prismatic: np.ndarray  # (n,) True for prismatic joints
+
+    CHUNK_ELEMENTS = 8_000_000
+    COMPILED_FROM = 512  # states; below this the numpy path is faster than a compiled call
 
     def evaluate(self, q: np.ndarray, qd: np.ndarray | None = None) -> np.ndarray:
         """Values (P, count) at states q (P, n) and q̇ (P, n)."""
-        phase = q @ self.K.T
-        value = np.cos(phase) * self.A + np.sin(phase) * self.B
-        if self.QP.any():
-            value = value * np.prod(q[:, None, :] ** self.QP[None, :, :], axis=2)
-        if qd is not None and self.QD.any():
-            value = value * np.prod(qd[:, None, :] ** self.QD[None, :, :], axis=2)
-        return value @ self.assignment
+        q = np.asarray(q, dtype=float)
+        points = q.shape[0]
+        out = np.zeros((points, self.count))
+        terms = self.A.size
+        if terms == 0:
+            return out
+        if points >= self.COMPILED_FROM:
+            from fswgen.fasteval import evaluate_arrays
+
+            return evaluate_arrays(self, q, qd, self.prismatic)
+        step = max(1, self.CHUNK_ELEMENTS // max(terms, self.K.shape[0]))
+        for start in range(0, points, step):
+            qc = q[start : start + step]
+            phase = qc @ self.K.T
+            value = np.cos(phase)[:, self.kidx] * self.A + np.sin(phase)[:, self.kidx] * self.B
+            if self.QP.any():
+                value *= np.prod(qc[:, None, :] ** self.QP[None, :, :], axis=2)[:, self.pidx]
+            if qd is not None and self.QD.any():
+                qdc = np.asarray(qd, dtype=float)[start : start + step]
+                value *= np.prod(qdc[:, None, :] ** self.QD[None, :, :], axis=2)[:, self.didx]
+            out[start : start + step] = value @ self.assignment
+        return out
 
 
 def coefficient_value(poly, values: np.ndarray) -> float:
@@ -74,18 +99,29 @@ def term_arrays(model: SymbolicModel, names: list[str], values: np.ndarray | Non
 def arrays_of_terms(
     groups: list[tuple[Term, ...] | list[Term]], n: int, model: SymbolicModel, values: np.ndarray | None = None
 ) -> TermArrays:
-    """Stacked numeric terms of several sums (one output column per group)."""
+    """Stacked numeric terms of several sums (one output column per group); zero terms dropped."""
     vals = generator_values(model) if values is None else values
-    rows: list[tuple[Term, int]] = [(t, c) for c, terms in enumerate(groups) for t in terms]
-    K = np.array([t.k for t, _ in rows], dtype=float).reshape(-1, n)
-    QP = np.array([t.qp for t, _ in rows], dtype=float).reshape(-1, n)
-    QD = np.array([t.qd for t, _ in rows], dtype=float).reshape(-1, n)
-    A = np.array([coefficient_value(t.cos, vals) for t, _ in rows])
-    B = np.array([coefficient_value(t.sin, vals) for t, _ in rows])
-    owner = np.array([c for _, c in rows], dtype=int)
+    rows = []
+    for c, terms in enumerate(groups):
+        for t in terms:
+            a, b = coefficient_value(t.cos, vals), coefficient_value(t.sin, vals)
+            if a != 0.0 or b != 0.0:
+                rows.append((t, c, a, b))
+
+    def distinct(vectors: list[tuple[int, ...]]) -> tuple[np.ndarray, np.ndarray]:
+        table: dict[tuple[int, ...], int] = {}
+        index = np.array([table.setdefault(v, len(table)) for v in vectors], dtype=int)
+        return np.array(list(table) or [(0,) * n], dtype=float).reshape(-1, n), index
+
+    K, kidx = distinct([t.k for t, *_ in rows])
+    QP, pidx = distinct([t.qp for t, *_ in rows])
+    QD, didx = distinct([t.qd for t, *_ in rows])
+    A = np.array([a for *_, a, _ in rows])
+    B = np.array([b for *_, b in rows])
     S = np.zeros((len(rows), len(groups)))
-    S[np.arange(len(rows)), owner] = 1.0
-    return TermArrays(K, QP, QD, A, B, owner, len(groups), S)
+    S[np.arange(len(rows)), [c for _, c, *_ in rows]] = 1.0
+    prismatic = np.array([j in model.table.prismatic for j in range(1, n + 1)])
+    return TermArrays(K, QP, QD, kidx, pidx, didx, A, B, len(groups), S, prismatic)
 
 
 class NumericModel:

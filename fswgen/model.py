@@ -43,6 +43,7 @@ class Component:
     terms: tuple[Term, ...]
     expanded: int  # monomials of the expanded sum-of-products form, in base parameters
     compressed: int  # terms after step 1 (conventions.md)
+    expanded_form: PolyElement | None = None  # that form itself (c_j, s_j, q_j, qd_j and parameters)
 
 
 @dataclass(frozen=True)
@@ -105,23 +106,25 @@ def derive_model(robot: Robot) -> SymbolicModel:
     removed_idx = [table.index(p) for p in removed]
     qd_idx = [table.index(f"qd{j}") for j in range(1, n + 1)]
 
-    def expanded(poly: PolyElement, gravity_only: bool = False) -> int:
-        count = 0
-        for m in poly:
+    def expanded(poly: PolyElement, gravity_only: bool = False) -> PolyElement:
+        kept = {}
+        for m, c in poly.items():
             if any(m[i] for i in removed_idx):
                 continue
             if gravity_only and any(m[i] for i in qd_idx):
                 continue
-            count += 1
-        return count
+            kept[m] = c
+        return table.ring.from_dict(kept) if kept else table.ring(0)
 
     components: dict[str, Component] = {}
     for name in polys:
         terms = _sorted_terms(final[name])
-        components[name] = Component(name, terms, expanded(polys[name]), _compressed(terms))
+        form = expanded(polys[name])
+        components[name] = Component(name, terms, len(form), _compressed(terms), form)
     for i in range(1, n + 1):
         g_terms = tuple(t for t in components[f"H{i}"].terms if not any(t.qd))
-        components[f"G{i}"] = Component(f"G{i}", g_terms, expanded(H[i - 1], True), _compressed(g_terms))
+        form = expanded(H[i - 1], True)
+        components[f"G{i}"] = Component(f"G{i}", g_terms, len(form), _compressed(g_terms), form)
     ordered = {name: components[name] for name in component_names(n)}
     return SymbolicModel(robot, table, base, ordered)
 
@@ -250,6 +253,8 @@ def model_to_json(model: SymbolicModel) -> dict:
             entry["sin"] = format_polynomial(t.sin, names)
             terms.append(entry)
         components[name] = {"counts": {"expanded": comp.expanded, "compressed": comp.compressed}, "terms": terms}
+        if comp.expanded_form is not None:
+            components[name]["expanded"] = format_polynomial(comp.expanded_form, names)
     geometry = {k: model.table.values[k] for k in model.table.geometry}
     return {
         "format": FORMAT,
@@ -298,7 +303,10 @@ def model_from_json(data: dict, robot: Robot) -> SymbolicModel:
                 )
             )
         counts = entry["counts"]
-        components[name] = Component(name, tuple(terms), counts["expanded"], counts["compressed"])
+        form = parse_polynomial(entry["expanded"], table.ring, index) if "expanded" in entry else None
+        components[name] = Component(
+            name, tuple(terms), counts.get("expanded", 0), counts.get("compressed", len(terms)), form
+        )
     return SymbolicModel(robot, table, base, components)
 
 

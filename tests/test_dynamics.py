@@ -331,22 +331,21 @@ def test_model_json_round_trip_is_exact_and_deterministic(models, numeric, name)
             assert free <= allowed
 
 
-def test_term_arrays_follow_the_term_definition(models):
-    """A term's value is (cos·cos(k·q) + sin·sin(k·q))·Π qd^e (model.json definition)."""
+@pytest.mark.parametrize("component", ["M21", "H6"])
+def test_evaluation_follows_the_term_definition(models, component):
+    """A term's value is (cos·cos(k·q) + sin·sin(k·q))·Π qd^e (model.json), read from the strings."""
     model = models["kr500_2mt"]
-    arrays = term_arrays(model, ["H2"])
     values = generator_values(model)
-    q, qd = random_states(model.robot, 1, 4)[0], random_rates(model.robot, 1, 5)[0]
-    total = 0.0
     names = coefficient_symbols(model)
     subs = {sp.Symbol(names[i]): values[i] for i in range(len(names))}
-    for t in model.components["H2"].terms[:40]:
-        a = float(sp.sympify(format_polynomial(t.cos, names)).subs(subs))
-        b = float(sp.sympify(format_polynomial(t.sin, names)).subs(subs))
-        total += (a * np.cos(np.dot(t.k, q)) + b * np.sin(np.dot(t.k, q))) * np.prod(qd ** np.array(t.qd))
-    partial = arrays.A[:40] * np.cos(arrays.K[:40] @ q) + arrays.B[:40] * np.sin(arrays.K[:40] @ q)
-    partial = partial * np.prod(qd ** arrays.QD[:40], axis=1)
-    assert partial.sum() == pytest.approx(total, rel=1e-12)
+    arrays = term_arrays(model, [component])
+    for q, qd in zip(random_states(model.robot, 2, 4), random_rates(model.robot, 2, 5), strict=True):
+        total = 0.0
+        for t in model_to_json(model)["components"][component]["terms"]:
+            a = float(sp.sympify(t["cos"]).xreplace(subs))
+            b = float(sp.sympify(t["sin"]).xreplace(subs))
+            total += (a * np.cos(np.dot(t["k"], q)) + b * np.sin(np.dot(t["k"], q))) * np.prod(qd ** np.array(t["qd"]))
+        assert arrays.evaluate(q[None], qd[None])[0, 0] == pytest.approx(total, rel=1e-12, abs=1e-12)
 
 
 def test_external_wrench_torque_matches_pinocchio_local_jacobian(robots):

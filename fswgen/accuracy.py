@@ -1,0 +1,75 @@
+"""Error analysis of a simplified model (thesis §3.5, eq. 3.41–3.45).
+
+Per component: e_RMS(Ms_ij) = RMS(Ms_ij − M_ij) / RMS(M_ij) (eq. 3.41; 3.42 for H, likewise
+for T) and the maximum absolute error. Global (eq. 3.43–3.44):
+e_RMS(Ms) = sqrt(mean_ij RMS(Ms_ij − M_ij)²) / sqrt(mean_ij RMS(M_ij)²) over all n² entries of
+M (n entries of H, of T). T = M q̈ + H + Ffr (eq. 3.45), and Ts the same with Ms, Hs, and the
+products removed by kw. Errors are fractions (0.01 = 1 %).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fswgen.evaluate import NumericModel
+from fswgen.simplify.steps import Simplification
+
+
+@dataclass(frozen=True)
+class ErrorReport:
+    """Errors on one set of states (random in the box, or a trajectory)."""
+
+    points: int
+    component_rms: dict[str, float]  # M11.., H1.., T1..
+    component_max: dict[str, float]
+    global_rms: dict[str, float]  # "M", "H", "T"
+
+
+def _ratio(num: float, den: float) -> float:
+    if den == 0.0:
+        return 0.0 if num == 0.0 else float("inf")
+    return num / den
+
+
+def rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
+    return np.sqrt(np.mean(np.square(x), axis=axis))
+
+
+class ModelPair:
+    """The full (numerically non-zero compressed) and the simplified model, ready to evaluate."""
+
+    def __init__(self, result: Simplification) -> None:
+        self.result = result
+        self.full = NumericModel(result.original)
+        self.simplified = NumericModel(result.simplified)
+        n = result.original.n
+        self.kw_mask = np.ones((n, n))
+        for k, cols in result.kw_removed.items():
+            self.kw_mask[k, list(cols)] = 0.0
+
+    def errors(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> ErrorReport:
+        n = self.full.n
+        M, Ms = self.full.inertia_matrix(q), self.simplified.inertia_matrix(q)
+        H, Hs = self.full.bias(q, qd), self.simplified.bias(q, qd)
+        friction = self.full.friction(qd)
+        T = np.einsum("pij,pj->pi", M, qdd) + H + friction
+        Ts = np.einsum("pij,pj->pi", Ms * self.kw_mask, qdd) + Hs + friction
+        comp_rms: dict[str, float] = {}
+        comp_max: dict[str, float] = {}
+        glob: dict[str, float] = {}
+        rm_full, rm_diff = rms(M), rms(Ms - M)
+        for i in range(n):
+            for j in range(i + 1):
+                name = f"M{i + 1}{j + 1}"
+                comp_rms[name] = _ratio(float(rm_diff[i, j]), float(rm_full[i, j]))
+                comp_max[name] = float(np.max(np.abs(Ms[:, i, j] - M[:, i, j])))
+        glob["M"] = _ratio(float(np.sqrt(np.mean(rm_diff**2))), float(np.sqrt(np.mean(rm_full**2))))
+        for key, full, simp in (("H", H, Hs), ("T", T, Ts)):
+            r_full, r_diff = rms(full), rms(simp - full)
+            for i in range(n):
+                comp_rms[f"{key}{i + 1}"] = _ratio(float(r_diff[i]), float(r_full[i]))
+                comp_max[f"{key}{i + 1}"] = float(np.max(np.abs(simp[:, i] - full[:, i])))
+            glob[key] = _ratio(float(np.sqrt(np.mean(r_diff**2))), float(np.sqrt(np.mean(r_full**2))))
+        return ErrorReport(q.shape[0], comp_rms, comp_max, glob)

@@ -1,0 +1,134 @@
+"""RMS error budgets for CI: ``fswgen check --budget BUDGET.yaml``.
+
+Format (fractions, 0.05 = 5 %)::
+
+    global: {M: 0.05, H: 0.05, T: 0.05}
+    components: {M41: 0.15, H2: 0.1}
+    trajectories: {path/to/linear.csv: {global: {T: 0.03}, components: {T1: 0.05}}}
+    settings: {kt: 0.05, kp: 0.01, kw: 0.0, norm: max}     # optional
+
+Violations are listed with their figures; exit 1 when any, 0 when none, 2 on bad input.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fswgen.accuracy import ErrorReport
+from fswgen.errors import FswgenError
+from fswgen.expressions import closest
+
+GLOBAL_KEYS = ("M", "H", "T")
+SETTING_KEYS = ("kt", "kp", "kw", "norm")
+
+
+@dataclass(frozen=True)
+class Budget:
+    path: str
+    global_limits: dict[str, float] = field(default_factory=dict)
+    components: dict[str, float] = field(default_factory=dict)
+    trajectories: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict)
+
+
+def _fail(path: str, where: str, what: str) -> FswgenError:
+    return FswgenError(f"{path}: {where}: {what}")
+
+
+def _limit(path: str, where: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) or value < 0:
+        raise _fail(path, where, f"expected a non-negative number (a fraction: 0.05 = 5 %), got {value!r}")
+    return float(value)
+
+
+def _mapping(path: str, where: str, value: Any) -> dict:
+    if not isinstance(value, dict):
+        raise _fail(path, where, "expected a mapping")
+    return value
+
+
+def _limits(path: str, where: str, raw: Any, valid: list[str]) -> dict[str, float]:
+    out = {}
+    for key, value in _mapping(path, where, raw).items():
+        if str(key) not in valid:
+            raise _fail(
+                path,
+                f"{where}.{key}",
+                f"unknown {'quantity' if where.endswith('global') else 'component'} '{key}'{closest(str(key), valid)}",
+            )
+        out[str(key)] = _limit(path, f"{where}.{key}", value)
+    return out
+
+
+def load_budget(path: str | Path, component_names: list[str]) -> Budget:
+    shown = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FswgenError(f"{shown}: no such file") from None
+    except OSError as exc:
+        raise FswgenError(f"{shown}: cannot read: {exc.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        line = exc.problem_mark.line + 1 if exc.problem_mark else "?"
+        raise FswgenError(f"{shown}: line {line}: YAML syntax error: {exc.problem}") from None
+    if data is None:
+        raise FswgenError(f"{shown}: empty budget file")
+    data = _mapping(shown, "top level", data)
+    valid_top = ["global", "components", "trajectories", "settings"]
+    for key in data:
+        if key not in valid_top:
+            raise _fail(shown, str(key), f"unknown key '{key}'{closest(str(key), valid_top)}")
+    globals_ = _limits(shown, "global", data.get("global", {}), list(GLOBAL_KEYS))
+    components = _limits(shown, "components", data.get("components", {}), component_names)
+    trajectories = {}
+    for name, entry in _mapping(shown, "trajectories", data.get("trajectories", {})).items():
+        where = f"trajectories.{name}"
+        entry = _mapping(shown, where, entry)
+        for key in entry:
+            if key not in ("global", "components"):
+                raise _fail(
+                    shown, f"{where}.{key}", f"unknown key '{key}'{closest(str(key), ['global', 'components'])}"
+                )
+        trajectories[str(name)] = {
+            "global": _limits(shown, f"{where}.global", entry.get("global", {}), list(GLOBAL_KEYS)),
+            "components": _limits(shown, f"{where}.components", entry.get("components", {}), component_names),
+        }
+    settings = {}
+    for key, value in _mapping(shown, "settings", data.get("settings", {})).items():
+        if key not in SETTING_KEYS:
+            raise _fail(shown, f"settings.{key}", f"unknown setting '{key}'{closest(str(key), list(SETTING_KEYS))}")
+        if key == "norm":
+            if value not in ("max", "sum", "rms"):
+                raise _fail(shown, "settings.norm", f"must be max, sum or rms, got {value!r}")
+            settings[key] = value
+        else:
+            settings[key] = _limit(shown, f"settings.{key}", value)
+    return Budget(shown, globals_, components, trajectories, settings)
+
+
+def violations(budget: Budget, errors: ErrorReport, trajectories: dict[str, ErrorReport]) -> list[str]:
+    """Every budget that does not hold, with its figure."""
+    out = []
+
+    def check(where: str, value: float, limit: float) -> None:
+        if not value <= limit:
+            out.append(f"{where}: RMS error {100 * value:.4g} % > budget {100 * limit:.4g} %")
+
+    for key, limit in budget.global_limits.items():
+        check(f"global {key}", errors.global_rms[key], limit)
+    for key, limit in budget.components.items():
+        check(key, errors.component_rms[key], limit)
+    for name, entry in budget.trajectories.items():
+        report = trajectories[name]
+        for key, limit in entry["global"].items():
+            check(f"{name}: global {key}", report.global_rms[key], limit)
+        for key, limit in entry["components"].items():
+            check(f"{name}: {key}", report.component_rms[key], limit)
+    return out
