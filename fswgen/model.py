@@ -307,7 +307,8 @@ def model_from_json(data: dict, robot: Robot) -> SymbolicModel:
         components[name] = Component(
             name, tuple(terms), counts.get("expanded", 0), counts.get("compressed", len(terms)), form
         )
-    return SymbolicModel(robot, table, base, components)
+    ordered = {name: components[name] for name in component_names(n) if name in components}
+    return SymbolicModel(robot, table, base, ordered)
 
 
 __all__ = [

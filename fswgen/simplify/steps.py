@@ -147,40 +147,38 @@ def sum_interval(x: iv.Interval) -> tuple[float, float]:
 
 
 def expanded_interval(component: Component, model: SymbolicModel, box: Box, values: np.ndarray) -> tuple[float, float]:
-    """Natural interval extension of the expanded sum-of-products form (the 'before' of step 1)."""
+    """Natural interval extension of the expanded sum-of-products form (the 'before' of step 1).
+
+    Each monomial's interval is its coefficient times the exact ranges of its powers of cos q_j,
+    sin q_j, q_j (prismatic) and q̇_j; vectorised over the monomials.
+    """
     poly = component.expanded_form
     if poly is None or not poly:
         return (0.0, 0.0)
     table = model.table
-    n = model.n
     ranges: dict[int, tuple[float, float]] = {}
-    for j in range(1, n + 1):
-        lo, hi = box.q[j - 1]
+    for j in range(1, model.n + 1):
+        lo, hi = (np.array(v) for v in box.q[j - 1])
         if j in table.revolute:
-            c = iv.cos((np.array(lo), np.array(hi)))
-            s = iv.sin((np.array(lo), np.array(hi)))
+            c, s = iv.cos((lo, hi)), iv.sin((lo, hi))
             ranges[table.index(f"c{j}")] = (float(c[0]), float(c[1]))
             ranges[table.index(f"s{j}")] = (float(s[0]), float(s[1]))
         else:
-            ranges[table.index(f"q{j}")] = (lo, hi)
-        ranges[table.index(f"qd{j}")] = tuple(box.qd[j - 1])
-    lo_total, hi_total = 0.0, 0.0
-    for monom, coeff in poly.items():
-        term = (np.array(1.0), np.array(1.0))
-        const = float(coeff)
-        for i, e in enumerate(monom):
-            if not e:
-                continue
-            if i in ranges:
-                r = ranges[i]
-                term = iv.mul(term, iv.power((np.array(r[0]), np.array(r[1])), e))
-            else:
-                const *= values[i] ** e
-        term = iv.scale(term, const)
-        lo_total += float(term[0])
-        hi_total += float(term[1])
-    eps = 1e-15 * (abs(lo_total) + abs(hi_total) + 1)
-    return (lo_total - eps, hi_total + eps)
+            ranges[table.index(f"q{j}")] = (float(lo), float(hi))
+        ranges[table.index(f"qd{j}")] = (float(box.qd[j - 1][0]), float(box.qd[j - 1][1]))
+    items = sorted(poly.items())  # a fixed order: same bits whether derived or read from model.json
+    monoms = np.array([m for m, _ in items], dtype=np.int64)
+    coeffs = np.array([float(c) for _, c in items])
+    state = sorted(ranges)
+    constants = [i for i in range(monoms.shape[1]) if i not in ranges]
+    scale = coeffs * np.prod(np.where(monoms[:, constants] > 0, values[constants] ** monoms[:, constants], 1.0), axis=1)
+    value = (np.ones(len(coeffs)), np.ones(len(coeffs)))
+    for i in state:
+        e = monoms[:, i]
+        if np.any(e):
+            lo, hi = ranges[i]
+            value = iv.mul(value, iv.power((np.full(len(e), lo), np.full(len(e), hi)), e))
+    return sum_interval(iv.scale(value, scale))
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,0 +1,339 @@
+"""Interval simplification: interval arithmetic, soundness, the steps, error analysis, budgets."""
+
+from __future__ import annotations
+
+import json
+
+import mpmath
+import numpy as np
+import pytest
+import sympy as sp
+import yaml
+
+from fswgen.accuracy import ModelPair
+from fswgen.cli import main
+from fswgen.evaluate import NumericModel, arrays_of_terms, generator_values
+from fswgen.simplify import intervals as iv
+from fswgen.simplify.box import box_from_limits, box_from_trajectories
+from fswgen.simplify.steps import Settings, UnitIntervals, _units_of, simplify, units_interval
+from fswgen.trajectory import Trajectory, read_trajectory, trajectory_csv
+
+# ---- intervals against mpmath.iv ------------------------------------------------------------
+
+
+def _random_intervals(count: int, seed: int):
+    rng = np.random.default_rng(seed)
+    centre = rng.uniform(-20, 20, count)
+    width = np.concatenate([rng.uniform(0, 0.5, count // 2), rng.uniform(0, 8, count - count // 2)])
+    return centre - width / 2, centre + width / 2
+
+
+@pytest.mark.parametrize("function", ["cos", "sin"])
+def test_trig_ranges_enclose_and_match_mpmath(function):
+    lo, hi = _random_intervals(400, 1)
+    ours = getattr(iv, function)((lo, hi))
+    for a, b, olo, ohi in zip(lo, hi, ours[0], ours[1], strict=True):
+        ref = getattr(mpmath.iv, function)(mpmath.iv.mpf([a, b]))
+        assert olo <= float(ref.a) + 1e-15 and ohi >= float(ref.b) - 1e-15  # encloses the true range
+        assert olo >= float(ref.a) - 1e-14 and ohi <= float(ref.b) + 1e-14  # and is tight
+
+
+def test_trig_range_of_wide_and_degenerate_intervals():
+    lo, hi = iv.cos((np.array([0.0, 1.0, -10.0]), np.array([2 * np.pi, 1.0, 10.0])))
+    assert lo[0] == -1 and hi[0] == 1 and lo[2] == -1 and hi[2] == 1
+    assert lo[1] <= np.cos(1.0) <= hi[1] and hi[1] - lo[1] < 1e-15
+
+
+def test_power_and_mul_enclose_mpmath():
+    lo, hi = _random_intervals(200, 2)
+    lo2, hi2 = _random_intervals(200, 3)
+    for e in (0, 1, 2, 3, 4):
+        p = iv.power((lo / 10, hi / 10), np.full(lo.size, e))
+        for a, b, plo, phi in zip(lo / 10, hi / 10, p[0], p[1], strict=True):
+            ref = mpmath.iv.mpf([a, b]) ** e
+            assert plo <= float(ref.a) and phi >= float(ref.b)
+            assert plo >= float(ref.a) - 1e-12 * (1 + abs(float(ref.a))) and phi <= float(ref.b) + 1e-12 * (
+                1 + abs(float(ref.b))
+            )
+    m = iv.mul((lo, hi), (lo2, hi2))
+    for i in range(lo.size):
+        ref = mpmath.iv.mpf([lo[i], hi[i]]) * mpmath.iv.mpf([lo2[i], hi2[i]])
+        assert m[0][i] <= float(ref.a) and m[1][i] >= float(ref.b)
+
+
+def test_even_powers_are_exact_not_dependent():
+    lo, hi = iv.power((np.array([-2.0]), np.array([1.0])), np.array([2]))
+    assert lo[0] == 0.0 and 4.0 <= hi[0] < 4.0 + 1e-14  # [x]·[x] would give [-2, 4]
+
+
+# ---- soundness of the intervals of terms and components ------------------------------------
+
+
+@pytest.fixture(scope="module")
+def kr500_result(models):
+    model = models["kr500_2mt"]
+    return simplify(model, box_from_limits(model.robot), Settings(0.05, 0.01, 0.0, "max"))
+
+
+def test_every_term_and_component_lies_in_its_interval(models, kr500_result):
+    model = models["kr500_2mt"]
+    box = kr500_result.box
+    Q, QD, _ = box.sample(3000, 7)
+    values = generator_values(model)
+    box_iv = UnitIntervals(box)
+    numeric = NumericModel(model)
+    M, H = numeric.inertia_matrix(Q), numeric.bias(Q, QD)
+    for name, comp in model.components.items():
+        if name.startswith("G"):
+            continue
+        units = _units_of(comp)
+        lo, hi = units_interval(units, box_iv, values, model.n)
+        terms = arrays_of_terms([[t] for t in comp.terms], model.n, model).evaluate(Q[:600], QD[:600])
+        assert np.all(terms >= lo) and np.all(terms <= hi), name
+        i = int(name[1]) - 1
+        value = M[:, i, int(name[2]) - 1] if name[0] == "M" else H[:, i]
+        for stage in ("expanded", "compressed"):
+            low, high = kr500_result.steps[name].intervals[stage]
+            assert np.all(value >= low) and np.all(value <= high), (name, stage)
+    simplified = NumericModel(kr500_result.simplified)
+    Ms, Hs = simplified.inertia_matrix(Q), simplified.bias(Q, QD)
+    for name, s in kr500_result.steps.items():
+        if name.startswith("G"):
+            continue
+        i = int(name[1]) - 1
+        value = Ms[:, i, int(name[2]) - 1] if name[0] == "M" else Hs[:, i]
+        low, high = s.intervals["simplified"]
+        assert np.all(value >= low) and np.all(value <= high), name
+
+
+def test_step_1_compresses_the_interval_of_m44(kr500_result):
+    s = kr500_result.steps["M44"]
+    e, c = s.intervals["expanded"], s.intervals["compressed"]
+    assert e[0] < c[0] and c[1] < e[1]  # thesis: [-8.858, 306.27] -> [76.007, 195.34] for its parameters
+
+
+# ---- the steps -------------------------------------------------------------------------------
+
+
+def test_kt_kp_zero_gives_zero_error_and_step_1_changes_no_value(models):
+    model = models["kr500_2mt"]
+    box = box_from_limits(model.robot)
+    result = simplify(model, box, Settings(0.0, 0.0, 0.0, "max"))
+    errors = ModelPair(result).errors(*box.sample(5000, 3))
+    assert max(errors.global_rms.values()) < 1e-13
+    assert max(errors.component_max.values()) < 1e-9
+    for name, s in result.steps.items():
+        assert s.compressed == s.pruned == s.simplified, name
+
+
+@pytest.mark.parametrize("name", ["kr500_2mt", "puma560", "scara_rrpr"])
+def test_larger_kt_never_keeps_more_terms(models, name):
+    model = models[name]
+    box = box_from_limits(model.robot)
+    previous = None
+    for kt in (0.0, 0.01, 0.03, 0.05, 0.1, 0.15):
+        result = simplify(model, box, Settings(kt, 0.01, 0.0, "max"))
+        pruned = {c: s.pruned for c, s in result.steps.items()}
+        if previous is not None:
+            assert all(pruned[c] <= previous[c] for c in pruned), kt
+        previous = pruned
+
+
+@pytest.mark.parametrize("norm", ["max", "sum", "rms"])
+def test_norms_order_the_thresholds(models, norm):
+    model = models["puma560"]
+    result = simplify(model, box_from_limits(model.robot), Settings(0.05, 0.01, 0.0, norm))
+    assert all(s.pruned <= s.compressed for s in result.steps.values())
+
+
+def test_kr500_targets_at_kt_5_kp_1(kr500_result):
+    errors = ModelPair(kr500_result).errors(*kr500_result.box.sample(20000, 0))
+    assert errors.global_rms["M"] <= 0.05 and errors.global_rms["H"] <= 0.05
+    from fswgen.report import totals
+
+    t = totals(kr500_result)
+    assert t["M"]["removed_fraction"] >= 0.56  # at least what step 2 alone does on M
+    assert t["M"]["compressed"] == 269 and t["M"]["symbolic"] == 988
+
+
+def test_kw_removes_small_products_from_the_torque_only(models):
+    model = models["kr500_2mt"]
+    box = box_from_limits(model.robot)
+    result = simplify(model, box, Settings(0.05, 0.01, 0.05, "max"))
+    assert result.kw_removed  # some M_ki qdd_i are below 5 % of their row's largest
+    pair = ModelPair(result)
+    plain = ModelPair(simplify(model, box, Settings(0.05, 0.01, 0.0, "max")))
+    states = box.sample(2000, 1)
+    with_kw, without = pair.errors(*states), plain.errors(*states)
+    assert with_kw.global_rms["M"] == without.global_rms["M"]
+    assert with_kw.global_rms["T"] != without.global_rms["T"]
+
+
+def test_negligible_parameters_cost_no_more_than_reported(models, kr500_result):
+    model = models["kr500_2mt"]
+    assert kr500_result.negligible
+    errors = ModelPair(kr500_result).errors(*kr500_result.box.sample(20000, 0))
+    values = generator_values(model)
+    for name in kr500_result.negligible:
+        symbol = next(p.symbol for p in model.base.parameters if p.name == name)
+        values[model.table.index(symbol)] = 0.0
+    full, zeroed = NumericModel(model), NumericModel(model, values)
+    Q, QD, _ = kr500_result.box.sample(20000, 0)
+    for key, f, z in (
+        ("M", full.inertia_matrix(Q), zeroed.inertia_matrix(Q)),
+        ("H", full.bias(Q, QD), zeroed.bias(Q, QD)),
+    ):
+        rms_diff = np.sqrt(np.mean((z - f) ** 2, axis=0))
+        rms_full = np.sqrt(np.mean(f**2, axis=0))
+        change = np.sqrt(np.mean(rms_diff**2)) / np.sqrt(np.mean(rms_full**2))
+        assert change <= errors.global_rms[key] + 1e-12
+
+
+# ---- reports, recomputed from the files ------------------------------------------------------
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+def _evaluate_component_strings(doc, name, Q, QD, names_values):
+    comp = doc["components"][name]
+    total = np.zeros(Q.shape[0])
+    for t in comp["terms"]:
+        a = float(sp.sympify(t["cos"]).xreplace(names_values))
+        b = float(sp.sympify(t["sin"]).xreplace(names_values))
+        phase = Q @ np.array(t["k"], dtype=float)
+        total += (a * np.cos(phase) + b * np.sin(phase)) * np.prod(QD ** np.array(t["qd"]), axis=1)
+    return total
+
+
+def test_reported_rms_equals_a_recomputation_from_the_files(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, out, _ = run(
+        ["simplify", "-r", str(_scara()), "--points", "3000", "--seed", "5", "--json", "report.json", "--quiet"], capsys
+    )
+    assert code == 0, out
+    report = json.loads((tmp_path / "report.json").read_text())
+    model = json.loads((tmp_path / "generated/scara_rrpr/model.json").read_text())
+    simplified = json.loads((tmp_path / "generated/scara_rrpr/simplified.json").read_text())
+    assert report["format"] == "fswgen-report/1" and simplified["settings"]["kt"] == 0.05
+    values = {sp.Symbol(k): v["value"] for k, v in model["parameters"]["base"].items()}
+    values.update({sp.Symbol(k): v for k, v in model["parameters"]["geometry"].items()})
+    values.update({sp.Symbol(k): v for k, v in model["parameters"]["gravity"].items()})
+    box = report["settings"]["box"]
+    rng = np.random.default_rng(5)  # documented sampling: q, then qd, then qdd, uniform in the box
+    Q = rng.uniform([b[0] for b in box["q"]], [b[1] for b in box["q"]], size=(3000, 4))
+    QD = rng.uniform([b[0] for b in box["qd"]], [b[1] for b in box["qd"]], size=(3000, 4))
+    diffs, fulls = [], []
+    for i in range(1, 5):
+        for j in range(1, 5):
+            name = f"M{max(i, j)}{min(i, j)}"
+            f = _evaluate_component_strings(model, name, Q, QD, values)
+            s = _evaluate_component_strings(simplified, name, Q, QD, values)
+            diffs.append(np.sqrt(np.mean((s - f) ** 2)))
+            fulls.append(np.sqrt(np.mean(f**2)))
+            if i >= j:
+                expected = 0.0 if fulls[-1] == 0 else diffs[-1] / fulls[-1]
+                assert report["components"][name]["rms_error"] == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    global_m = np.sqrt(np.mean(np.square(diffs))) / np.sqrt(np.mean(np.square(fulls)))
+    assert report["global_rms_error"]["M"] == pytest.approx(global_m, rel=1e-9, abs=1e-12)
+    h_diff, h_full = [], []
+    for i in range(1, 5):
+        f = _evaluate_component_strings(model, f"H{i}", Q, QD, values)
+        s = _evaluate_component_strings(simplified, f"H{i}", Q, QD, values)
+        h_diff.append(np.sqrt(np.mean((s - f) ** 2)))
+        h_full.append(np.sqrt(np.mean(f**2)))
+    global_h = np.sqrt(np.mean(np.square(h_diff))) / np.sqrt(np.mean(np.square(h_full)))
+    assert report["global_rms_error"]["H"] == pytest.approx(global_h, rel=1e-9, abs=1e-12)
+
+
+def _scara():
+    from fswgen.robot import bundled_robot_path
+
+    return bundled_robot_path("scara_rrpr")
+
+
+def test_simplify_outputs_are_deterministic(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    outputs = []
+    for _ in range(2):
+        run(
+            ["simplify", "-r", str(_scara()), "--points", "2000", "--json", "r.json", "--markdown", "r.md", "--quiet"],
+            capsys,
+        )
+        outputs.append(
+            [(tmp_path / f).read_bytes() for f in ("r.json", "r.md", "generated/scara_rrpr/simplified.json")]
+        )
+    assert outputs[0] == outputs[1]
+
+
+# ---- budgets ---------------------------------------------------------------------------------
+
+
+def test_budget_exit_codes(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    good = tmp_path / "good.yaml"
+    good.write_text(yaml.safe_dump({"global": {"M": 0.5, "H": 0.5, "T": 0.5}, "components": {"M21": 0.9}}))
+    code, out, _ = run(["check", "-r", str(_scara()), "--budget", str(good), "--points", "2000", "--quiet"], capsys)
+    assert code == 0 and "all budgets hold" in out
+    tight = tmp_path / "tight.yaml"
+    tight.write_text(yaml.safe_dump({"global": {"H": 1e-9, "T": 1e-9}, "settings": {"kt": 0.2}}))
+    code, out, _ = run(["check", "-r", str(_scara()), "--budget", str(tight), "--points", "2000", "--quiet"], capsys)
+    assert code == 1
+    assert "VIOLATION global H" in out and "VIOLATION global T" in out and "kt 0.2" in out
+    for text, words in [
+        ("global: {X: 0.1}", "unknown quantity 'X'"),
+        ("components: {M77: 0.1}", "unknown component"),
+        ("global: {M: -1}", "non-negative"),
+        ("settingz: {}", "did you mean 'settings'"),
+        ("global: [", "YAML syntax error"),
+    ]:
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text)
+        code, _, err = run(["check", "-r", str(_scara()), "--budget", str(bad), "--quiet"], capsys)
+        assert code == 2 and words in err and len(err.strip().splitlines()) == 1, text
+
+
+def test_budget_along_a_trajectory(tmp_path, capsys, monkeypatch, robots):
+    monkeypatch.chdir(tmp_path)
+    robot = robots["scara_rrpr"]
+    t = np.linspace(0, 2, 101)
+    q = np.column_stack([np.sin(t), 0.5 * np.cos(t), -0.1 - 0.05 * np.sin(2 * t), t])
+    qd = np.column_stack([np.cos(t), -0.5 * np.sin(t), -0.1 * np.cos(2 * t), np.ones_like(t)])
+    qdd = np.column_stack([-np.sin(t), -0.5 * np.cos(t), 0.2 * np.sin(2 * t), np.zeros_like(t)])
+    (tmp_path / "traj.csv").write_text(trajectory_csv(Trajectory("traj", t, q, qd, qdd)))
+    budget = tmp_path / "b.yaml"
+    budget.write_text(yaml.safe_dump({"trajectories": {"traj.csv": {"global": {"T": 0.5}}}}))
+    code, out, _ = run(["check", "-r", str(_scara()), "--budget", str(budget), "--points", "1000", "--quiet"], capsys)
+    assert code == 0, out
+    read = read_trajectory(tmp_path / "traj.csv", 4)
+    np.testing.assert_array_equal(read.q, q)
+    box = box_from_trajectories(robot, [read], margin=0.1)
+    width = q.max(axis=0) - q.min(axis=0)
+    np.testing.assert_allclose(box.q[:, 0], q.min(axis=0) - 0.1 * width)
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("t,q1\n0,1\n", "bad header"),
+        (
+            "t,q1,q2,q3,q4,qd1,qd2,qd3,qd4,qdd1,qdd2,qdd3,qdd4\n0,1,2,3,4,5,6,7,8,9,10,11,x\n1" + ",0" * 12 + "\n",
+            "line 2",
+        ),
+        (
+            "t,q1,q2,q3,q4,qd1,qd2,qd3,qd4,qdd1,qdd2,qdd3,qdd4\n0" + ",0" * 12 + "\n0" + ",0" * 12 + "\n",
+            "time must increase",
+        ),
+    ],
+)
+def test_bad_trajectory_files(tmp_path, text, words):
+    path = tmp_path / "t.csv"
+    path.write_text(text)
+    from fswgen.errors import FswgenError
+
+    with pytest.raises(FswgenError, match=words):
+        read_trajectory(path, 4)
