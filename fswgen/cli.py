@@ -550,6 +550,60 @@ def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, point
     click.echo(f"all budgets hold ({budget.path})")
 
 
+@cli.command()
+@click.argument("kind", type=click.Choice(["identification", "linear", "circular"]))
+@_robot_option
+@click.option(
+    "--out",
+    "out_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="CSV file to write (t,q1..qn,qd1..qdn,qdd1..qddn).",
+)
+@click.option(
+    "--duration",
+    type=click.FloatRange(min=0.012, min_open=False),
+    default=None,
+    help="Seconds (default: 15 identification, 20 linear, 40 circular).",
+)
+@click.option("--start", "start_text", default=None, help="Linear seam start x,y,z (m). Default 1.95,0,0.9.")
+@click.option("--centre", "centre_text", default=None, help="Circle centre x,y,z (m). Default 2.0,0,0.9.")
+@click.option(
+    "--radius", type=click.FloatRange(min=0, min_open=True), default=0.15, show_default=True, help="Circle radius (m)."
+)
+@click.option(
+    "--speed",
+    type=click.FloatRange(min=0, min_open=True),
+    default=400.0,
+    show_default=True,
+    help="Linear seam speed (mm/min).",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Identification trajectory seed.")
+def trajectory(kind, robot_path, out_path, duration, start_text, centre_text, radius, speed, seed) -> None:
+    """The thesis' test trajectories at the 12 ms cycle: identification, linear or circular seam."""
+    from fswgen.paths import SeamSettings, circular_seam, identification_trajectory, linear_seam
+    from fswgen.trajectory import trajectory_csv
+
+    robot = _load(robot_path)
+    defaults = SeamSettings()
+    settings = SeamSettings(
+        start=tuple(_vector(start_text, "--start", 3)) if start_text else defaults.start,
+        centre=tuple(_vector(centre_text, "--centre", 3)) if centre_text else defaults.centre,
+        speed=speed / 60000.0,
+        radius=radius,
+        duration=duration,
+        near=defaults.near if robot.n == 6 else tuple(0.5 * (lo + hi) for lo, hi in robot.limits.q),
+    )
+    if kind == "identification":
+        traj = identification_trajectory(robot, duration or 15.0, seed=seed)
+    elif kind == "linear":
+        traj = linear_seam(robot, settings)
+    else:
+        traj = circular_seam(robot, settings)
+    atomic_write_text(out_path, trajectory_csv(traj))
+    click.echo(f"{kind} trajectory: {traj.t.size} samples over {traj.t[-1]:.3f} s -> {out_path}")
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: click's usage errors and fswgen errors become one line and exit code 2."""
     try:

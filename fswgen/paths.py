@@ -1,0 +1,144 @@
+"""The thesis' three test trajectories, sampled at the 12 ms robot cycle (thesis §3.5, Fig. 3.6,
+3.11, 3.17).
+
+- ``linear``: an FSW seam, the tool tip moving along +x at 400 mm/min for 20 s with constant
+  orientation (tool axis vertical, pointing down onto a horizontal workpiece).
+- ``circular``: a 40 s circle in a horizontal plane at constant orientation.
+- ``identification``: 15 s of exciting multi-joint motion (a finite Fourier series per joint,
+  the classical excitation for identification), over a large part of each joint range and within
+  the velocity and acceleration limits.
+
+The Cartesian seams go through the inverse models: q from the IGM (the closed form where it
+applies, nearest to the previous sample), q̇ = J⁻¹Ẋ (eq. 2.48) and q̈ = J⁻¹(Ẍ − J̇q̇) (eq. 2.49).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fswgen.errors import FswgenError
+from fswgen.inverse_geometry import inverse_geometric_model
+from fswgen.kinematics import inverse_kinematic_acceleration, inverse_kinematic_velocity
+from fswgen.robot import Robot
+from fswgen.trajectory import Trajectory
+
+CYCLE = 0.012  # s, the KUKA controller's interpolation cycle
+TOOL_DOWN = np.column_stack([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
+"""Tool frame orientation with z7 up (the tool points down) and x7 = −x0."""
+
+
+@dataclass(frozen=True)
+class SeamSettings:
+    start: tuple[float, float, float] = (1.95, 0.0, 0.9)  # m, tool tip at t = 0 (linear)
+    centre: tuple[float, float, float] = (2.0, 0.0, 0.9)  # m (circular)
+    speed: float = 0.4 / 60.0  # m/s (400 mm/min)
+    radius: float = 0.15  # m
+    duration: float | None = None  # s; default 20 (linear), 40 (circular), 15 (identification)
+    near: tuple[float, ...] = tuple(np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0]))
+
+
+def _times(duration: float) -> np.ndarray:
+    count = round(duration / CYCLE)
+    return np.arange(count + 1) * CYCLE
+
+
+def cartesian_trajectory(
+    robot: Robot, name: str, t: np.ndarray, position, velocity, acceleration, rotation: np.ndarray, near: np.ndarray
+) -> Trajectory:
+    """Joint trajectory of a tool path with constant orientation, through the IGM and eq. 2.48–2.49."""
+    q_prev = np.asarray(near, dtype=float)
+    Q, QD, QDD = [], [], []
+    for k, tk in enumerate(t):
+        T = np.eye(4)
+        T[:3, :3] = rotation
+        T[:3, 3] = position(tk)
+        chosen, _ = inverse_geometric_model(robot, T, near=q_prev)
+        q = np.array(chosen.q)
+        if k and np.max(np.abs(q - q_prev)) > 0.2:
+            raise FswgenError(f"{name}: the inverse geometric model jumps at t = {tk:.3f} s (branch change)")
+        twist = np.concatenate([velocity(tk), np.zeros(3)])
+        qd = inverse_kinematic_velocity(robot, q, twist)
+        qdd = inverse_kinematic_acceleration(robot, q, qd, np.concatenate([acceleration(tk), np.zeros(3)]))
+        Q.append(q)
+        QD.append(qd)
+        QDD.append(qdd)
+        q_prev = q
+    return Trajectory(name, t, np.array(Q), np.array(QD), np.array(QDD))
+
+
+def linear_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajectory:
+    """400 mm/min along +x for 20 s (Fig. 3.11)."""
+    duration = settings.duration or 20.0
+    p0 = np.array(settings.start)
+    v = np.array([settings.speed, 0.0, 0.0])
+    return cartesian_trajectory(
+        robot,
+        "linear",
+        _times(duration),
+        lambda t: p0 + v * t,
+        lambda t: v,
+        lambda t: np.zeros(3),
+        TOOL_DOWN,
+        np.array(settings.near),
+    )
+
+
+def circular_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajectory:
+    """One circle in a horizontal plane in 40 s (Fig. 3.17)."""
+    duration = settings.duration or 40.0
+    c, r = np.array(settings.centre), settings.radius
+    w = 2 * np.pi / duration
+
+    def position(t):
+        return c + r * np.array([np.cos(w * t), np.sin(w * t), 0.0])
+
+    def velocity(t):
+        return r * w * np.array([-np.sin(w * t), np.cos(w * t), 0.0])
+
+    def acceleration(t):
+        return -r * w * w * np.array([np.cos(w * t), np.sin(w * t), 0.0])
+
+    return cartesian_trajectory(
+        robot, "circular", _times(duration), position, velocity, acceleration, TOOL_DOWN, np.array(settings.near)
+    )
+
+
+def identification_trajectory(
+    robot: Robot, duration: float = 15.0, harmonics: int = 4, seed: int = 0, coverage: float = 0.7
+) -> Trajectory:
+    """Finite Fourier series per joint (period = duration), scaled into the limits (Fig. 3.6).
+
+    q_j(t) = c_j + Σ_l (a_jl sin(l ω t) + b_jl cos(l ω t)), ω = 2π/duration; each joint spans at most
+    ``coverage`` of its range (capped at ±π around the centre), then the amplitude is reduced until
+    |q̇| and |q̈| stay inside limits.qd and limits.qdd. Deterministic from the seed.
+    """
+    rng = np.random.default_rng(seed)
+    t = _times(duration)
+    w = 2 * np.pi / duration
+    n = robot.n
+    q, qd, qdd = (np.zeros((t.size, n)) for _ in range(3))
+    for j in range(n):
+        lo, hi = robot.limits.q[j]
+        centre = 0.5 * (lo + hi)
+        half = min(0.5 * coverage * (hi - lo), np.pi)
+        a = rng.normal(size=harmonics) / np.arange(1, harmonics + 1)
+        b = rng.normal(size=harmonics) / np.arange(1, harmonics + 1)
+        ls = np.arange(1, harmonics + 1)
+        s, c = np.sin(np.outer(t, ls * w)), np.cos(np.outer(t, ls * w))
+        shape = s @ a + c @ b
+        dshape = (c * (ls * w)) @ a - (s * (ls * w)) @ b
+        ddshape = -(s * (ls * w) ** 2) @ a - (c * (ls * w) ** 2) @ b
+        offset = shape.mean()
+        scale = half / max(np.max(np.abs(shape - offset)), 1e-12)
+        vmax = min(abs(v) for v in robot.limits.qd[j])
+        amax = min(abs(v) for v in robot.limits.qdd[j])
+        scale = min(scale, 0.95 * vmax / np.max(np.abs(dshape)), 0.95 * amax / np.max(np.abs(ddshape)))
+        q[:, j] = centre + scale * (shape - offset)
+        qd[:, j] = scale * dshape
+        qdd[:, j] = scale * ddshape
+    return Trajectory("identification", t, q, qd, qdd)
+
+
+KINDS = ("identification", "linear", "circular")
