@@ -490,8 +490,35 @@ def _run_simplification(
     default=None,
     help="Write a Markdown report here.",
 )
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write PNGs here: components along each trajectory, histogram of term-norm ratios.",
+)
+@click.option(
+    "--histogram",
+    "histogram_component",
+    default=None,
+    help="Component of the term-norm histogram (default M44, or M11 for robots with fewer joints).",
+)
 def simplify_command(
-    robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, json_path, markdown_path
+    robot_path,
+    kt,
+    kp,
+    kw,
+    norm,
+    trajectories,
+    margin,
+    points,
+    seed,
+    out,
+    quiet,
+    json_path,
+    markdown_path,
+    plots_dir,
+    histogram_component,
 ) -> None:
     """Interval simplification (steps 1-3, kw) with its error analysis -> generated/<robot>/simplified.json."""
     from fswgen.files import output_dir
@@ -506,11 +533,120 @@ def simplify_command(
         atomic_write_text(json_path, dump_json(report_json(result, errors, points, seed, trajs)))
     if markdown_path is not None:
         atomic_write_text(markdown_path, markdown_report(result, errors, trajs))
+    if plots_dir is not None:
+        _write_plots(robot, result, trajectories, plots_dir, histogram_component)
     click.echo(console_table(result, errors, trajs))
     click.echo(f"simplified model: {target}")
+    if plots_dir is not None:
+        click.echo(f"plots: {plots_dir}")
     for label, path in (("report", json_path), ("markdown report", markdown_path)):
         if path is not None:
             click.echo(f"{label}: {path}")
+
+
+def _write_plots(robot, result, trajectory_paths, plots_dir: Path, component: str | None) -> None:
+    from fswgen import plots
+    from fswgen.accuracy import ModelPair
+    from fswgen.files import atomic_write_bytes
+    from fswgen.trajectory import read_trajectory
+
+    name = component or ("M44" if robot.n >= 4 else "M11")
+    if name not in result.steps:
+        raise FswgenError(f"--histogram: no component '{name}' (e.g. M11, M21, H1)")
+    atomic_write_bytes(
+        plots_dir / f"histogram_{name}.png", plots.ratio_histogram(result.steps[name].ratios, name, result.settings.kt)
+    )
+    pair = ModelPair(result)
+    m_names = [c for c in ("M11", "M21", "M22", "M41") if c in result.steps]
+    for path in trajectory_paths:
+        traj = read_trajectory(path, robot.n)
+        stem = Path(path).stem
+        atomic_write_bytes(plots_dir / f"{stem}_M.png", plots.components_along(pair, traj, m_names))
+        atomic_write_bytes(
+            plots_dir / f"{stem}_T.png", plots.components_along(pair, traj, [f"T{i}" for i in range(1, robot.n + 1)])
+        )
+
+
+def _float_list(text: str, option: str) -> list[float]:
+    values = []
+    for part in text.split(","):
+        try:
+            values.append(_check_factor(option, float(part)))
+        except ValueError:
+            raise FswgenError(f"--{option}: '{part}' is not a number") from None
+    return values
+
+
+@cli.command()
+@_robot_option
+@click.option(
+    "--kt", "kt_text", default="0,0.01,0.03,0.05,0.1,0.15", show_default=True, help="kt values, comma separated."
+)
+@click.option("--kp", "kp_text", default="0.01", show_default=True, help="kp values, comma separated.")
+@click.option("--kw", type=float, default=0.0, show_default=True)
+@click.option("--norm", type=click.Choice(["max", "sum", "rms"]), default="max", show_default=True)
+@click.option(
+    "--trajectory",
+    "trajectories",
+    multiple=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Trajectory CSV (repeatable): box from their ranges.",
+)
+@click.option("--margin", type=float, default=0.0, show_default=True)
+@click.option("--points", type=click.IntRange(1), default=100_000, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--out",
+    "out_dir",
+    required=True,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Folder for pareto.csv and pareto.png.",
+)
+@click.option("--quiet", is_flag=True)
+def pareto(robot_path, kt_text, kp_text, kw, norm, trajectories, margin, points, seed, out_dir, quiet) -> None:
+    """Terms of M and H vs global RMS error over a grid of (kt, kp) (Fig. 3.12)."""
+    from fswgen import plots
+    from fswgen.accuracy import ModelPair
+    from fswgen.files import atomic_write_bytes
+    from fswgen.report import totals
+    from fswgen.simplify.box import box_from_limits, box_from_trajectories
+    from fswgen.simplify.steps import Settings, simplify
+    from fswgen.trajectory import read_trajectory
+
+    kts, kps = _float_list(kt_text, "kt"), _float_list(kp_text, "kp")
+    robot = _load(robot_path)
+    trajs = [read_trajectory(p, robot.n) for p in trajectories]
+    box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
+    model = model_for(robot, None)[0]
+    states = box.sample(points, seed)
+    rows = []
+    grid = [(kt, kp) for kp in kps for kt in kts]
+    with click.progressbar(grid, label="pareto", file=sys.stderr, hidden=quiet) as bar:
+        for kt, kp in bar:
+            result = simplify(model, box, Settings(kt, kp, kw, norm))
+            errors = ModelPair(result).errors(*states)
+            t = totals(result)
+            rows.append(
+                {
+                    "kt": kt,
+                    "kp": kp,
+                    "terms_M": t["M"]["simplified"],
+                    "terms_H": t["H"]["simplified"],
+                    "rms_M": errors.global_rms["M"],
+                    "rms_H": errors.global_rms["H"],
+                    "rms_T": errors.global_rms["T"],
+                }
+            )
+    header = ["kt", "kp", "terms_M", "terms_H", "rms_M", "rms_H", "rms_T"]
+    csv_text = ",".join(header) + "\n" + "".join(",".join(f"{r[h]:.10g}" for h in header) + "\n" for r in rows)
+    atomic_write_text(out_dir / "pareto.csv", csv_text)
+    atomic_write_bytes(out_dir / "pareto.png", plots.pareto_figure(rows))
+    for r in rows:
+        click.echo(
+            f"kt {r['kt']:<6g} kp {r['kp']:<6g} terms M {r['terms_M']:4d} H {r['terms_H']:4d}  "
+            f"RMS M {100 * r['rms_M']:.3g} % H {100 * r['rms_H']:.3g} % T {100 * r['rms_T']:.3g} %"
+        )
+    click.echo(f"pareto: {out_dir / 'pareto.csv'}, {out_dir / 'pareto.png'}")
 
 
 @cli.command()

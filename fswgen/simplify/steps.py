@@ -66,6 +66,7 @@ class ComponentSteps:
     pruned: int = 0
     simplified: int = 0
     intervals: dict[str, tuple[float, float]] = field(default_factory=dict)
+    ratios: tuple[float, ...] = ()  # |T_i| / max |T_i| after step 1 (Fig. 3.5)
 
 
 @dataclass(frozen=True)
@@ -244,6 +245,8 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
         record.intervals["compressed"] = sum_interval(unit_iv)
         # step 2: remove units whose norm is at most kt · g(norms)
         norms = iv.norm(unit_iv) if units else np.zeros(0)
+        if norms.size and norms.max() > 0:
+            record.ratios = tuple(float(x) for x in norms / norms.max())
         threshold = settings.kt * _aggregate(norms, settings.norm)
         keep = norms > threshold
         units = [u for u, k in zip(units, keep, strict=True) if k]

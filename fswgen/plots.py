@@ -1,0 +1,93 @@
+"""PNG figures of a simplification (matplotlib, Agg): Fig. 3.5, 3.7–3.10 and 3.12 styles.
+
+Functions return the figure's PNG bytes; the CLI writes them. PNG metadata is fixed so that the
+same input gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import io
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from fswgen.accuracy import ModelPair
+from fswgen.trajectory import Trajectory
+
+_METADATA = {"Software": None}
+
+
+def _png(fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110, metadata=_METADATA)
+    plt.close(fig)
+    return buffer.getvalue()
+
+
+def ratio_histogram(ratios: tuple[float, ...], component: str, kt: float) -> bytes:
+    """Histogram of |T_i| / max |T_i| in 5 % bins, with kt marked (Fig. 3.5)."""
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    bins = np.linspace(0.0, 1.0, 21)
+    ax.hist(np.array(ratios), bins=bins, color="#4477aa", edgecolor="white")
+    ax.axvline(kt, color="#cc3311", linestyle="--", label=f"kt = {100 * kt:g} %")
+    ax.set_xlabel("|T_i| / max |T_i|")
+    ax.set_ylabel("number of terms")
+    ax.set_title(f"{component}: term norms after step 1")
+    ax.legend()
+    fig.tight_layout()
+    return _png(fig)
+
+
+def components_along(pair: ModelPair, traj: Trajectory, names: list[str]) -> bytes:
+    """Original vs simplified components along a trajectory (Fig. 3.7–3.10)."""
+    n = pair.full.n
+    M, Ms = pair.full.inertia_matrix(traj.q), pair.simplified.inertia_matrix(traj.q)
+    H, Hs = pair.full.bias(traj.q, traj.qd), pair.simplified.bias(traj.q, traj.qd)
+    friction = pair.full.friction(traj.qd)
+    T = np.einsum("pij,pj->pi", M, traj.qdd) + H + friction
+    Ts = np.einsum("pij,pj->pi", Ms * pair.kw_mask, traj.qdd) + Hs + friction
+    del n
+    fig, axes = plt.subplots(len(names), 1, figsize=(7.0, 1.8 * len(names) + 0.6), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names, strict=True):
+        kind, idx = name[0], name[1:]
+        if kind == "M":
+            i, j = int(idx[0]) - 1, int(idx[1]) - 1
+            full, simp = M[:, i, j], Ms[:, i, j]
+        else:
+            i = int(idx) - 1
+            full, simp = (H[:, i], Hs[:, i]) if kind == "H" else (T[:, i], Ts[:, i])
+        ax.plot(traj.t, full, color="#222222", linewidth=1.2, label="original")
+        ax.plot(traj.t, simp, color="#cc3311", linewidth=1.0, linestyle="--", label="simplified")
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(loc="upper right", fontsize=8)
+    axes[0, 0].set_title(traj.name)
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.tight_layout()
+    return _png(fig)
+
+
+def pareto_figure(rows: list[dict]) -> bytes:
+    """Total number of terms of M and H vs global RMS error, one point per (kt, kp) (Fig. 3.12)."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for key, marker in (("M", "o"), ("H", "s"), ("T", "^")):
+        x = [100 * r[f"rms_{key}"] for r in rows]
+        y = [r["terms_M"] + r["terms_H"] for r in rows]
+        ax.plot(x, y, marker=marker, linestyle="-", label=f"global RMS error of {key}")
+    for r in rows:
+        ax.annotate(
+            f"kt {100 * r['kt']:g} %, kp {100 * r['kp']:g} %",
+            (100 * r["rms_T"], r["terms_M"] + r["terms_H"]),
+            fontsize=7,
+            xytext=(4, 2),
+            textcoords="offset points",
+        )
+    ax.set_xlabel("global RMS error [%]")
+    ax.set_ylabel("terms in M and H")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    return _png(fig)
