@@ -60,8 +60,66 @@ def bench_derive() -> None:
     )
 
 
+SIMPLIFY_BUDGET_S = 20.0
+
+
+def bench_simplify() -> None:
+    """`fswgen simplify --kt 0.05 --kp 0.01` end to end, cached derivation, 1e5 states (budget 20 s)."""
+    exe = Path(sys.executable).with_name("fswgen")
+    robot_file = Path(__file__).resolve().parents[2] / "robots" / "kr500_2mt.yaml"
+    with tempfile.TemporaryDirectory() as tmp:
+        base = [str(exe), "--robot", str(robot_file), "--out", tmp]
+        subprocess.run([base[0], "derive", *base[1:], "--quiet"], capture_output=True, check=True)
+        start = time.perf_counter()
+        subprocess.run(
+            [base[0], "simplify", *base[1:], "--kt", "0.05", "--kp", "0.01", "--quiet"], capture_output=True, check=True
+        )
+        elapsed = time.perf_counter() - start
+    print(
+        f"fswgen simplify --kt 0.05 --kp 0.01 (KR500, cached derivation, 100000 states): {elapsed:.2f} s wall; "
+        f"budget {SIMPLIFY_BUDGET_S:.0f} s, ratio {elapsed / SIMPLIFY_BUDGET_S:.2f}"
+    )
+
+
+def bench_evaluation() -> None:
+    """Full and simplified M and H on 1e5 states vs Pinocchio crba + nonLinearEffects per state."""
+    from fswgen.evaluate import NumericModel
+    from fswgen.model import derive_model
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.steps import Settings, simplify
+
+    robot = load_robot(bundled_robot_path())
+    model = derive_model(robot)
+    box = box_from_limits(robot)
+    simplified = simplify(model, box, Settings()).simplified
+    Q, QD, _ = box.sample(100_000, 0)
+    full, simp = NumericModel(model), NumericModel(simplified)
+    for m in (full, simp):  # compile once
+        m.inertia_matrix(Q[:1000])
+        m.bias(Q[:1000], QD[:1000])
+    t_full = best_of(lambda: (full.inertia_matrix(Q), full.bias(Q, QD)))
+    t_simp = best_of(lambda: (simp.inertia_matrix(Q), simp.bias(Q, QD)))
+    pmodel, _ = pinocchio_model(robot)
+    data = pmodel.createData()
+    sample = 5000
+
+    def pin_loop():
+        for k in range(sample):
+            pin.crba(pmodel, data, Q[k])
+            pin.nonLinearEffects(pmodel, data, Q[k], QD[k])
+
+    t_pin = best_of(pin_loop) / sample * len(Q)
+    print(
+        f"M and H on {len(Q)} states: full {t_full:.3f} s, simplified {t_simp:.3f} s; Pinocchio crba + "
+        f"nonLinearEffects from Python {t_pin:.3f} s; ratios full/pinocchio {t_full / t_pin:.2f}, "
+        f"simplified/pinocchio {t_simp / t_pin:.2f}"
+    )
+
+
 def main() -> None:
     bench_derive()
+    bench_simplify()
+    bench_evaluation()
     robot = load_robot(bundled_robot_path())
     model, ids = pinocchio_model(robot)
     data = model.createData()
