@@ -22,7 +22,7 @@ test: setup
 	exit $$rc
 
 demo: setup
-	$(VENV)/bin/fswgen simplify --kt 0.05 --kp 0.01
+	$(VENV)/bin/fswgen simplify --kt 0.05 --kp 0.01 --json generated/kr500_2mt/report.json --markdown generated/kr500_2mt/report.md
 
 bench: setup
 	$(PY) tests/benchmarks/run.py

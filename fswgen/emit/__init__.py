@@ -1,0 +1,1 @@
+"""Code emission (issue: embeddable C99 and numba for the exact and simplified models)."""

@@ -1,0 +1,175 @@
+"""A straight-line code builder: named intermediates, constant folding, common subexpressions.
+
+Algorithms (Newton–Euler, composite links, harmonic sums) run on :class:`Builder` values instead
+of numbers: a value is a Python float (a folded constant) or a :class:`Var` (an intermediate).
+Folding removes the work on the zeros and ones of the geometry and the parameters, as
+openSYMORO does; identical operations are shared. :meth:`Builder.function` keeps what the outputs
+need and counts the operations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+Value = "float | Var"
+
+
+@dataclass(frozen=True)
+class Var:
+    index: int
+
+
+@dataclass(frozen=True)
+class Op:
+    target: Var
+    kind: str  # "input", "add", "sub", "mul", "neg", "cos", "sin", "sign", "sqrt"
+    args: tuple  # Vars, floats, or (for input) (array name, element)
+
+
+@dataclass(frozen=True)
+class Function:
+    """Straight-line code: ops in order, outputs (array name, element) ← value."""
+
+    name: str
+    inputs: tuple[tuple[str, int], ...]
+    ops: tuple[Op, ...]
+    outputs: tuple[tuple[str, int, object], ...]
+    doc: str
+
+    def counts(self) -> dict[str, int]:
+        out = {"adds": 0, "multiplies": 0, "negations": 0, "trig": 0, "other": 0}
+        for op in self.ops:
+            if op.kind in ("add", "sub"):
+                out["adds"] += 1
+            elif op.kind == "mul":
+                out["multiplies"] += 1
+            elif op.kind == "neg":
+                out["negations"] += 1
+            elif op.kind in ("cos", "sin"):
+                out["trig"] += 1
+            elif op.kind != "input":
+                out["other"] += 1
+        return out
+
+
+class Builder:
+    """Records operations on constants and intermediates with folding and CSE."""
+
+    def __init__(self) -> None:
+        self.ops: list[Op] = []
+        self._cache: dict[tuple, Var] = {}
+        self._inputs: dict[tuple[str, int], Var] = {}
+
+    def _new(self, kind: str, args: tuple) -> Var:
+        key = (kind, *args)
+        found = self._cache.get(key)
+        if found is not None:
+            return found
+        var = Var(len(self.ops))
+        self.ops.append(Op(var, kind, args))
+        self._cache[key] = var
+        return var
+
+    def input(self, array: str, element: int) -> Var:
+        key = (array, element)
+        if key not in self._inputs:
+            self._inputs[key] = self._new("input", key)
+        return self._inputs[key]
+
+    @staticmethod
+    def _order(a, b):
+        ka = (0, a) if isinstance(a, float) else (1, a.index)
+        kb = (0, b) if isinstance(b, float) else (1, b.index)
+        return (a, b) if ka <= kb else (b, a)
+
+    def add(self, a, b):
+        if isinstance(a, float) and isinstance(b, float):
+            return a + b
+        if isinstance(a, float) and a == 0.0:
+            return b
+        if isinstance(b, float) and b == 0.0:
+            return a
+        if self._is_neg(b):
+            return self.sub(a, self.ops[b.index].args[0])
+        if self._is_neg(a):
+            return self.sub(b, self.ops[a.index].args[0])
+        return self._new("add", self._order(a, b))
+
+    def sub(self, a, b):
+        if isinstance(a, float) and isinstance(b, float):
+            return a - b
+        if isinstance(b, float) and b == 0.0:
+            return a
+        if isinstance(a, float) and a == 0.0:
+            return self.neg(b)
+        if a == b:
+            return 0.0
+        if self._is_neg(b):
+            return self.add(a, self.ops[b.index].args[0])
+        return self._new("sub", (a, b))
+
+    def mul(self, a, b):
+        if isinstance(a, float) and isinstance(b, float):
+            return a * b
+        for x, y in ((a, b), (b, a)):
+            if isinstance(x, float):
+                if x == 0.0:
+                    return 0.0
+                if x == 1.0:
+                    return y
+                if x == -1.0:
+                    return self.neg(y)
+        return self._new("mul", self._order(a, b))
+
+    def neg(self, a):
+        if isinstance(a, float):
+            return -a
+        if self._is_neg(a):
+            return self.ops[a.index].args[0]
+        return self._new("neg", (a,))
+
+    def cos(self, a):
+        return float(__import__("math").cos(a)) if isinstance(a, float) else self._new("cos", (a,))
+
+    def sin(self, a):
+        return float(__import__("math").sin(a)) if isinstance(a, float) else self._new("sin", (a,))
+
+    def sign(self, a):
+        if isinstance(a, float):
+            return float((a > 0) - (a < 0))
+        return self._new("sign", (a,))
+
+    def _is_neg(self, a) -> bool:
+        return isinstance(a, Var) and self.ops[a.index].kind == "neg"
+
+    def sum(self, values):
+        total = 0.0
+        for v in values:
+            total = self.add(total, v)
+        return total
+
+    def function(self, name: str, outputs: list[tuple[str, int, object]], doc: str) -> Function:
+        """Keep the ops the outputs need (in order) and renumber them."""
+        needed: set[int] = set()
+        stack = [v.index for _, _, v in outputs if isinstance(v, Var)]
+        while stack:
+            i = stack.pop()
+            if i in needed:
+                continue
+            needed.add(i)
+            op = self.ops[i]
+            if op.kind != "input":
+                stack += [a.index for a in op.args if isinstance(a, Var)]
+        mapping: dict[int, Var] = {}
+        ops = []
+        for op in self.ops:
+            if op.target.index not in needed:
+                continue
+            new = Var(len(ops))
+            mapping[op.target.index] = new
+            args = op.args if op.kind == "input" else tuple(mapping[a.index] if isinstance(a, Var) else a
+                                                            for a in op.args)
+            ops.append(Op(new, op.kind, args))
+        outs = tuple((arr, el, mapping[v.index] if isinstance(v, Var) else float(v)) for arr, el, v in outputs)
+        inputs = tuple(op.args for op in ops if op.kind == "input")
+        return Function(name, inputs, tuple(ops), outs, doc)

@@ -1,0 +1,86 @@
+"""Simplified model code: the pruned harmonic sums on builder values (thesis §3.4, eq. 3.37).
+
+cos(k·q) and sin(k·q) are built from the sin/cos of each joint by complex products,
+e^{ik·q} = Π_j (cos q_j + i sin q_j)^{k_j}, so that only 2n trigonometric calls remain and the
+partial products are shared between terms and components (the builder's common subexpressions).
+The coefficients a, b of each term are the constants computed offline.
+"""
+
+from __future__ import annotations
+
+from fswgen.emit.builder import Builder
+from fswgen.evaluate import coefficient_value, generator_values
+from fswgen.model import SymbolicModel, Term
+
+
+class HarmonicBasis:
+    """cos(k·q), sin(k·q) and q̇ monomials on demand, shared."""
+
+    def __init__(self, b: Builder, model: SymbolicModel) -> None:
+        self.b = b
+        self.model = model
+        self.n = model.n
+        self._power: dict[tuple[int, int], tuple] = {}
+        self._harmonic: dict[tuple[int, ...], tuple] = {(0,) * self.n: (1.0, 0.0)}
+        self._mono: dict[tuple, object] = {}
+
+    def _joint_power(self, j: int, m: int):
+        """(cos m q_j, sin m q_j) for m ≥ 1 by repeated complex products."""
+        key = (j, m)
+        if key in self._power:
+            return self._power[key]
+        b = self.b
+        if m == 1:
+            q = b.input("q", j)
+            value = (b.cos(q), b.sin(q))
+        else:
+            c1, s1 = self._joint_power(j, 1)
+            cm, sm = self._joint_power(j, m - 1)
+            value = (b.sub(b.mul(cm, c1), b.mul(sm, s1)), b.add(b.mul(sm, c1), b.mul(cm, s1)))
+        self._power[key] = value
+        return value
+
+    def harmonic(self, k: tuple[int, ...]):
+        """(cos k·q, sin k·q), built joint by joint from the last non-zero entry."""
+        if k in self._harmonic:
+            return self._harmonic[k]
+        b = self.b
+        last = max(j for j, x in enumerate(k) if x)
+        prefix = tuple(x if j < last else 0 for j, x in enumerate(k))
+        cp, sp = self.harmonic(prefix)
+        c, s = self._joint_power(last, abs(k[last]))
+        if k[last] < 0:
+            s = b.neg(s)
+        value = (b.sub(b.mul(cp, c), b.mul(sp, s)), b.add(b.mul(sp, c), b.mul(cp, s)))
+        self._harmonic[k] = value
+        return value
+
+    def monomial(self, qp: tuple[int, ...], qd: tuple[int, ...]):
+        key = (qp, qd)
+        if key in self._mono:
+            return self._mono[key]
+        b = self.b
+        value = 1.0
+        for j, e in enumerate(qd):
+            for _ in range(e):
+                value = b.mul(value, b.input("qd", j))
+        for j, e in enumerate(qp):
+            for _ in range(e):
+                value = b.mul(value, b.input("q", j))
+        self._mono[key] = value
+        return value
+
+    def term(self, t: Term, values):
+        a, s = coefficient_value(t.cos, values), coefficient_value(t.sin, values)
+        if a == 0.0 and s == 0.0:
+            return 0.0
+        ck, sk = self.harmonic(t.k)
+        b = self.b
+        return b.mul(b.add(b.mul(a, ck), b.mul(s, sk)), self.monomial(t.qp, t.qd))
+
+
+def component_values(b: Builder, model: SymbolicModel, names: list[str], basis: HarmonicBasis | None = None) -> dict:
+    """Builder values of the named components of ``model`` (a simplified or the full IR)."""
+    basis = basis or HarmonicBasis(b, model)
+    values = generator_values(model)
+    return {name: b.sum(basis.term(t, values) for t in model.components[name].terms) for name in names}
