@@ -740,6 +740,93 @@ def trajectory(kind, robot_path, out_path, duration, start_text, centre_text, ra
     click.echo(f"{kind} trajectory: {traj.t.size} samples over {traj.t[-1]:.3f} s -> {out_path}")
 
 
+@cli.command()
+@_robot_option
+@click.option("--kt", type=float, default=None, help="Step 2 factor (default 0.05).")
+@click.option("--kp", type=float, default=None, help="Step 3 factor (default 0.01).")
+@click.option("--kw", type=float, default=None, help="kw factor on M_ki qdd_i of T (default 0).")
+@click.option("--norm", type=click.Choice(["max", "sum", "rms"]), default=None, help="Mapping g of eq. 3.31.")
+@click.option(
+    "--from",
+    "from_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Emit this simplified.json instead of simplifying again.",
+)
+@click.option("--lang", default="c,numba", show_default=True, help="Comma-separated: c, numba.")
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Output folder (default generated/<robot>/).",
+)
+def emit(robot_path, kt, kp, kw, norm, from_path, lang, out) -> None:
+    """C99 and numba code of the exact and the simplified model (M, H, G, T, Me, Ms, Hs, Ts)."""
+    from fswgen.emit.program import c_files, emit_model, numba_file
+    from fswgen.files import output_dir
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.steps import Settings, simplify
+
+    languages = [x.strip() for x in lang.split(",") if x.strip()]
+    for x in languages:
+        if x not in ("c", "numba"):
+            raise FswgenError(f"--lang: unknown language '{x}' (c, numba)")
+    robot = _load(robot_path)
+    model = model_for(robot, out)[0]
+    if from_path is not None:
+        if any(v is not None for v in (kt, kp, kw, norm)):
+            raise FswgenError("--from: give either --from or --kt/--kp/--kw/--norm, not both")
+        result = _simplification_from_file(from_path, model)
+    else:
+        settings = Settings(
+            kt=_check_factor("kt", 0.05 if kt is None else kt),
+            kp=_check_factor("kp", 0.01 if kp is None else kp),
+            kw=_check_factor("kw", 0.0 if kw is None else kw),
+            norm=norm or "max",
+        )
+        result = simplify(model, box_from_limits(robot), settings)
+    emitted = emit_model(model, result)
+    files = {}
+    if "c" in languages:
+        files.update(c_files(model, result, emitted))
+    if "numba" in languages:
+        files.update(numba_file(model, result, emitted))
+    folder = output_dir(robot, out)
+    for name in sorted(files):
+        atomic_write_text(folder / name, files[name])
+        click.echo(f"wrote {folder / name}")
+
+
+def _simplification_from_file(path: Path, model: SymbolicModel):
+    import numpy as np
+
+    from fswgen.model import model_from_json
+    from fswgen.simplify.box import Box
+    from fswgen.simplify.steps import Settings, Simplification
+
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FswgenError(f"{path}: no such file") from None
+    except (OSError, ValueError) as exc:
+        raise FswgenError(f"{path}: not a readable JSON file ({exc})") from None
+    if not isinstance(data, dict) or "settings" not in data or data.get("format") != "fswgen-model/1":
+        raise FswgenError(f"{path}: not a simplified model (fswgen simplify writes simplified.json)")
+    if data.get("robot", {}).get("sha256") != model.robot.sha256:
+        raise FswgenError(f"{path}: robot.sha256: made from another robot file than {model.robot.source}")
+    try:
+        simplified = model_from_json(data, model.robot)
+        st = data["settings"]
+        settings = Settings(float(st["kt"]), float(st["kp"]), float(st["kw"]), str(st["norm"]))
+        box = Box(*(np.array(st["box"][k], dtype=float) for k in ("q", "qd", "qdd")), st.get("box_source", "file"))
+        kw_removed = {int(k[1:]) - 1: tuple(int(m[2:]) - 1 for m in v) for k, v in data.get("kw_removed", {}).items()}
+    except (KeyError, ValueError, TypeError) as exc:
+        raise FswgenError(f"{path}: malformed simplified model ({exc})") from None
+    return Simplification(
+        model, simplified, settings, box, {}, tuple(data.get("negligible_parameters", [])), (), kw_removed
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: click's usage errors and fswgen errors become one line and exit code 2."""
     try:

@@ -167,8 +167,9 @@ class Builder:
                 continue
             new = Var(len(ops))
             mapping[op.target.index] = new
-            args = op.args if op.kind == "input" else tuple(mapping[a.index] if isinstance(a, Var) else a
-                                                            for a in op.args)
+            args = (
+                op.args if op.kind == "input" else tuple(mapping[a.index] if isinstance(a, Var) else a for a in op.args)
+            )
             ops.append(Op(new, op.kind, args))
         outs = tuple((arr, el, mapping[v.index] if isinstance(v, Var) else float(v)) for arr, el, v in outputs)
         inputs = tuple(op.args for op in ops if op.kind == "input")

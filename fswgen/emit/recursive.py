@@ -59,8 +59,11 @@ class Chain:
             gz = [[cg, -sg, 0.0], [sg, cg, 0.0], [0.0, 0.0, 1.0]]
             self.R[f.j] = self.matmul(self.matmul(gz, rx), rz)
             local = [f.d_value, b.mul(-sa, r), b.add(f.b_value, b.mul(ca, r))]
-            self.P[f.j] = [b.sub(b.mul(cg, local[0]), b.mul(sg, local[1])),
-                           b.add(b.mul(sg, local[0]), b.mul(cg, local[1])), local[2]]
+            self.P[f.j] = [
+                b.sub(b.mul(cg, local[0]), b.mul(sg, local[1])),
+                b.add(b.mul(sg, local[0]), b.mul(cg, local[1])),
+                local[2],
+            ]
 
     # -- small linear algebra on builder values ---------------------------------------------
     def matmul(self, A, B):
@@ -77,8 +80,11 @@ class Chain:
 
     def cross(self, u, v):
         b = self.b
-        return [b.sub(b.mul(u[1], v[2]), b.mul(u[2], v[1])), b.sub(b.mul(u[2], v[0]), b.mul(u[0], v[2])),
-                b.sub(b.mul(u[0], v[1]), b.mul(u[1], v[0]))]
+        return [
+            b.sub(b.mul(u[1], v[2]), b.mul(u[2], v[1])),
+            b.sub(b.mul(u[2], v[0]), b.mul(u[0], v[2])),
+            b.sub(b.mul(u[0], v[1]), b.mul(u[1], v[0])),
+        ]
 
     def vadd(self, u, v):
         return [self.b.add(u[i], v[i]) for i in range(3)]
@@ -105,8 +111,9 @@ def newton_euler_torques(b: Builder, model: SymbolicModel, chain: Chain, qd: lis
         R, P = chain.R[j], chain.P[j]
         w_ant = chain.tmatvec(R, w[ant])
         dw_ant = chain.tmatvec(R, dw[ant])
-        lin = chain.tmatvec(R, chain.vadd(dv[ant], chain.vadd(chain.cross(dw[ant], P),
-                                                              chain.cross(w[ant], chain.cross(w[ant], P)))))
+        lin = chain.tmatvec(
+            R, chain.vadd(dv[ant], chain.vadd(chain.cross(dw[ant], P), chain.cross(w[ant], chain.cross(w[ant], P))))
+        )
         rate, acc = b.mul(float(f.slope), qd[j - 1]), b.mul(float(f.slope), qdd[j - 1])
         if f.sigma == 0:
             w[j] = [w_ant[0], w_ant[1], b.add(w_ant[2], rate)]
@@ -120,8 +127,9 @@ def newton_euler_torques(b: Builder, model: SymbolicModel, chain: Chain, qd: lis
         J, MS, mass = _body(params, j)
         U_MS = chain.vadd(chain.cross(dw[j], MS), chain.cross(w[j], chain.cross(w[j], MS)))
         forces[j] = [b.add(b.mul(mass, dv[j][i]), U_MS[i]) for i in range(3)]
-        moments[j] = chain.vadd(chain.vadd(chain.matvec(J, dw[j]), chain.cross(w[j], chain.matvec(J, w[j]))),
-                                chain.cross(MS, dv[j]))
+        moments[j] = chain.vadd(
+            chain.vadd(chain.matvec(J, dw[j]), chain.cross(w[j], chain.matvec(J, w[j]))), chain.cross(MS, dv[j])
+        )
     torques = [0.0] * robot.n
     f_next = n_next = None
     for f in reversed(robot.joint_frames):
@@ -155,11 +163,24 @@ def composite_inertia_matrix(b: Builder, model: SymbolicModel, chain: Chain) -> 
             RJRt = [[b.sum(b.mul(RJ[i][k], R[l][k]) for k in range(3)) for l in range(3)] for i in range(3)]
             pp = chain.dot(P, P)
             pm2 = b.mul(2.0, chain.dot(P, m))
-            J = [[b.add(J[i][l], b.add(RJRt[i][l],
-                                       b.sub(b.add(b.mul(Mc, b.sub(pp if i == l else 0.0, b.mul(P[i], P[l]))),
-                                                   pm2 if i == l else 0.0),
-                                             b.add(b.mul(P[i], m[l]), b.mul(m[i], P[l])))))
-                  for l in range(3)] for i in range(3)]
+            J = [
+                [
+                    b.add(
+                        J[i][l],
+                        b.add(
+                            RJRt[i][l],
+                            b.sub(
+                                b.add(
+                                    b.mul(Mc, b.sub(pp if i == l else 0.0, b.mul(P[i], P[l]))), pm2 if i == l else 0.0
+                                ),
+                                b.add(b.mul(P[i], m[l]), b.mul(m[i], P[l])),
+                            ),
+                        ),
+                    )
+                    for l in range(3)
+                ]
+                for i in range(3)
+            ]
             MS = [b.add(MS[i], b.add(m[i], b.mul(Mc, P[i]))) for i in range(3)]
             mass = b.add(mass, Mc)
         comp[j] = (J, MS, mass)

@@ -1,0 +1,227 @@
+"""Assemble the emitted functions and files (C99 header and source, numba module).
+
+Code shape (chosen per function by a deterministic cost model, adds + multiplies + 20 × trig
+calls, so that the same input always gives the same bytes):
+- exact M: composite links with named intermediates; exact H, G, T: recursive Newton–Euler. The
+  candidates counted are the recursive form and the straight-line harmonic form of the full IR.
+- simplified Ms, Hs, Ts: the pruned harmonic sums from shared complex products of each joint's
+  cos/sin (2n trig calls), or direct cos(k·q − φ) calls per term.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from string import Template
+
+from fswgen import __version__
+from fswgen.emit.builder import Builder, Function
+from fswgen.emit.harmonic_code import HarmonicBasis, component_values
+from fswgen.emit.printers import c_function, c_prototype, numba_function
+from fswgen.emit.recursive import Chain, composite_inertia_matrix, newton_euler_torques
+from fswgen.model import SymbolicModel, mij
+from fswgen.simplify.steps import Simplification
+
+TRIG_WEIGHT = 20
+PARAMS = {"M": ["q", "M"], "H": ["q", "qd", "H"], "G": ["q", "G"], "T": ["q", "qd", "qdd", "T"], "Me": ["q", "Me"]}
+
+
+def cost(function: Function) -> int:
+    c = function.counts()
+    return c["adds"] + c["multiplies"] + c["negations"] + TRIG_WEIGHT * c["trig"] + c["other"]
+
+
+@dataclass(frozen=True)
+class Emitted:
+    functions: tuple[tuple[Function, list[str], int], ...]  # (function, parameter names, output size)
+    choices: tuple[str, ...]  # lines explaining the code shapes
+
+
+def _inputs(b: Builder, n: int, name: str) -> list:
+    return [b.input(name, j) for j in range(n)]
+
+
+def _friction(b: Builder, model: SymbolicModel, qd: list) -> list:
+    out = []
+    for j, fr in enumerate(model.robot.friction):
+        out.append(b.add(b.mul(fr.Fc, b.sign(qd[j])) if fr.Fc else 0.0, b.mul(fr.Fv, qd[j])))
+    return out
+
+
+def _matrix_outputs(array: str, M: list[list], n: int) -> list:
+    return [(array, i * n + j, M[i][j]) for i in range(n) for j in range(n)]
+
+
+def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
+    n = model.n
+    out = {}
+    b = Builder()
+    M = composite_inertia_matrix(b, model, Chain(b, model))
+    out["M"] = b.function("M", _matrix_outputs("M", M, n), "exact inertia matrix M(q), n*n row-major, symmetric")
+    b = Builder()
+    H = newton_euler_torques(b, model, Chain(b, model), _inputs(b, n, "qd"), [0.0] * n, True)
+    out["H"] = b.function("H", [("H", i, H[i]) for i in range(n)], "exact H(q, qd) = Coriolis + centrifugal + gravity")
+    b = Builder()
+    G = newton_euler_torques(b, model, Chain(b, model), [0.0] * n, [0.0] * n, True)
+    out["G"] = b.function("G", [("G", i, G[i]) for i in range(n)], "exact gravity torques G(q)")
+    b = Builder()
+    qd = _inputs(b, n, "qd")
+    T = newton_euler_torques(b, model, Chain(b, model), qd, _inputs(b, n, "qdd"), True)
+    fr = _friction(b, model, qd)
+    out["T"] = b.function(
+        "T", [("T", i, b.add(T[i], fr[i])) for i in range(n)], "exact torque T = M(q) qdd + H(q, qd) + Ffr(qd)"
+    )
+    drives = model.robot.drives
+    if drives is not None:
+        import numpy as np
+
+        N = drives.ratio_matrix()
+        extra = N.T @ np.diag(drives.rotor_inertia) @ N
+        b = Builder()
+        M = composite_inertia_matrix(b, model, Chain(b, model))
+        Me = [[b.add(M[i][j], float(extra[i, j])) for j in range(n)] for i in range(n)]
+        out["Me"] = b.function(
+            "Me", _matrix_outputs("Me", Me, n), "equivalent inertia Me(q) = M(q) + N^T Ia N (eq. 5.62)"
+        )
+    return out
+
+
+def harmonic_functions(model: SymbolicModel, suffix: str, kw_removed: dict | None, doc: str) -> dict[str, Function]:
+    """M, H, T of a harmonic IR (the full or the simplified model) as shared-product sums."""
+    n = model.n
+    out = {}
+    b = Builder()
+    values = component_values(b, model, [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)])
+    M = [[values[mij(i + 1, j + 1)] for j in range(n)] for i in range(n)]
+    out["M"] = b.function(f"M{suffix}", _matrix_outputs("M", M, n), f"{doc} inertia matrix, n*n row-major")
+    b = Builder()
+    values = component_values(b, model, [f"H{i + 1}" for i in range(n)])
+    out["H"] = b.function(f"H{suffix}", [("H", i, values[f"H{i + 1}"]) for i in range(n)], f"{doc} H(q, qd)")
+    b = Builder()
+    basis = HarmonicBasis(b, model)
+    names = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)] + [f"H{i + 1}" for i in range(n)]
+    values = component_values(b, model, names, basis)
+    qd, qdd = _inputs(b, n, "qd"), _inputs(b, n, "qdd")
+    fr = _friction(b, model, qd)
+    removed = kw_removed or {}
+    T = []
+    for i in range(n):
+        row = [b.mul(values[mij(i + 1, j + 1)], qdd[j]) for j in range(n) if j not in removed.get(i, ())]
+        T.append(b.add(b.add(b.sum(row), values[f"H{i + 1}"]), fr[i]))
+    out["T"] = b.function(
+        f"T{suffix}",
+        [("T", i, T[i]) for i in range(n)],
+        f"{doc} torque T = M qdd + H + Ffr" + (" (kw products removed)" if removed else ""),
+    )
+    return out
+
+
+def direct_trig_cost(model: SymbolicModel, names: list[str]) -> int:
+    """Cost of the other simplified shape: one cos(k·q − φ) per term (phase: one add per |k_j|)."""
+    total = 0
+    for name in names:
+        for t in model.components[name].terms:
+            total += sum(1 for x in t.k if x) * 2 + (TRIG_WEIGHT + 2 if any(t.k) else 1) + sum(t.qd) + sum(t.qp)
+    return total
+
+
+def emit_model(model: SymbolicModel, simplification: Simplification | None) -> Emitted:
+    n = model.n
+    recursive = recursive_functions(model)
+    harmonic_full = harmonic_functions(model, "", None, "exact")
+    functions = []
+    choices = []
+    for key in ("M", "H", "G", "T", "Me"):
+        if key not in recursive:
+            continue
+        f = recursive[key]
+        shape = "composite links" if key in ("M", "Me") else "recursive Newton-Euler"
+        note = ""
+        alt = harmonic_full.get(key)
+        if alt is not None:
+            note = f"; the straight-line harmonic form of the full IR would cost {cost(alt)}"
+            if cost(alt) < cost(f):
+                f, shape, note = Function(key, alt.inputs, alt.ops, alt.outputs, f.doc), "harmonic sums", ""
+        choices.append(f"{f.name}: {shape} with named intermediates, cost {cost(f)}{note}")
+        functions.append((f, PARAMS[key], n * n if key in ("M", "Me") else n))
+    if simplification is not None:
+        simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")
+        for key in ("M", "H", "T"):
+            f = simplified[key]
+            names = (
+                [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)]
+                if key == "M"
+                else [f"H{i + 1}" for i in range(n)]
+            )
+            direct = direct_trig_cost(simplification.simplified, names)
+            choices.append(
+                f"{f.name}: shared complex products of each joint's cos/sin, cost {cost(f)}; "
+                f"direct cos(k.q - phi) per term would cost about {direct}"
+            )
+            functions.append((f, PARAMS[key], n * n if key == "M" else n))
+    return Emitted(tuple(functions), tuple(choices))
+
+
+def _template(name: str) -> Template:
+    return Template(resources.files("fswgen.templates").joinpath(name).read_text(encoding="utf-8"))
+
+
+def banner(model: SymbolicModel, simplification: Simplification | None, emitted: Emitted, style: str) -> str:
+    robot = model.robot
+    lines = [
+        f"Generated by fswgen {__version__}; do not edit.",
+        f"Robot {robot.name}, robot file sha256 {robot.sha256}.",
+        "Numeric parameter values are folded in (17 significant digits).",
+    ]
+    if simplification is not None:
+        s = simplification.settings
+        lines.append(
+            f"Simplification: kt {s.kt:g}, kp {s.kp:g}, kw {s.kw:g}, norm {s.norm}; box: {simplification.box.source}."
+        )
+    lines.append("Operation counts (adds, multiplies, negations, trig calls, other):")
+    for f, _, _ in emitted.functions:
+        c = f.counts()
+        lines.append(
+            f"  {f.name}: {c['adds']} adds, {c['multiplies']} multiplies, {c['negations']} negations, "
+            f"{c['trig']} trig, {c['other']} other"
+        )
+    lines.append(f"Code shapes (cost = adds + multiplies + negations + {TRIG_WEIGHT} x trig + other):")
+    lines += [f"  {c}" for c in emitted.choices]
+    prefix = " * " if style == "c" else ""
+    return "\n".join(prefix + line for line in lines)
+
+
+def c_files(model: SymbolicModel, simplification: Simplification | None, emitted: Emitted) -> dict[str, str]:
+    prefix = model.robot.name
+    header = f"{prefix}_model.h"
+    text_banner = banner(model, simplification, emitted, "c")
+    protos = "\n\n".join(c_prototype(f, prefix, params) for f, params, _ in emitted.functions)
+    h = _template("model.h.tmpl").substitute(
+        banner=text_banner, GUARD=f"{prefix.upper()}_MODEL_H", PREFIX=prefix.upper(), n=model.n, prototypes=protos
+    )
+    bodies = "\n\n".join(c_function(f, prefix, params) for f, params, _ in emitted.functions)
+    c = _template("model.c.tmpl").substitute(banner=text_banner, header=header, functions=bodies)
+    return {header: h, f"{prefix}_model.c": c}
+
+
+def numba_file(model: SymbolicModel, simplification: Simplification | None, emitted: Emitted) -> dict[str, str]:
+    n = model.n
+    parts = []
+    for f, params, size in emitted.functions:
+        parts.append(numba_function(f, params, size))
+        shape = f"({n}, {n})" if size == n * n else f"({n},)"
+        batch_args = ", ".join(p.upper() if p != "q" else "Q" for p in params[:-1])
+        rows = ", ".join(f"{p.upper() if p != 'q' else 'Q'}[p]" for p in params[:-1])
+        parts[-1] = parts[-1].replace(f"    return {params[-1]}", f"    return {params[-1]}.reshape({shape})")
+        parts.append(
+            f"@njit(cache=True)\ndef {f.name}_batch({batch_args}):\n"
+            f'    """{f.name} over states stacked in rows: (P, n) arrays -> (P, {shape[1:-1]})."""\n'
+            f"    out = np.empty((Q.shape[0],) + {shape})\n"
+            f"    for p in range(Q.shape[0]):\n"
+            f"        out[p] = {f.name}({rows})\n"
+            f"    return out"
+        )
+    text = _template("model.py.tmpl").substitute(
+        banner=banner(model, simplification, emitted, "py"), n=n, functions="\n\n\n".join(parts)
+    )
+    return {f"{model.robot.name}_model.py": text}

@@ -1,0 +1,211 @@
+"""Emitted C99 and numba code: compiled, called, and checked against Pinocchio and the IR."""
+
+from __future__ import annotations
+
+import ctypes
+import importlib.util
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import ROBOTS, random_rates, random_states
+from pinocchio_reference import pinocchio_model
+
+from fswgen.emit.program import c_files, emit_model, numba_file
+from fswgen.evaluate import NumericModel
+from fswgen.simplify.box import box_from_limits
+from fswgen.simplify.steps import Settings, simplify
+
+FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def emitted(models, tmp_path_factory):
+    """For each robot: (folder with the files, simplification, loaded C library, numba module)."""
+    out = {}
+    for name in ROBOTS:
+        model = models[name]
+        result = simplify(model, box_from_limits(model.robot), Settings(0.05, 0.01, 0.0, "max"))
+        code = emit_model(model, result)
+        folder = tmp_path_factory.mktemp(name)
+        for fname, text in {**c_files(model, result, code), **numba_file(model, result, code)}.items():
+            (folder / fname).write_text(text)
+        lib = folder / f"lib{name}.so"
+        subprocess.run(
+            ["gcc", *FLAGS, "-fPIC", "-shared", "-o", str(lib), str(folder / f"{name}_model.c"), "-lm"],
+            check=True,
+            capture_output=True,
+            text=True,
+        )
+        spec = importlib.util.spec_from_file_location(f"{name}_model", folder / f"{name}_model.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
+        out[name] = (folder, result, ctypes.CDLL(str(lib)), module)
+    return out
+
+
+def _call(lib, robot, function: str, *arrays, size: int):
+    fn = getattr(lib, f"{robot}_{function}")
+    fn.restype = None
+    out = np.zeros(size)
+    args = [np.ascontiguousarray(a, dtype=float).ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for a in arrays]
+    fn(*args, out.ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+    return out
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_c_exact_model_matches_pinocchio(robots, emitted, name):
+    robot = robots[name]
+    _, _, lib, _ = emitted[name]
+    n = robot.n
+    pmodel, _ = pinocchio_model(robot)
+    data = pmodel.createData()
+    rng = np.random.default_rng(3)
+    Fc = np.array([f.Fc for f in robot.friction])
+    Fv = np.array([f.Fv for f in robot.friction])
+    for q, qd in zip(random_states(robot, 300, 1), random_rates(robot, 300, 2), strict=True):
+        qdd = rng.uniform(-3, 3, n)
+        Mp = pin.crba(pmodel, data, q)
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        M = _call(lib, name, "M", q, size=n * n).reshape(n, n)
+        np.testing.assert_allclose(M, Mp, atol=1e-9 * np.abs(Mp).max(), rtol=0)
+        Hp = pin.rnea(pmodel, data, q, qd, np.zeros(n))
+        np.testing.assert_allclose(_call(lib, name, "H", q, qd, size=n), Hp, atol=1e-9 * np.abs(Hp).max(), rtol=0)
+        Gp = pin.computeGeneralizedGravity(pmodel, data, q)
+        np.testing.assert_allclose(_call(lib, name, "G", q, size=n), Gp, atol=1e-9 * max(np.abs(Gp).max(), 1), rtol=0)
+        Tp = pin.rnea(pmodel, data, q, qd, qdd) + Fc * np.sign(qd) + Fv * qd
+        np.testing.assert_allclose(_call(lib, name, "T", q, qd, qdd, size=n), Tp, atol=1e-9 * np.abs(Tp).max(), rtol=0)
+        if robot.drives is not None:
+            N = robot.drives.ratio_matrix()
+            Me = _call(lib, name, "Me", q, size=n * n).reshape(n, n)
+            np.testing.assert_allclose(
+                Me, Mp + N.T @ np.diag(robot.drives.rotor_inertia) @ N, atol=1e-9 * np.abs(Mp).max()
+            )
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_c_simplified_model_matches_the_simplified_ir(robots, emitted, name):
+    robot = robots[name]
+    _, result, lib, _ = emitted[name]
+    n = robot.n
+    simplified = NumericModel(result.simplified)
+    rng = np.random.default_rng(4)
+    for q, qd in zip(random_states(robot, 200, 5), random_rates(robot, 200, 6), strict=True):
+        qdd = rng.uniform(-3, 3, n)
+        M, H = simplified.inertia_matrix(q), simplified.bias(q, qd)
+        T = M @ qdd + H + simplified.friction(qd)
+        np.testing.assert_allclose(
+            _call(lib, name, "Ms", q, size=n * n).reshape(n, n), M, rtol=0, atol=1e-12 * max(np.abs(M).max(), 1)
+        )
+        np.testing.assert_allclose(
+            _call(lib, name, "Hs", q, qd, size=n), H, rtol=0, atol=1e-12 * max(np.abs(H).max(), 1)
+        )
+        np.testing.assert_allclose(
+            _call(lib, name, "Ts", q, qd, qdd, size=n), T, rtol=0, atol=1e-12 * max(np.abs(T).max(), 1)
+        )
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_numba_module_equals_c(robots, emitted, name):
+    robot = robots[name]
+    _, _, lib, module = emitted[name]
+    n = robot.n
+    Q, QD = random_states(robot, 50, 7), random_rates(robot, 50, 8)
+    QDD = np.random.default_rng(9).uniform(-3, 3, (50, n))
+    for fn, args, size in (
+        ("M", (Q,), n * n),
+        ("H", (Q, QD), n),
+        ("G", (Q,), n),
+        ("T", (Q, QD, QDD), n),
+        ("Ms", (Q,), n * n),
+        ("Hs", (Q, QD), n),
+        ("Ts", (Q, QD, QDD), n),
+    ):
+        batch = getattr(module, f"{fn}_batch")(*args)
+        for p in range(0, 50, 7):
+            c = _call(lib, name, fn, *(a[p] for a in args), size=size)
+            single = getattr(module, fn)(*(a[p] for a in args)).ravel()
+            scale = max(np.abs(c).max(), 1.0)
+            np.testing.assert_allclose(single, c, rtol=0, atol=1e-12 * scale)
+            np.testing.assert_allclose(batch[p].ravel(), c, rtol=0, atol=1e-12 * scale)
+
+
+def test_generated_c_is_self_contained(emitted):
+    folder, _, _, _ = emitted["kr500_2mt"]
+    source = (folder / "kr500_2mt_model.c").read_text()
+    header = (folder / "kr500_2mt_model.h").read_text()
+    includes = [line for line in source.splitlines() if line.startswith("#include")]
+    assert includes == ["#include <math.h>", '#include "kr500_2mt_model.h"']
+    assert "malloc" not in source and "static" not in source  # no allocation, no mutable globals
+    assert "#define KR500_2MT_NDOF 6" in header
+    for fn in ("M", "H", "G", "T", "Me", "Ms", "Hs", "Ts"):
+        assert f"void kr500_2mt_{fn}(" in header
+    assert "robot file sha256" in header and "kt 0.05, kp 0.01" in header and "adds" in header
+
+
+@pytest.mark.skipif(shutil.which("clang") is None, reason="clang is not installed")
+def test_clang_compiles_the_generated_c(emitted, tmp_path):
+    folder, _, _, _ = emitted["kr500_2mt"]
+    subprocess.run(["clang", *FLAGS, "-c", str(folder / "kr500_2mt_model.c"), "-o", str(tmp_path / "m.o")], check=True)
+
+
+def test_sanitizers_are_clean(emitted, tmp_path):
+    """ASan and UBSan on a few thousand calls of every function."""
+    folder, _, _, _ = emitted["puma560"]
+    driver = tmp_path / "driver.c"
+    driver.write_text("""
+#include <math.h>
+#include <stdio.h>
+#include "puma560_model.h"
+int main(void) {
+    double q[6], qd[6], qdd[6], M[36], v[6], acc = 0.0;
+    for (int k = 0; k < 3000; ++k) {
+        for (int j = 0; j < 6; ++j) { q[j] = sin(0.37 * k + j); qd[j] = cos(0.11 * k * j); qdd[j] = sin(0.05 * k - j); }
+        puma560_M(q, M); acc += M[0]; puma560_Ms(q, M); acc += M[7];
+        puma560_H(q, qd, v); acc += v[1]; puma560_Hs(q, qd, v); acc += v[2];
+        puma560_G(q, v); acc += v[3]; puma560_T(q, qd, qdd, v); acc += v[4]; puma560_Ts(q, qd, qdd, v); acc += v[5];
+    }
+    printf("%.6f\\n", acc);
+    return 0;
+}
+""")
+    exe = tmp_path / "driver"
+    result = subprocess.run(
+        [
+            "gcc",
+            "-std=c99",
+            "-g",
+            "-fsanitize=address,undefined",
+            "-fno-sanitize-recover=all",
+            "-I",
+            str(folder),
+            str(driver),
+            str(folder / "puma560_model.c"),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    if result.returncode != 0 and "asan" in result.stderr.lower():
+        pytest.skip("the sanitizer runtime is not installed")
+    assert result.returncode == 0, result.stderr
+    run = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert run.returncode == 0 and run.stderr == "", run.stderr
+    assert np.isfinite(float(run.stdout))
+
+
+def test_committed_kr500_code_regenerates_byte_for_byte(tmp_path):
+    committed = REPO / "generated" / "kr500_2mt"
+    names = ["kr500_2mt_model.c", "kr500_2mt_model.h", "kr500_2mt_model.py"]
+    exe = Path(sys.executable).with_name("fswgen")
+    subprocess.run([str(exe), "emit", "--out", str(tmp_path)], check=True, capture_output=True, cwd=tmp_path)
+    for fname in names:
+        assert (tmp_path / fname).read_bytes() == (committed / fname).read_bytes(), fname
