@@ -25,6 +25,7 @@ demo: setup
 	$(VENV)/bin/fswgen simplify --kt 0.05 --kp 0.01 --json generated/kr500_2mt/report.json --markdown generated/kr500_2mt/report.md
 
 bench: setup
+	$(PY) -m pip install --quiet --disable-pip-version-check cmeel-eigen || echo "cmeel-eigen unavailable: Pinocchio is timed through its Python API"
 	$(PY) tests/benchmarks/run.py
 
 lint: setup

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from pinocchio_reference import pinocchio_model
 
@@ -117,6 +118,9 @@ def bench_evaluation() -> None:
 
 
 def main() -> None:
+    from emitted import bench_emitted
+
+    bench_emitted()
     bench_derive()
     bench_simplify()
     bench_evaluation()

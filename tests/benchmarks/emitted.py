@@ -1,0 +1,293 @@
+"""Benchmarks of the emitted code (make bench): ns per call and callgrind instruction counts.
+
+Everything is measured in this run: the C exact M+H and simplified Ms+Hs (gcc -O2, a timing
+loop over 1000 precomputed states), the numba versions inside a compiled loop, and Pinocchio's
+crba + nonLinearEffects. Pinocchio is measured from C++ when its headers and Eigen's
+(cmeel-eigen) are available, else through its Python API, which the output then says.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+#include "kr500_2mt_model.h"
+#define STATES 1000
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+int main(int argc, char **argv) {
+    int mode = argc > 1 ? atoi(argv[1]) : -1;   /* -1 timing; 0 baseline, 1 exact, 2 simplified (callgrind) */
+    int reps = argc > 2 ? atoi(argv[2]) : 200;
+    static double q[STATES][6], qd[STATES][6];
+    double M[36], H[6], acc = 0.0;
+    for (int k = 0; k < STATES; ++k)
+        for (int j = 0; j < 6; ++j) { q[k][j] = 2.0 * sin(1.3 * k + 0.7 * j); qd[k][j] = cos(0.9 * k * (j + 1)); }
+    if (mode >= 0) {
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) {
+                if (mode == 1) { kr500_2mt_M(q[k], M); kr500_2mt_H(q[k], qd[k], H); acc += M[7] + H[2]; }
+                else if (mode == 2) { kr500_2mt_Ms(q[k], M); kr500_2mt_Hs(q[k], qd[k], H); acc += M[7] + H[2]; }
+                else { acc += q[k][1] + qd[k][2]; }
+            }
+        printf("%g\n", acc);
+        return 0;
+    }
+    double best[2] = {1e30, 1e30};
+    for (int trial = 0; trial < 5; ++trial) {
+        double t0 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) { kr500_2mt_M(q[k], M); kr500_2mt_H(q[k], qd[k], H); acc += M[7] + H[2]; }
+        double t1 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) { kr500_2mt_Ms(q[k], M); kr500_2mt_Hs(q[k], qd[k], H); acc += M[7] + H[2]; }
+        double t2 = now();
+        if (t1 - t0 < best[0]) best[0] = t1 - t0;
+        if (t2 - t1 < best[1]) best[1] = t2 - t1;
+    }
+    printf("exact %.3f\nsimplified %.3f\nchecksum %g\n", 1e9 * best[0] / (reps * STATES),
+           1e9 * best[1] / (reps * STATES), acc);
+    return 0;
+}
+"""
+
+PIN_DRIVER = r"""
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+using namespace pinocchio;
+int main() {
+    Model model;
+    model.gravity.linear() << %(gravity)s;
+    JointIndex parent = 0;
+%(joints)s
+    Data data(model);
+    const int states = 1000, reps = 200;
+    std::vector<Eigen::VectorXd> q(states, Eigen::VectorXd(6)), v(states, Eigen::VectorXd(6));
+    for (int k = 0; k < states; ++k)
+        for (int j = 0; j < 6; ++j) { q[k][j] = 2.0 * std::sin(1.3 * k + 0.7 * j); v[k][j] = std::cos(0.9 * k * (j + 1)); }
+    double best = 1e30, acc = 0.0;
+    for (int trial = 0; trial < 5; ++trial) {
+        auto t0 = std::chrono::steady_clock::now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < states; ++k) {
+                crba(model, data, q[k]);
+                nonLinearEffects(model, data, q[k], v[k]);
+                acc += data.M(1, 1) + data.nle[2];
+            }
+        double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (t < best) best = t;
+    }
+    std::printf("pinocchio %%.3f\nchecksum %%g\n", 1e9 * best / (reps * states), acc);
+    return 0;
+}
+"""
+
+
+def _pinocchio_cpp(robot) -> str:
+    from pinocchio_reference import pinocchio_model
+
+    model, _ = pinocchio_model(robot, with_armature=False)
+    lines = []
+    for jid in range(1, model.njoints):
+        placement = model.jointPlacements[jid]
+        R, p = placement.rotation, placement.translation
+        joint = model.joints[jid]
+        axis = joint.extract().axis if hasattr(joint.extract(), "axis") else np.array([0, 0, 1.0])
+        inertia = model.inertias[jid]
+        I = inertia.inertia
+        fmt = lambda a: ", ".join(f"{x:.17g}" for x in np.asarray(a).ravel())  # noqa: E731
+        lines.append(f"    {{ Eigen::Matrix3d R; R << {fmt(R)}; Eigen::Vector3d p; p << {fmt(p)};")
+        lines.append(f"      Eigen::Vector3d axis; axis << {fmt(axis)};")
+        lines.append(
+            f'      JointIndex id = model.addJoint(parent, JointModelRevoluteUnaligned(axis), SE3(R, p), "j{jid}");'
+        )
+        lines.append(f"      Eigen::Matrix3d I; I << {fmt(I)}; Eigen::Vector3d c; c << {fmt(inertia.lever)};")
+        lines.append(
+            f"      model.appendBodyToJoint(id, Inertia({inertia.mass:.17g}, c, I), SE3::Identity()); parent = id; }}"
+        )
+    g = robot.gravity
+    return PIN_DRIVER % {"gravity": f"{g[0]:.17g}, {g[1]:.17g}, {g[2]:.17g}", "joints": "\n".join(lines)}
+
+
+def _callgrind(exe: Path, mode: int, calls: int) -> int | None:
+    if shutil.which("valgrind") is None:
+        return None
+    with tempfile.TemporaryDirectory() as tmp:
+        out = subprocess.run(
+            ["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/cg.out", str(exe), str(mode), str(calls)],
+            capture_output=True,
+            text=True,
+        )
+        match = re.search(r"Collected\s*:\s*(\d+)", out.stderr)
+        return int(match.group(1)) if match else None
+
+
+def bench_emitted() -> None:
+    from fswgen.emit.program import c_files, emit_model, numba_file
+    from fswgen.model import derive_model
+    from fswgen.robot import bundled_robot_path, load_robot
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.steps import Settings, simplify
+
+    robot = load_robot(bundled_robot_path())
+    model = derive_model(robot)
+    result = simplify(model, box_from_limits(robot), Settings(0.05, 0.01, 0.0, "max"))
+    code = emit_model(model, result)
+    counts = {f.name: f.counts() for f, _, _ in code.functions}
+    ops = {k: counts[k]["adds"] + counts[k]["multiplies"] for k in ("M", "H", "Ms", "Hs")}
+    print(
+        f"emitted operation counts (adds + multiplies): M {ops['M']}, H {ops['H']} (openSYMORO: 392, 516); "
+        f"Ms {ops['Ms']}, Hs {ops['Hs']}"
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for name, text in {**c_files(model, result, code), **numba_file(model, result, code)}.items():
+            (folder / name).write_text(text)
+        (folder / "driver.c").write_text(DRIVER)
+        exe = folder / "driver"
+        subprocess.run(
+            [
+                "gcc",
+                "-std=c99",
+                "-O2",
+                "-I",
+                tmp,
+                str(folder / "driver.c"),
+                str(folder / "kr500_2mt_model.c"),
+                "-o",
+                str(exe),
+                "-lm",
+            ],
+            check=True,
+        )
+        timing = dict(
+            line.split()
+            for line in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
+        )
+        exact, simplified = float(timing["exact"]), float(timing["simplified"])
+        calls = 2000
+        base = _callgrind(exe, 0, 2)
+        ir = {m: _callgrind(exe, m, 2) for m in (1, 2)}
+        spec = importlib.util.spec_from_file_location("kr500_2mt_model_bench", folder / "kr500_2mt_model.py")
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module
+        spec.loader.exec_module(module)
+        rng = np.random.default_rng(0)
+        Q, QD = rng.uniform(-2, 2, (20000, 6)), rng.uniform(-1, 1, (20000, 6))
+        (
+            module.M_batch(Q[:10]),
+            module.H_batch(Q[:10], QD[:10]),
+            module.Ms_batch(Q[:10]),
+            module.Hs_batch(Q[:10], QD[:10]),
+        )
+        nb = {}
+        for key, fm, fh in (
+            ("exact", module.M_batch, module.H_batch),
+            ("simplified", module.Ms_batch, module.Hs_batch),
+        ):
+            best = 1e30
+            for _ in range(3):
+                t0 = time.perf_counter()
+                fm(Q)
+                fh(Q, QD)
+                best = min(best, time.perf_counter() - t0)
+            nb[key] = 1e9 * best / len(Q)
+        pin_ns, pin_how = _pinocchio_ns(robot, folder)
+    print(
+        f"C (gcc -O2), ns per call: exact M+H {exact:.1f}, simplified Ms+Hs {simplified:.1f}; "
+        f"ratio simplified/exact {simplified / exact:.2f}"
+    )
+    if base is not None and all(ir.values()):
+        per = {m: (ir[m] - base) / calls for m in ir}
+        print(
+            f"callgrind instructions per call: exact M+H {per[1]:.0f}, simplified Ms+Hs {per[2]:.0f}; "
+            f"ratio {per[2] / per[1]:.2f}"
+        )
+    else:
+        print("callgrind: valgrind not available, instruction counts skipped")
+    print(
+        f"numba in a compiled loop, ns per state: exact M+H {nb['exact']:.1f}, simplified Ms+Hs {nb['simplified']:.1f}"
+    )
+    print(
+        f"Pinocchio crba + nonLinearEffects ({pin_how}): {pin_ns:.1f} ns per call; ratio C exact / Pinocchio "
+        f"{exact / pin_ns:.2f}"
+    )
+    if simplified >= exact / 2:
+        print(
+            "NOTE: the simplified Ms+Hs is NOT 2x faster than the exact M+H: the recursive exact code already "
+            "folds the regrouped parameters' zeros; see the README for what the simplification buys."
+        )
+
+
+def _pinocchio_ns(robot, folder: Path) -> tuple[float, str]:
+    import pinocchio as pin
+
+    prefix = Path(pin.__file__).resolve().parents[4]  # .../cmeel.prefix/lib/python3.X/site-packages/pinocchio
+    eigen = prefix / "include" / "eigen3"
+    if (prefix / "include" / "pinocchio").exists() and eigen.exists() and shutil.which("g++"):
+        source = folder / "pin.cpp"
+        source.write_text(_pinocchio_cpp(robot))
+        exe = folder / "pin"
+        build = subprocess.run(
+            [
+                "g++",
+                "-O2",
+                "-DNDEBUG",
+                "-std=c++17",
+                "-I",
+                str(prefix / "include"),
+                "-I",
+                str(eigen),
+                str(source),
+                "-o",
+                str(exe),
+                "-L",
+                str(prefix / "lib"),
+                "-lpinocchio_default",
+                f"-Wl,-rpath,{prefix / 'lib'}",
+            ],
+            capture_output=True,
+            text=True,
+        )
+        if build.returncode == 0:
+            out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout
+            return float(out.split()[1]), "C++ harness against the pin wheel's headers"
+        reason = "the C++ harness did not compile against the pin wheel's headers (boost.variant errors)"
+    else:
+        reason = "no Pinocchio/Eigen headers (cmeel-eigen) for a C++ harness"
+    from pinocchio_reference import pinocchio_model
+
+    model, _ = pinocchio_model(robot, with_armature=False)
+    data = model.createData()
+    rng = np.random.default_rng(1)
+    Q, V = rng.uniform(-2, 2, (5000, 6)), rng.uniform(-1, 1, (5000, 6))
+    best = 1e30
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for q, v in zip(Q, V, strict=True):
+            pin.crba(model, data, q)
+            pin.nonLinearEffects(model, data, q, v)
+        best = min(best, time.perf_counter() - t0)
+    return 1e9 * best / len(
+        Q
+    ), "Python API: C++ harness could not be built (no Eigen headers), includes Python call overhead"
