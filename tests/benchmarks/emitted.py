@@ -53,10 +53,14 @@ int main(int argc, char **argv) {
     for (int trial = 0; trial < 5; ++trial) {
         double t0 = now();
         for (int r = 0; r < reps; ++r)
-            for (int k = 0; k < STATES; ++k) { kr500_2mt_M(q[k], M); kr500_2mt_H(q[k], qd[k], H); acc += M[7] + H[2]; }
+            for (int k = 0; k < STATES; ++k) {
+                kr500_2mt_M(q[k], M); kr500_2mt_H(q[k], qd[k], H); acc += M[7] + H[2];
+            }
         double t1 = now();
         for (int r = 0; r < reps; ++r)
-            for (int k = 0; k < STATES; ++k) { kr500_2mt_Ms(q[k], M); kr500_2mt_Hs(q[k], qd[k], H); acc += M[7] + H[2]; }
+            for (int k = 0; k < STATES; ++k) {
+                kr500_2mt_Ms(q[k], M); kr500_2mt_Hs(q[k], qd[k], H); acc += M[7] + H[2];
+            }
         double t2 = now();
         if (t1 - t0 < best[0]) best[0] = t1 - t0;
         if (t2 - t1 < best[1]) best[1] = t2 - t1;
@@ -84,7 +88,10 @@ int main() {
     const int states = 1000, reps = 200;
     std::vector<Eigen::VectorXd> q(states, Eigen::VectorXd(6)), v(states, Eigen::VectorXd(6));
     for (int k = 0; k < states; ++k)
-        for (int j = 0; j < 6; ++j) { q[k][j] = 2.0 * std::sin(1.3 * k + 0.7 * j); v[k][j] = std::cos(0.9 * k * (j + 1)); }
+        for (int j = 0; j < 6; ++j) {
+            q[k][j] = 2.0 * std::sin(1.3 * k + 0.7 * j);
+            v[k][j] = std::cos(0.9 * k * (j + 1));
+        }
     double best = 1e30, acc = 0.0;
     for (int trial = 0; trial < 5; ++trial) {
         auto t0 = std::chrono::steady_clock::now();
@@ -288,6 +295,4 @@ def _pinocchio_ns(robot, folder: Path) -> tuple[float, str]:
             pin.crba(model, data, q)
             pin.nonLinearEffects(model, data, q, v)
         best = min(best, time.perf_counter() - t0)
-    return 1e9 * best / len(
-        Q
-    ), "Python API: C++ harness could not be built (no Eigen headers), includes Python call overhead"
+    return 1e9 * best / len(Q), f"Python API, including the Python call overhead: {reason}"
