@@ -155,25 +155,29 @@ def test_clang_compiles_the_generated_c(emitted, tmp_path):
     subprocess.run(["clang", *FLAGS, "-c", str(folder / "kr500_2mt_model.c"), "-o", str(tmp_path / "m.o")], check=True)
 
 
-def test_sanitizers_are_clean(emitted, tmp_path):
+@pytest.mark.parametrize("name", ROBOTS)
+def test_sanitizers_are_clean(emitted, tmp_path, name):
     """ASan and UBSan on a few thousand calls of every function."""
-    folder, _, _, _ = emitted["puma560"]
+    folder, _, _, _ = emitted[name]
     driver = tmp_path / "driver.c"
-    driver.write_text("""
+    ndof = f"{name.upper()}_NDOF"
+    driver.write_text(f"""
 #include <math.h>
 #include <stdio.h>
-#include "puma560_model.h"
-int main(void) {
-    double q[6], qd[6], qdd[6], M[36], v[6], acc = 0.0;
-    for (int k = 0; k < 3000; ++k) {
-        for (int j = 0; j < 6; ++j) { q[j] = sin(0.37 * k + j); qd[j] = cos(0.11 * k * j); qdd[j] = sin(0.05 * k - j); }
-        puma560_M(q, M); acc += M[0]; puma560_Ms(q, M); acc += M[7];
-        puma560_H(q, qd, v); acc += v[1]; puma560_Hs(q, qd, v); acc += v[2];
-        puma560_G(q, v); acc += v[3]; puma560_T(q, qd, qdd, v); acc += v[4]; puma560_Ts(q, qd, qdd, v); acc += v[5];
-    }
+#include "{name}_model.h"
+int main(void) {{
+    double q[{ndof}], qd[{ndof}], qdd[{ndof}], M[{ndof} * {ndof}], v[{ndof}], acc = 0.0;
+    for (int k = 0; k < 3000; ++k) {{
+        for (int j = 0; j < {ndof}; ++j) {{
+            q[j] = sin(0.37 * k + j); qd[j] = cos(0.11 * k * j); qdd[j] = sin(0.05 * k - j);
+        }}
+        {name}_M(q, M); acc += M[0]; {name}_Ms(q, M); acc += M[{ndof} + 1];
+        {name}_H(q, qd, v); acc += v[1]; {name}_Hs(q, qd, v); acc += v[2];
+        {name}_G(q, v); acc += v[3]; {name}_T(q, qd, qdd, v); acc += v[0]; {name}_Ts(q, qd, qdd, v); acc += v[1];
+    }}
     printf("%.6f\\n", acc);
     return 0;
-}
+}}
 """)
     exe = tmp_path / "driver"
     result = subprocess.run(
@@ -186,7 +190,7 @@ int main(void) {
             "-I",
             str(folder),
             str(driver),
-            str(folder / "puma560_model.c"),
+            str(folder / f"{name}_model.c"),
             "-o",
             str(exe),
             "-lm",
@@ -209,3 +213,44 @@ def test_committed_kr500_code_regenerates_byte_for_byte(tmp_path):
     subprocess.run([str(exe), "emit", "--out", str(tmp_path)], check=True, capture_output=True, cwd=tmp_path)
     for fname in names:
         assert (tmp_path / fname).read_bytes() == (committed / fname).read_bytes(), fname
+
+
+def test_emit_from_the_committed_simplified_model_gives_the_same_code(tmp_path):
+    committed = REPO / "generated" / "kr500_2mt"
+    exe = Path(sys.executable).with_name("fswgen")
+    subprocess.run(
+        [str(exe), "emit", "--from", str(committed / "simplified.json"), "--out", str(tmp_path), "--lang", "c"],
+        check=True,
+        capture_output=True,
+        cwd=tmp_path,
+    )
+    assert (tmp_path / "kr500_2mt_model.c").read_bytes() == (committed / "kr500_2mt_model.c").read_bytes()
+    assert not (tmp_path / "kr500_2mt_model.py").exists()
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--lang", "fortran"], "--lang: unknown language 'fortran'"),
+        (["--from", "nope.json"], "nope.json: no such file"),
+        (["--from", "SIMPLIFIED", "--kt", "0.1"], "either --from or"),
+        (["-r", "PUMA", "--from", "SIMPLIFIED"], "made from another robot file"),
+    ],
+)
+def test_emit_bad_input(tmp_path, capsys, monkeypatch, args, words):
+    from fswgen.cli import main
+    from fswgen.robot import bundled_robot_path
+
+    monkeypatch.chdir(tmp_path)
+    args = [
+        str(REPO / "generated/kr500_2mt/simplified.json")
+        if a == "SIMPLIFIED"
+        else str(bundled_robot_path("puma560"))
+        if a == "PUMA"
+        else a
+        for a in args
+    ]
+    with pytest.raises(SystemExit) as exc:
+        main(["emit", "--out", str(tmp_path / "o"), *args])
+    err = [line for line in capsys.readouterr().err.splitlines() if not line.startswith("warning: ")]
+    assert exc.value.code == 2 and len(err) == 1 and err[0].startswith("fswgen: error: ") and words in err[0], err
