@@ -118,7 +118,7 @@ def test_numba_module_equals_c(robots, emitted, name):
     n = robot.n
     Q, QD = random_states(robot, 50, 7), random_rates(robot, 50, 8)
     QDD = np.random.default_rng(9).uniform(-3, 3, (50, n))
-    for fn, args, size in (
+    checks = [
         ("M", (Q,), n * n),
         ("H", (Q, QD), n),
         ("G", (Q,), n),
@@ -126,7 +126,10 @@ def test_numba_module_equals_c(robots, emitted, name):
         ("Ms", (Q,), n * n),
         ("Hs", (Q, QD), n),
         ("Ts", (Q, QD, QDD), n),
-    ):
+    ]
+    if robot.drives is not None:
+        checks.append(("Me", (Q,), n * n))
+    for fn, args, size in checks:
         batch = getattr(module, f"{fn}_batch")(*args)
         for p in range(0, 50, 7):
             c = _call(lib, name, fn, *(a[p] for a in args), size=size)

@@ -35,9 +35,11 @@ class Function:
     ops: tuple[Op, ...]
     outputs: tuple[tuple[str, int, object], ...]
     doc: str
+    calls: str | None = None  # another emitted function whose outputs this one adds constants to
+    constants: tuple[tuple[int, float], ...] = ()  # (output element, constant) added after the call
 
     def counts(self) -> dict[str, int]:
-        out = {"adds": 0, "multiplies": 0, "negations": 0, "trig": 0, "other": 0}
+        out = {"adds": len(self.constants), "multiplies": 0, "negations": 0, "trig": 0, "other": 0}
         for op in self.ops:
             if op.kind in ("add", "sub"):
                 out["adds"] += 1

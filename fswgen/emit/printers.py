@@ -50,11 +50,20 @@ def _names(function: Function) -> dict[int, str]:
 
 
 def c_function(function: Function, prefix: str, params: list[str]) -> str:
+    if function.calls is not None:
+        out = params[-1]
+        lines = [f"/* {line} */" for line in function.doc.splitlines()]
+        lines += [
+            f"void {prefix}_{function.name}({_c_signature(params)})",
+            "{",
+            f"    {prefix}_{function.calls}({', '.join(params[:-1])}, {out});",
+        ]
+        lines += [f"    {out}[{element}] += {literal(value)};" for element, value in function.constants]
+        return "\n".join([*lines, "}"])
     names = _names(function)
     used = {op.args[0] for op in function.ops if op.kind == "input"}
-    signature = ", ".join(f"double {p}[]" if p == params[-1] else f"const double {p}[]" for p in params)
     lines = [f"/* {line} */" for line in function.doc.splitlines()]
-    lines.append(f"void {prefix}_{function.name}({signature})")
+    lines.append(f"void {prefix}_{function.name}({_c_signature(params)})")
     lines.append("{")
     for p in params[:-1]:
         if p not in used:
@@ -68,15 +77,27 @@ def c_function(function: Function, prefix: str, params: list[str]) -> str:
     return "\n".join(lines)
 
 
+def _c_signature(params: list[str]) -> str:
+    return ", ".join(f"double {p}[]" if p == params[-1] else f"const double {p}[]" for p in params)
+
+
 def c_prototype(function: Function, prefix: str, params: list[str]) -> str:
-    signature = ", ".join(f"double {p}[]" if p == params[-1] else f"const double {p}[]" for p in params)
     doc = function.doc.splitlines()[0]
-    return f"/* {doc} */\nvoid {prefix}_{function.name}({signature});"
+    return f"/* {doc} */\nvoid {prefix}_{function.name}({_c_signature(params)});"
 
 
 def numba_function(function: Function, params: list[str], out_size: int) -> str:
-    names = _names(function)
     out = params[-1]
+    if function.calls is not None:
+        lines = [
+            "@njit(cache=True)",
+            f"def {function.name}({', '.join(params[:-1])}):",
+            f'    """{function.doc.splitlines()[0]}"""',
+            f"    {out} = {function.calls}({', '.join(params[:-1])}).ravel().copy()",
+        ]
+        lines += [f"    {out}[{element}] += {literal(value)}" for element, value in function.constants]
+        return "\n".join([*lines, f"    return {out}"])
+    names = _names(function)
     lines = [
         "@njit(cache=True)",
         f"def {function.name}({', '.join(params[:-1])}):",

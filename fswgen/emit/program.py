@@ -77,11 +77,15 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
 
         N = drives.ratio_matrix()
         extra = N.T @ np.diag(drives.rotor_inertia) @ N
-        b = Builder()
-        M = composite_inertia_matrix(b, model, Chain(b, model))
-        Me = [[b.add(M[i][j], float(extra[i, j])) for j in range(n)] for i in range(n)]
-        out["Me"] = b.function(
-            "Me", _matrix_outputs("Me", Me, n), "equivalent inertia Me(q) = M(q) + N^T Ia N (eq. 5.62)"
+        constants = tuple((i * n + j, float(extra[i, j])) for i in range(n) for j in range(n) if extra[i, j] != 0.0)
+        out["Me"] = Function(
+            "Me",
+            (("q", 0),),
+            (),
+            (),
+            "equivalent inertia Me(q) = M(q) + N^T Ia N (eq. 5.62)",
+            calls="M",
+            constants=constants,
         )
     return out
 
@@ -135,14 +139,19 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
         if key not in recursive:
             continue
         f = recursive[key]
-        shape = "composite links" if key in ("M", "Me") else "recursive Newton-Euler"
+        shape = {"M": "composite links", "Me": "a call of M plus the constant N^T Ia N"}.get(
+            key, "recursive Newton-Euler"
+        )
         note = ""
         alt = harmonic_full.get(key)
         if alt is not None:
             note = f"; the straight-line harmonic form of the full IR would cost {cost(alt)}"
             if cost(alt) < cost(f):
                 f, shape, note = Function(key, alt.inputs, alt.ops, alt.outputs, f.doc), "harmonic sums", ""
-        choices.append(f"{f.name}: {shape} with named intermediates, cost {cost(f)}{note}")
+        if key == "Me":
+            choices.append(f"Me: {shape} ({len(f.constants)} adds)")
+        else:
+            choices.append(f"{f.name}: {shape} with named intermediates, cost {cost(f)}{note}")
         functions.append((f, PARAMS[key], n * n if key in ("M", "Me") else n))
     if simplification is not None:
         simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")

@@ -8,7 +8,7 @@
  *   H: 150 adds, 220 multiplies, 18 negations, 10 trig, 0 other
  *   G: 13 adds, 29 multiplies, 6 negations, 8 trig, 0 other
  *   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
- *   Me: 114 adds, 142 multiplies, 9 negations, 8 trig, 0 other
+ *   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
  *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
  *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
  *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -17,7 +17,7 @@
  *   H: recursive Newton-Euler with named intermediates, cost 588; the straight-line harmonic form of the full IR would cost 3185
  *   G: recursive Newton-Euler with named intermediates, cost 208
  *   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
- *   Me: composite links with named intermediates, cost 425
+ *   Me: a call of M plus the constant N^T Ia N (12 adds)
  *   Ms: shared complex products of each joint's cos/sin, cost 525; direct cos(k.q - phi) per term would cost about 2749
  *   Hs: shared complex products of each joint's cos/sin, cost 860; direct cos(k.q - phi) per term would cost about 4776
  *   Ts: shared complex products of each joint's cos/sin, cost 1210; direct cos(k.q - phi) per term would cost about 4776
