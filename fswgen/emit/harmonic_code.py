@@ -84,3 +84,26 @@ def component_values(b: Builder, model: SymbolicModel, names: list[str], basis: 
     basis = basis or HarmonicBasis(b, model)
     values = generator_values(model)
     return {name: b.sum(basis.term(t, values) for t in model.components[name].terms) for name in names}
+
+
+def direct_component_values(b: Builder, model: SymbolicModel, names: list[str]) -> dict:
+    """The other code shape: A·cos(k·q − φ)·Π q̇^e with one cos call per term (A, φ offline)."""
+    import math
+
+    values = generator_values(model)
+    basis = HarmonicBasis(b, model)  # only for the q̇ monomials
+    out = {}
+    for name in names:
+        total = 0.0
+        for t in model.components[name].terms:
+            a, s = coefficient_value(t.cos, values), coefficient_value(t.sin, values)
+            if a == 0.0 and s == 0.0:
+                continue
+            if any(t.k):
+                phase = b.sum(b.mul(float(k), b.input("q", j)) for j, k in enumerate(t.k) if k)
+                term = b.mul(math.hypot(a, s), b.cos(b.sub(phase, math.atan2(s, a))))
+            else:
+                term = a
+            total = b.add(total, b.mul(term, basis.monomial(t.qp, t.qd)))
+        out[name] = total
+    return out

@@ -5,7 +5,9 @@ calls, so that the same input always gives the same bytes):
 - exact M: composite links with named intermediates; exact H, G, T: recursive Newton–Euler. The
   candidates counted are the recursive form and the straight-line harmonic form of the full IR.
 - simplified Ms, Hs, Ts: the pruned harmonic sums from shared complex products of each joint's
-  cos/sin (2n trig calls), or direct cos(k·q − φ) calls per term.
+  cos/sin (2n trig calls), or one cos(k·q − φ) call per term (both built, the cheaper emitted).
+
+:func:`candidate_functions` gives every candidate, for ``make bench`` to time them.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from string import Template
 
 from fswgen import __version__
 from fswgen.emit.builder import Builder, Function
-from fswgen.emit.harmonic_code import HarmonicBasis, component_values
+from fswgen.emit.harmonic_code import HarmonicBasis, component_values, direct_component_values
 from fswgen.emit.printers import c_function, c_prototype, numba_function
 from fswgen.emit.recursive import Chain, composite_inertia_matrix, newton_euler_torques
 from fswgen.model import SymbolicModel, mij
@@ -90,17 +92,23 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
     return out
 
 
-def harmonic_functions(model: SymbolicModel, suffix: str, kw_removed: dict | None, doc: str) -> dict[str, Function]:
-    """M, H, T of a harmonic IR (the full or the simplified model) as shared-product sums."""
+def harmonic_functions(
+    model: SymbolicModel, suffix: str, kw_removed: dict | None, doc: str, direct: bool = False
+) -> dict[str, Function]:
+    """M, H, T of a harmonic IR (the full or the simplified model) as shared-product sums, or with
+    one cos call per term (``direct``, the other candidate shape: M and H only)."""
     n = model.n
     out = {}
+    values_of = direct_component_values if direct else component_values
     b = Builder()
-    values = component_values(b, model, [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)])
+    values = values_of(b, model, [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)])
     M = [[values[mij(i + 1, j + 1)] for j in range(n)] for i in range(n)]
     out["M"] = b.function(f"M{suffix}", _matrix_outputs("M", M, n), f"{doc} inertia matrix, n*n row-major")
     b = Builder()
-    values = component_values(b, model, [f"H{i + 1}" for i in range(n)])
+    values = values_of(b, model, [f"H{i + 1}" for i in range(n)])
     out["H"] = b.function(f"H{suffix}", [("H", i, values[f"H{i + 1}"]) for i in range(n)], f"{doc} H(q, qd)")
+    if direct:
+        return out
     b = Builder()
     basis = HarmonicBasis(b, model)
     names = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)] + [f"H{i + 1}" for i in range(n)]
@@ -118,15 +126,6 @@ def harmonic_functions(model: SymbolicModel, suffix: str, kw_removed: dict | Non
         f"{doc} torque T = M qdd + H + Ffr" + (" (kw products removed)" if removed else ""),
     )
     return out
-
-
-def direct_trig_cost(model: SymbolicModel, names: list[str]) -> int:
-    """Cost of the other simplified shape: one cos(k·q − φ) per term (phase: one add per |k_j|)."""
-    total = 0
-    for name in names:
-        for t in model.components[name].terms:
-            total += sum(1 for x in t.k if x) * 2 + (TRIG_WEIGHT + 2 if any(t.k) else 1) + sum(t.qd) + sum(t.qp)
-    return total
 
 
 def emit_model(model: SymbolicModel, simplification: Simplification | None) -> Emitted:
@@ -155,20 +154,34 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
         functions.append((f, PARAMS[key], n * n if key in ("M", "Me") else n))
     if simplification is not None:
         simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")
+        direct = harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)
         for key in ("M", "H", "T"):
             f = simplified[key]
-            names = (
-                [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)]
-                if key == "M"
-                else [f"H{i + 1}" for i in range(n)]
-            )
-            direct = direct_trig_cost(simplification.simplified, names)
-            choices.append(
-                f"{f.name}: shared complex products of each joint's cos/sin, cost {cost(f)}; "
-                f"direct cos(k.q - phi) per term would cost about {direct}"
-            )
+            if key in direct and cost(direct[key]) < cost(f):
+                f = direct[key]
+                choices.append(f"{f.name}: one cos(k.q - phi) call per term, cost {cost(f)}")
+            else:
+                other = f"; one cos(k.q - phi) call per term would cost {cost(direct[key])}" if key in direct else ""
+                choices.append(f"{f.name}: shared complex products of each joint's cos/sin, cost {cost(f)}{other}")
             functions.append((f, PARAMS[key], n * n if key == "M" else n))
     return Emitted(tuple(functions), tuple(choices))
+
+
+def candidate_functions(model: SymbolicModel, simplification: Simplification) -> dict[str, Function]:
+    """All code shapes of M and H under distinct names, for timing: exact recursive and harmonic,
+    simplified with shared products and with direct trig calls."""
+    out = {}
+    groups = (
+        ("rec", recursive_functions(model)),
+        ("harm", harmonic_functions(model, "", None, "exact")),
+        ("shared", harmonic_functions(simplification.simplified, "s", None, "simplified")),
+        ("direct", harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)),
+    )
+    for label, group in groups:
+        for key in ("M", "H"):
+            f = group[key]
+            out[f"{key}_{label}"] = Function(f"{key}_{label}", f.inputs, f.ops, f.outputs, f.doc)
+    return out
 
 
 def _template(name: str) -> Template:

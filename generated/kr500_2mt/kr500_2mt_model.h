@@ -18,9 +18,9 @@
  *   G: recursive Newton-Euler with named intermediates, cost 208
  *   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
  *   Me: a call of M plus the constant N^T Ia N (12 adds)
- *   Ms: shared complex products of each joint's cos/sin, cost 525; direct cos(k.q - phi) per term would cost about 2749
- *   Hs: shared complex products of each joint's cos/sin, cost 860; direct cos(k.q - phi) per term would cost about 4776
- *   Ts: shared complex products of each joint's cos/sin, cost 1210; direct cos(k.q - phi) per term would cost about 4776
+ *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
+ *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
+ *   Ts: shared complex products of each joint's cos/sin, cost 1210
  */
 #ifndef KR500_2MT_MODEL_H
 #define KR500_2MT_MODEL_H

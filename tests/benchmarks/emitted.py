@@ -136,6 +136,75 @@ def _pinocchio_cpp(robot) -> str:
     return PIN_DRIVER % {"gravity": f"{g[0]:.17g}, {g[1]:.17g}, {g[2]:.17g}", "joints": "\n".join(lines)}
 
 
+CANDIDATE_DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <time.h>
+%(prototypes)s
+#define STATES 1000
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+typedef void (*mfun)(const double *, double *);
+typedef void (*hfun)(const double *, const double *, double *);
+int main(void) {
+    static double q[STATES][6], qd[STATES][6];
+    double M[36], H[6], acc = 0.0;
+    mfun ms[] = {%(ms)s};
+    hfun hs[] = {%(hs)s};
+    const char *names[] = {%(names)s};
+    for (int k = 0; k < STATES; ++k)
+        for (int j = 0; j < 6; ++j) { q[k][j] = 2.0 * sin(1.3 * k + 0.7 * j); qd[k][j] = cos(0.9 * k * (j + 1)); }
+    for (int c = 0; c < %(count)d; ++c) {
+        double best = 1e30;
+        for (int trial = 0; trial < 5; ++trial) {
+            double t0 = now();
+            for (int r = 0; r < 100; ++r)
+                for (int k = 0; k < STATES; ++k) { ms[c](q[k], M); hs[c](q[k], qd[k], H); acc += M[7] + H[2]; }
+            double t = now() - t0;
+            if (t < best) best = t;
+        }
+        printf("%%s %%.3f\n", names[c], 1e9 * best / (100 * STATES));
+    }
+    printf("checksum %%g\n", acc);
+    return 0;
+}
+"""
+
+
+def _time_candidates(model, result, folder: Path) -> dict[str, float]:
+    """ns per M+H call of every code shape (exact recursive / harmonic, simplified shared / direct)."""
+    from fswgen.emit.printers import c_function, c_prototype
+    from fswgen.emit.program import PARAMS, candidate_functions
+
+    functions = candidate_functions(model, result)
+    labels = ["rec", "harm", "shared", "direct"]
+    params = {name: PARAMS[name.split("_")[0]] for name in functions}
+    source = "#include <math.h>\n" + "\n\n".join(c_function(f, "cand", params[name]) for name, f in functions.items())
+    (folder / "candidates.c").write_text(source)
+    protos = "\n".join(c_prototype(f, "cand", params[name]) for name, f in functions.items())
+    (folder / "cdriver.c").write_text(
+        CANDIDATE_DRIVER
+        % {
+            "prototypes": protos,
+            "ms": ", ".join(f"cand_M_{x}" for x in labels),
+            "hs": ", ".join(f"cand_H_{x}" for x in labels),
+            "names": ", ".join(f'"{x}"' for x in labels),
+            "count": len(labels),
+        }
+    )
+    exe = folder / "cdriver"
+    subprocess.run(
+        ["gcc", "-std=c99", "-O2", str(folder / "cdriver.c"), str(folder / "candidates.c"), "-o", str(exe), "-lm"],
+        check=True,
+    )
+    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split("\n")
+    return {line.split()[0]: float(line.split()[1]) for line in out if line and not line.startswith("checksum")}
+
+
 def _callgrind(exe: Path, mode: int, calls: int) -> int | None:
     if shutil.which("valgrind") is None:
         return None
@@ -220,6 +289,7 @@ def bench_emitted() -> None:
                 best = min(best, time.perf_counter() - t0)
             nb[key] = 1e9 * best / len(Q)
         pin_ns, pin_how = _pinocchio_ns(robot, folder)
+        shapes = _time_candidates(model, result, folder)
     print(
         f"C (gcc -O2), ns per call: exact M+H {exact:.1f}, simplified Ms+Hs {simplified:.1f}; "
         f"ratio simplified/exact {simplified / exact:.2f}"
@@ -232,6 +302,10 @@ def bench_emitted() -> None:
         )
     else:
         print("callgrind: valgrind not available, instruction counts skipped")
+    print(
+        "code shapes, C ns per M+H call: exact recursive (emitted) {rec:.1f}, exact harmonic sums {harm:.1f}; "
+        "simplified shared products (emitted) {shared:.1f}, simplified direct cos calls {direct:.1f}".format(**shapes)
+    )
     print(
         f"numba in a compiled loop, ns per state: exact M+H {nb['exact']:.1f}, simplified Ms+Hs {nb['simplified']:.1f}"
     )
