@@ -20,6 +20,7 @@ from sympy.polys.rings import PolyElement
 from fswgen import __version__
 from fswgen.baseparams import BaseParameter, BaseParameters, base_parameters, regrouping_rules, zero_parameters
 from fswgen.dynamics import SymbolTable, build_symbol_table, newton_euler, split_inertia_and_bias
+from fswgen.errors import FswgenError
 from fswgen.harmonic import harmonic_forms
 from fswgen.robot import Robot
 
@@ -92,7 +93,7 @@ def _compressed(terms: tuple[Term, ...]) -> int:
 def derive_model(robot: Robot) -> SymbolicModel:
     """Newton–Euler → M, H → harmonic form → base parameters (thesis §3.3, eq. 3.24–3.34)."""
     if robot.n > 9:
-        raise ValueError("component names support at most 9 joints")
+        raise FswgenError(f"{robot.source}: frames: {robot.n} joints; the model IR supports at most 9")
     rules = regrouping_rules(robot)
     dynamics = newton_euler(robot, frozenset(rules[1]))
     table = dynamics.table
