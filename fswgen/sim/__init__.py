@@ -1,0 +1,1 @@
+"""The simulator of the robotic FSW cell (thesis §5.6): flexible-joint plant, controller, sensors."""

@@ -1,0 +1,100 @@
+"""The flexible-joint plant: energy conservation and the static deflection under a wrench."""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import sys
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from pinocchio_reference import pinocchio_model
+from scipy.optimize import fsolve
+
+from fswgen.emit.program import emit_model, numba_file
+from fswgen.evaluate import NumericModel
+from fswgen.robot import Drives, Friction
+from fswgen.sim.plant import Plant
+
+
+@pytest.fixture(scope="module")
+def emitted_kr500(models, tmp_path_factory):
+    """The emitted numba module of the exact KR500 model (what the simulator runs)."""
+    model = models["kr500_2mt"]
+    folder = tmp_path_factory.mktemp("plant")
+    for name, text in numba_file(model, None, emit_model(model, None)).items():
+        (folder / name).write_text(text)
+    spec = importlib.util.spec_from_file_location("kr500_plant_model", folder / "kr500_2mt_model.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def _conservative(robot):
+    """The KR500 without friction, joint damping, motor friction and the compensator."""
+    d = robot.drives
+    drives = Drives(
+        d.ratio,
+        d.rotor_inertia,
+        d.stiffness,
+        tuple(0.0 for _ in d.damping),
+        d.torque_constant,
+        tuple(Friction() for _ in d.friction),
+    )
+    return dataclasses.replace(
+        robot, drives=drives, friction=tuple(Friction() for _ in robot.friction), joint_torques={}
+    )
+
+
+def test_energy_is_conserved_without_losses(models, emitted_kr500):
+    model = models["kr500_2mt"]
+    robot = _conservative(model.robot)
+    numeric = NumericModel(dataclasses.replace(model, robot=robot))
+    plant = Plant(numeric, emitted_kr500.M, emitted_kr500.H)
+    n = robot.n
+    q0 = np.radians([10, -80, 95, 20, 35, -40])
+    x = np.concatenate([q0, 0.3 * np.ones(n), q0 + 1e-4, -0.2 * np.ones(n)])
+    h = plant.stable_step(q0)
+    assert 1e-5 < h < 1e-3
+    e0 = plant.energy(x)
+    energies = []
+    for _ in range(round(1.0 / h)):
+        x = plant.step(x, h, np.zeros(n))
+        energies.append(plant.energy(x))
+    drift = np.max(np.abs(np.array(energies) - e0))
+    scale = abs(e0) + 0.5 * 0.3**2 * np.trace(numeric.inertia_matrix(q0))
+    assert drift <= 1e-6 * scale, drift / scale
+
+
+def test_static_deflection_under_a_wrench(models, emitted_kr500):
+    """Motors held, joint damping on: the link settles where Kr (θl − q) = G(q) + Jᵀ(q) Fe."""
+    model = models["kr500_2mt"]
+    d = model.robot.drives
+    theta = np.radians([0, -60, 100, 0, 50, 0])
+    M0 = NumericModel(model).inertia_matrix(theta)
+    # joint damping at 0.7 of critical for each joint's own inertia: settles fast, stays RK4-stable
+    damping = tuple(2 * 0.7 * np.sqrt(k * M0[j, j]) for j, k in enumerate(d.stiffness))
+    drives = Drives(d.ratio, d.rotor_inertia, d.stiffness, damping, d.torque_constant, d.friction)
+    robot = dataclasses.replace(
+        model.robot, friction=tuple(Friction() for _ in model.robot.friction), joint_torques={}, drives=drives
+    )
+    plant = Plant(NumericModel(dataclasses.replace(model, robot=robot)), emitted_kr500.M, emitted_kr500.H)
+    n = robot.n
+    wrench = np.array([0.0, 0.0, -9000.0, 0.0, 0.0, 0.0])  # the tool presses with 9 kN along −z7
+    pmodel, ids = pinocchio_model(robot)  # the independent solution: Pinocchio's gravity and Jacobian
+    data = pmodel.createData()
+    K = np.array(robot.drives.stiffness)
+
+    def load(q):
+        J = pin.computeFrameJacobian(pmodel, data, q, ids[robot.tool_frame], pin.ReferenceFrame.LOCAL)
+        return pin.computeGeneralizedGravity(pmodel, data, q) + J.T @ wrench
+
+    q_static = fsolve(lambda q: K * (theta - q) - load(q), theta, xtol=1e-14)
+    x = np.concatenate([theta, np.zeros(n), theta, np.zeros(n)])
+    h = plant.stable_step(theta)
+    for _ in range(round(0.6 / h)):
+        x = plant.step(x, h, np.zeros(n), wrench, motors_held=True)
+    np.testing.assert_allclose(theta - x[:n], theta - q_static, rtol=1e-6, atol=1e-11)
+    np.testing.assert_allclose(theta - q_static, load(q_static) / K, rtol=1e-9, atol=1e-14)
