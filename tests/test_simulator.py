@@ -1,0 +1,73 @@
+"""The closed-loop cell: interpolation and tracking of the identification trajectory."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+import numpy as np
+import pytest
+
+from fswgen.emit.program import emit_model, numba_file
+from fswgen.evaluate import NumericModel
+from fswgen.paths import identification_trajectory
+from fswgen.sim.controller import CascadeController
+from fswgen.sim.plant import Plant
+from fswgen.sim.simulator import SimSettings, hermite, simulate
+from fswgen.trajectory import Trajectory
+
+
+@pytest.fixture(scope="module")
+def cell(models, tmp_path_factory):
+    model = models["kr500_2mt"]
+    folder = tmp_path_factory.mktemp("cell")
+    for name, text in numba_file(model, None, emit_model(model, None)).items():
+        (folder / name).write_text(text)
+    spec = importlib.util.spec_from_file_location("kr500_cell_model", folder / "kr500_2mt_model.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    numeric = NumericModel(model)
+    return numeric, module
+
+
+def test_hermite_interpolation_hits_the_samples_and_is_smooth(robots):
+    traj = identification_trajectory(robots["kr500_2mt"], duration=3.0)
+    for k in (0, 10, 100):
+        q, qd, qdd = hermite(traj, traj.t[k])
+        np.testing.assert_allclose(q, traj.q[k], atol=1e-14)
+        np.testing.assert_allclose(qd, traj.qd[k], atol=1e-12)
+        np.testing.assert_allclose(qdd, traj.qdd[k], atol=1e-12)
+    q, _, _ = hermite(traj, traj.t[20] + 0.006)  # mid-interval: close to the sampled curve
+    assert np.max(np.abs(q - 0.5 * (traj.q[20] + traj.q[21]))) < 1e-3
+
+
+def test_tracking_of_the_identification_trajectory(robots, cell):
+    """Without force: joint tracking error of the motor side and of the link (documented bound)."""
+    numeric, module = cell
+    full = identification_trajectory(robots["kr500_2mt"], duration=15.0)
+    keep = full.t <= 0.6
+    traj = Trajectory("identification", full.t[keep], full.q[keep], full.qd[keep], full.qdd[keep])
+    plant = Plant(numeric, module.M, module.H)
+    log = simulate(plant, CascadeController(numeric), traj, settings=SimSettings())
+    desired = np.array([hermite(traj, t)[0] for t in log.t])
+    motor_error = np.max(np.abs(log.theta_l - desired))
+    link_error = np.max(np.abs(log.q - desired))
+    assert motor_error < 2e-3, motor_error  # rad: the cascade with the model feed-forward
+    assert link_error < 3e-3, link_error  # adds the joint deflections under gravity and inertia
+    assert log.t.size == round(0.6 / 0.012) + 1
+    tool_error = np.max(np.linalg.norm(log.tool - log.tool_desired, axis=1))
+    assert tool_error < 0.01  # m
+
+
+def test_measurements_are_quantised_and_noisy(robots, cell):
+    numeric, module = cell
+    full = identification_trajectory(robots["kr500_2mt"], duration=15.0)
+    keep = full.t <= 0.12
+    traj = Trajectory("identification", full.t[keep], full.q[keep], full.qd[keep], full.qdd[keep])
+    plant = Plant(numeric, module.M, module.H)
+    settings = SimSettings(encoder_resolution=1e-5, current_noise=0.05, force_noise=20.0, seed=3)
+    log = simulate(plant, CascadeController(numeric), traj, lambda t: np.array([0, 0, -9000.0, 0, 0, 0]), settings)
+    steps = log.theta_l / 1e-5
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-6)
+    assert np.std(log.fz_measured + 9000.0) == pytest.approx(20.0, rel=0.6)
