@@ -827,6 +827,93 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     )
 
 
+@cli.command()
+@_robot_option
+@click.option(
+    "--trajectory",
+    "trajectory_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Joint trajectory CSV at the 12 ms cycle (fswgen trajectory writes one).",
+)
+@click.option(
+    "--wrench",
+    "wrench_spec",
+    default=None,
+    help="Wrench on the tool, tool frame: Fz=9000, Fz=9000@1.0 (step), or a CSV t,Fx,Fy,Fz,Cx,Cy,Cz.",
+)
+@click.option("--noise", is_flag=True, help="Realistic sensors: encoder quantization, current and force noise.")
+@click.option(
+    "--out",
+    "log_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Log CSV, one row per 12 ms.",
+)
+@click.option(
+    "--model-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Folder of the model cache and the emitted plant code (default generated/<robot>/).",
+)
+def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir) -> None:
+    """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
+    import importlib.util
+
+    from fswgen.emit.program import emit_model, numba_file
+    from fswgen.evaluate import NumericModel
+    from fswgen.files import output_dir
+    from fswgen.sim.controller import CascadeController
+    from fswgen.sim.plant import Plant
+    from fswgen.sim.simulator import SimSettings
+    from fswgen.sim.simulator import simulate as run
+    from fswgen.sim.wrench import parse_wrench
+    from fswgen.trajectory import read_trajectory
+
+    robot = _load(robot_path)
+    traj = read_trajectory(trajectory_path, robot.n)
+    on_tool = parse_wrench(wrench_spec) if wrench_spec else None
+    model = model_for(robot, model_dir)[0]
+    folder = output_dir(robot, model_dir)
+    plant_file = folder / f"{robot.name}_plant.py"
+    text = numba_file(model, None, emit_model(model, None))[f"{robot.name}_model.py"]
+    if not plant_file.exists() or plant_file.read_text(encoding="utf-8") != text:
+        atomic_write_text(plant_file, text)
+    spec = importlib.util.spec_from_file_location(f"{robot.name}_plant", plant_file)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    numeric = NumericModel(model)
+    plant = Plant(numeric, module.M, module.H)
+    settings = SimSettings(
+        encoder_resolution=2 * np.pi / 2**20 if noise else 0.0,
+        current_noise=0.02 if noise else 0.0,
+        force_noise=30.0 if noise else 0.0,
+    )
+    fe = (lambda t: -on_tool(t)) if on_tool is not None else None
+    log = run(plant, CascadeController(numeric), traj, fe, settings)
+    n = robot.n
+    names = (
+        ["t"]
+        + [f"q{j}" for j in range(1, n + 1)]
+        + [f"qd{j}" for j in range(1, n + 1)]
+        + [f"thetal{j}" for j in range(1, n + 1)]
+        + [f"I{j}" for j in range(1, n + 1)]
+        + ["Fzm"]
+        + ["Fx", "Fy", "Fz", "Cx", "Cy", "Cz", "Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
+    )
+    table = np.column_stack(
+        [log.t, log.q, log.qd, log.theta_l, log.current, -log.fz_measured, -log.wrench, log.tool_desired, log.tool]
+    )
+    lines = [",".join(names)] + [",".join(f"{v:.12g}" for v in row) for row in table]
+    atomic_write_text(log_path, "\n".join(lines) + "\n")
+    error = np.linalg.norm(log.tool - log.tool_desired, axis=1)
+    click.echo(
+        f"simulated {log.t[-1] - log.t[0]:.3f} s: {len(log.t)} log rows -> {log_path}; tool path error "
+        f"RMS {1000 * np.sqrt(np.mean(error**2)):.3f} mm, max {1000 * error.max():.3f} mm"
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: click's usage errors and fswgen errors become one line and exit code 2."""
     try:

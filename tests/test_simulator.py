@@ -71,3 +71,39 @@ def test_measurements_are_quantised_and_noisy(robots, cell):
     steps = log.theta_l / 1e-5
     np.testing.assert_allclose(steps, np.round(steps), atol=1e-6)
     assert np.std(log.fz_measured + 9000.0) == pytest.approx(20.0, rel=0.6)
+
+
+def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots):
+    import csv
+
+    from fswgen.cli import main
+    from fswgen.paths import linear_seam
+    from fswgen.trajectory import trajectory_csv
+
+    monkeypatch.chdir(tmp_path)
+    seam = linear_seam(robots["kr500_2mt"])
+    keep = seam.t <= 0.2
+    short = Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
+    (tmp_path / "seam.csv").write_text(trajectory_csv(short))
+    with pytest.raises(SystemExit) as exc:
+        main(["simulate", "--trajectory", "seam.csv", "--wrench", "Fz=9000@0.1", "--out", "log.csv"])
+    assert exc.value.code == 0, capsys.readouterr().err
+    rows = list(csv.DictReader((tmp_path / "log.csv").open()))
+    assert len(rows) == short.t.size
+    header = list(rows[0])
+    assert header[:3] == ["t", "q1", "q2"] and header[-6:] == ["Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
+    fz = [float(r["Fz"]) for r in rows]
+    assert fz[0] == 0.0 and fz[-1] == 9000.0 and float(rows[-1]["Fzm"]) == 9000.0
+    # the tool is pushed back (up, along +z0) by the 9 kN reaction: the true path leaves the desired one
+    assert float(rows[-1]["Pz"]) > float(rows[-1]["Pzd"])
+
+
+@pytest.mark.parametrize(
+    ("spec", "words"), [("Fq=1", "not COMPONENT=VALUE"), ("Fz=abc", "not a number"), ("missing.csv", "no such file")]
+)
+def test_bad_wrench_specifications(spec, words):
+    from fswgen.errors import FswgenError
+    from fswgen.sim.wrench import parse_wrench
+
+    with pytest.raises(FswgenError, match=words):
+        parse_wrench(spec)
