@@ -884,7 +884,7 @@ def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_di
     sys.modules[spec.name] = module
     spec.loader.exec_module(module)
     numeric = NumericModel(model)
-    plant = Plant(numeric, module.M, module.H)
+    plant = Plant(numeric, module.M, module.H, module.JtF)
     settings = SimSettings(
         encoder_resolution=2 * np.pi / 2**20 if noise else 0.0,
         current_noise=0.02 if noise else 0.0,

@@ -64,7 +64,7 @@ def test_c_exact_model_matches_pinocchio(robots, emitted, name):
     robot = robots[name]
     _, _, lib, _ = emitted[name]
     n = robot.n
-    pmodel, _ = pinocchio_model(robot)
+    pmodel, ids = pinocchio_model(robot)
     data = pmodel.createData()
     rng = np.random.default_rng(3)
     Fc = np.array([f.Fc for f in robot.friction])
@@ -81,6 +81,11 @@ def test_c_exact_model_matches_pinocchio(robots, emitted, name):
         np.testing.assert_allclose(_call(lib, name, "G", q, size=n), Gp, atol=1e-9 * max(np.abs(Gp).max(), 1), rtol=0)
         Tp = pin.rnea(pmodel, data, q, qd, qdd) + Fc * np.sign(qd) + Fv * qd
         np.testing.assert_allclose(_call(lib, name, "T", q, qd, qdd, size=n), Tp, atol=1e-9 * np.abs(Tp).max(), rtol=0)
+        wrench = rng.normal(size=6) * [900, 900, 9000, 50, 50, 50]
+        J = pin.computeFrameJacobian(pmodel, data, q, ids[robot.tool_frame], pin.ReferenceFrame.LOCAL)
+        np.testing.assert_allclose(
+            _call(lib, name, "JtF", q, wrench, size=n), J.T @ wrench, rtol=0, atol=1e-9 * np.abs(J.T @ wrench).max()
+        )
         if robot.drives is not None:
             N = robot.drives.ratio_matrix()
             Me = _call(lib, name, "Me", q, size=n * n).reshape(n, n)
@@ -127,6 +132,7 @@ def test_numba_module_equals_c(robots, emitted, name):
         ("Hs", (Q, QD), n),
         ("Ts", (Q, QD, QDD), n),
     ]
+    checks.append(("JtF", (Q, np.random.default_rng(10).normal(size=(50, 6)) * 1000), n))
     if robot.drives is not None:
         checks.append(("Me", (Q,), n * n))
     for fn, args, size in checks:

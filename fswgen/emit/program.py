@@ -20,12 +20,19 @@ from fswgen import __version__
 from fswgen.emit.builder import Builder, Function
 from fswgen.emit.harmonic_code import HarmonicBasis, component_values, direct_component_values
 from fswgen.emit.printers import c_function, c_prototype, numba_function
-from fswgen.emit.recursive import Chain, composite_inertia_matrix, newton_euler_torques
+from fswgen.emit.recursive import Chain, composite_inertia_matrix, newton_euler_torques, wrench_torques
 from fswgen.model import SymbolicModel, mij
 from fswgen.simplify.steps import Simplification
 
 TRIG_WEIGHT = 20
-PARAMS = {"M": ["q", "M"], "H": ["q", "qd", "H"], "G": ["q", "G"], "T": ["q", "qd", "qdd", "T"], "Me": ["q", "Me"]}
+PARAMS = {
+    "M": ["q", "M"],
+    "H": ["q", "qd", "H"],
+    "G": ["q", "G"],
+    "T": ["q", "qd", "qdd", "T"],
+    "Me": ["q", "Me"],
+    "JtF": ["q", "F", "JtF"],
+}
 
 
 def cost(function: Function) -> int:
@@ -72,6 +79,13 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
     fr = _friction(b, model, qd)
     out["T"] = b.function(
         "T", [("T", i, b.add(T[i], fr[i])) for i in range(n)], "exact torque T = M(q) qdd + H(q, qd) + Ffr(qd)"
+    )
+    b = Builder()
+    tau = wrench_torques(b, model, Chain(b, model))
+    out["JtF"] = b.function(
+        "JtF",
+        [("JtF", i, tau[i]) for i in range(n)],
+        "J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46)",
     )
     drives = model.robot.drives
     if drives is not None:
@@ -134,7 +148,7 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
     harmonic_full = harmonic_functions(model, "", None, "exact")
     functions = []
     choices = []
-    for key in ("M", "H", "G", "T", "Me"):
+    for key in ("M", "H", "G", "T", "Me", "JtF"):
         if key not in recursive:
             continue
         f = recursive[key]

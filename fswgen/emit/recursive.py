@@ -204,3 +204,45 @@ def composite_inertia_matrix(b: Builder, model: SymbolicModel, chain: Chain) -> 
                 moment = chain.vadd(chain.matvec(chain.R[i], moment), chain.cross(chain.P[i], Rf))
                 force = Rf
     return M
+
+
+def wrench_torques(b: Builder, model: SymbolicModel, chain: Chain) -> list:
+    """Jᵀ(q) F for a wrench F = [f; m] of the tool, in the tool frame, by the backward recursion
+    (the term Jᵀ Fe of eq. 2.52 / 3.24): carried from the tool frame down to each joint."""
+    import numpy as np
+
+    from fswgen.kinematics import chain as frame_chain
+    from fswgen.robot import Frame
+
+    robot = model.robot
+    F = [b.input("F", i) for i in range(6)]
+    # the constant transform from the last moving frame to the tool frame
+    R_t, P_t = np.eye(3), np.zeros(3)
+    for f in frame_chain(robot, robot.tool_frame):
+        if f.is_joint:
+            R_t, P_t = np.eye(3), np.zeros(3)
+            continue
+        assert isinstance(f, Frame)
+        ca, sa = math.cos(f.alpha_value), math.sin(f.alpha_value)
+        ct, st = math.cos(f.theta_value), math.sin(f.theta_value)
+        cg, sg = math.cos(f.gamma_value), math.sin(f.gamma_value)
+        Rz_g = np.array([[cg, -sg, 0], [sg, cg, 0], [0, 0, 1]])
+        R = Rz_g @ np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]]) @ np.array([[ct, -st, 0], [st, ct, 0], [0, 0, 1]])
+        P = Rz_g @ np.array([f.d_value, -f.r_value * sa, f.b_value + f.r_value * ca])
+        P_t = P_t + R_t @ P
+        R_t = R_t @ R
+    R_t = [[_snap(x) for x in row] for row in R_t]
+    P_t = [_snap(x) for x in P_t]
+    force = chain.matvec(R_t, F[:3])
+    moment = chain.vadd(chain.matvec(R_t, F[3:]), chain.cross(P_t, force))
+    torques = [0.0] * robot.n
+    frames = robot.joint_frames
+    for f in reversed(frames):
+        j = f.j
+        torques[j - 1] = b.mul(float(f.slope), moment[2] if f.sigma == 0 else force[2])
+        if j > 1:
+            R, P = chain.R[j], chain.P[j]
+            rf = chain.matvec(R, force)
+            moment = chain.vadd(chain.matvec(R, moment), chain.cross(P, rf))
+            force = rf
+    return torques

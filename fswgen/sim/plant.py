@@ -33,6 +33,7 @@ class Plant:
     model: NumericModel
     inertia: Callable[[np.ndarray], np.ndarray]
     bias: Callable[[np.ndarray, np.ndarray], np.ndarray]
+    wrench_torque: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None  # Jᵀ(q) Fe, e.g. emitted JtF
 
     def __post_init__(self) -> None:
         drives = self.model.robot.drives
@@ -56,7 +57,10 @@ class Plant:
         gamma = joint_torque(self.drives, th, q, thd, qd)
         rhs = gamma - np.asarray(self.bias(q, qd)).ravel() - self.model.friction(qd) - self.model.extra_torques(q)
         if wrench is not None:
-            rhs = rhs - external_wrench_torque(self.model.robot, q, wrench)
+            if self.wrench_torque is not None:
+                rhs = rhs - np.asarray(self.wrench_torque(q, np.asarray(wrench, dtype=float))).ravel()
+            else:
+                rhs = rhs - external_wrench_torque(self.model.robot, q, wrench)
         qdd = np.linalg.solve(np.asarray(self.inertia(q)).reshape(n, n), rhs)
         if motors_held:
             return np.concatenate([qd, qdd, np.zeros(2 * n)])

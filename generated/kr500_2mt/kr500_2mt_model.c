@@ -9,6 +9,7 @@
  *   G: 13 adds, 29 multiplies, 6 negations, 8 trig, 0 other
  *   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
  *   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
+ *   JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
  *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
  *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
  *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -18,6 +19,7 @@
  *   G: recursive Newton-Euler with named intermediates, cost 208
  *   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
  *   Me: a call of M plus the constant N^T Ia N (12 adds)
+ *   JtF: recursive Newton-Euler with named intermediates, cost 279
  *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
  *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
  *   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -1304,6 +1306,106 @@ void kr500_2mt_Me(const double q[], double Me[])
     Me[33] += 0.1368;
     Me[34] += 0.15840000000000004;
     Me[35] += 6.4800000000000004;
+}
+
+/* J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46) */
+void kr500_2mt_JtF(const double q[], const double F[], double JtF[])
+{
+    const double v0 = cos(q[1]);
+    const double v1 = sin(q[1]);
+    const double v2 = cos(q[2]);
+    const double v3 = sin(q[2]);
+    const double v4 = -v3;
+    const double v5 = -v2;
+    const double v6 = cos(q[3]);
+    const double v7 = sin(q[3]);
+    const double v8 = -v7;
+    const double v9 = -v6;
+    const double v10 = cos(q[4]);
+    const double v11 = sin(q[4]);
+    const double v12 = -v11;
+    const double v13 = cos(q[5]);
+    const double v14 = sin(q[5]);
+    const double v15 = -v14;
+    const double v16 = (-0.38700000000000001) * F[1];
+    const double v17 = (-0.38700000000000001) * F[0];
+    const double v18 = F[3] - v16;
+    const double v19 = F[4] + v17;
+    const double v20 = v14 * F[0];
+    const double v21 = v13 * F[1];
+    const double v22 = v20 + v21;
+    const double v23 = v13 * F[0];
+    const double v24 = v15 * F[1];
+    const double v25 = v23 + v24;
+    const double v26 = v14 * v18;
+    const double v27 = v13 * v19;
+    const double v28 = v26 + v27;
+    const double v29 = v13 * v18;
+    const double v30 = v15 * v19;
+    const double v31 = v29 + v30;
+    const double v32 = (-0.28999999999999998) * v25;
+    const double v33 = (-0.28999999999999998) * v22;
+    const double v34 = v28 + v32;
+    const double v35 = v31 - v33;
+    const double v36 = v10 * v22;
+    const double v37 = v12 * F[2];
+    const double v38 = v36 + v37;
+    const double v39 = -v25;
+    const double v40 = v11 * v22;
+    const double v41 = v10 * F[2];
+    const double v42 = v40 + v41;
+    const double v43 = v10 * v34;
+    const double v44 = v12 * F[5];
+    const double v45 = v43 + v44;
+    const double v46 = -v35;
+    const double v47 = v11 * v34;
+    const double v48 = v10 * F[5];
+    const double v49 = v47 + v48;
+    const double v50 = v6 * v38;
+    const double v51 = v8 * v39;
+    const double v52 = v50 + v51;
+    const double v53 = v8 * v38;
+    const double v54 = v9 * v39;
+    const double v55 = v53 + v54;
+    const double v56 = v6 * v45;
+    const double v57 = v8 * v46;
+    const double v58 = v56 + v57;
+    const double v59 = v8 * v45;
+    const double v60 = v9 * v46;
+    const double v61 = v59 + v60;
+    const double v62 = (-1.0249999999999999) * v55;
+    const double v63 = 0.055 * v55;
+    const double v64 = 0.055 * v42;
+    const double v65 = (-1.0249999999999999) * v52;
+    const double v66 = v64 - v65;
+    const double v67 = v58 + v62;
+    const double v68 = v49 - v63;
+    const double v69 = v61 + v66;
+    const double v70 = v2 * v52;
+    const double v71 = v4 * v42;
+    const double v72 = v70 + v71;
+    const double v73 = v4 * v67;
+    const double v74 = v5 * v68;
+    const double v75 = v73 + v74;
+    const double v76 = v2 * v67;
+    const double v77 = v4 * v68;
+    const double v78 = v76 + v77;
+    const double v79 = 1.3 * v55;
+    const double v80 = 1.3 * v72;
+    const double v81 = v78 - v79;
+    const double v82 = v69 + v80;
+    const double v83 = -v55;
+    const double v84 = v1 * v75;
+    const double v85 = v0 * v81;
+    const double v86 = v84 + v85;
+    const double v87 = 0.5 * v83;
+    const double v88 = v86 + v87;
+    JtF[0] = v88;
+    JtF[1] = v82;
+    JtF[2] = v69;
+    JtF[3] = v49;
+    JtF[4] = v35;
+    JtF[5] = F[5];
 }
 
 /* simplified inertia matrix, n*n row-major */

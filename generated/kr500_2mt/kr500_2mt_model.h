@@ -9,6 +9,7 @@
  *   G: 13 adds, 29 multiplies, 6 negations, 8 trig, 0 other
  *   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
  *   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
+ *   JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
  *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
  *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
  *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -18,6 +19,7 @@
  *   G: recursive Newton-Euler with named intermediates, cost 208
  *   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
  *   Me: a call of M plus the constant N^T Ia N (12 adds)
+ *   JtF: recursive Newton-Euler with named intermediates, cost 279
  *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
  *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
  *   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -45,6 +47,9 @@ void kr500_2mt_T(const double q[], const double qd[], const double qdd[], double
 
 /* equivalent inertia Me(q) = M(q) + N^T Ia N (eq. 5.62) */
 void kr500_2mt_Me(const double q[], double Me[]);
+
+/* J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46) */
+void kr500_2mt_JtF(const double q[], const double F[], double JtF[]);
 
 /* simplified inertia matrix, n*n row-major */
 void kr500_2mt_Ms(const double q[], double M[]);

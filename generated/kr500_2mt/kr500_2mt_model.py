@@ -9,6 +9,7 @@ Operation counts (adds, multiplies, negations, trig calls, other):
   G: 13 adds, 29 multiplies, 6 negations, 8 trig, 0 other
   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
+  JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -18,6 +19,7 @@ Code shapes (cost = adds + multiplies + negations + 20 x trig + other):
   G: recursive Newton-Euler with named intermediates, cost 208
   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
   Me: a call of M plus the constant N^T Ia N (12 adds)
+  JtF: recursive Newton-Euler with named intermediates, cost 279
   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -1361,6 +1363,117 @@ def Me_batch(Q):
     out = np.empty((Q.shape[0],) + (6, 6))
     for p in range(Q.shape[0]):
         out[p] = Me(Q[p])
+    return out
+
+
+@njit(cache=True)
+def JtF(q, F):
+    """J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46)"""
+    JtF = np.empty(6)
+    v0 = math.cos(q[1])
+    v1 = math.sin(q[1])
+    v2 = math.cos(q[2])
+    v3 = math.sin(q[2])
+    v4 = -v3
+    v5 = -v2
+    v6 = math.cos(q[3])
+    v7 = math.sin(q[3])
+    v8 = -v7
+    v9 = -v6
+    v10 = math.cos(q[4])
+    v11 = math.sin(q[4])
+    v12 = -v11
+    v13 = math.cos(q[5])
+    v14 = math.sin(q[5])
+    v15 = -v14
+    v16 = (-0.38700000000000001) * F[1]
+    v17 = (-0.38700000000000001) * F[0]
+    v18 = F[3] - v16
+    v19 = F[4] + v17
+    v20 = v14 * F[0]
+    v21 = v13 * F[1]
+    v22 = v20 + v21
+    v23 = v13 * F[0]
+    v24 = v15 * F[1]
+    v25 = v23 + v24
+    v26 = v14 * v18
+    v27 = v13 * v19
+    v28 = v26 + v27
+    v29 = v13 * v18
+    v30 = v15 * v19
+    v31 = v29 + v30
+    v32 = (-0.28999999999999998) * v25
+    v33 = (-0.28999999999999998) * v22
+    v34 = v28 + v32
+    v35 = v31 - v33
+    v36 = v10 * v22
+    v37 = v12 * F[2]
+    v38 = v36 + v37
+    v39 = -v25
+    v40 = v11 * v22
+    v41 = v10 * F[2]
+    v42 = v40 + v41
+    v43 = v10 * v34
+    v44 = v12 * F[5]
+    v45 = v43 + v44
+    v46 = -v35
+    v47 = v11 * v34
+    v48 = v10 * F[5]
+    v49 = v47 + v48
+    v50 = v6 * v38
+    v51 = v8 * v39
+    v52 = v50 + v51
+    v53 = v8 * v38
+    v54 = v9 * v39
+    v55 = v53 + v54
+    v56 = v6 * v45
+    v57 = v8 * v46
+    v58 = v56 + v57
+    v59 = v8 * v45
+    v60 = v9 * v46
+    v61 = v59 + v60
+    v62 = (-1.0249999999999999) * v55
+    v63 = 0.055 * v55
+    v64 = 0.055 * v42
+    v65 = (-1.0249999999999999) * v52
+    v66 = v64 - v65
+    v67 = v58 + v62
+    v68 = v49 - v63
+    v69 = v61 + v66
+    v70 = v2 * v52
+    v71 = v4 * v42
+    v72 = v70 + v71
+    v73 = v4 * v67
+    v74 = v5 * v68
+    v75 = v73 + v74
+    v76 = v2 * v67
+    v77 = v4 * v68
+    v78 = v76 + v77
+    v79 = 1.3 * v55
+    v80 = 1.3 * v72
+    v81 = v78 - v79
+    v82 = v69 + v80
+    v83 = -v55
+    v84 = v1 * v75
+    v85 = v0 * v81
+    v86 = v84 + v85
+    v87 = 0.5 * v83
+    v88 = v86 + v87
+    JtF[0] = v88
+    JtF[1] = v82
+    JtF[2] = v69
+    JtF[3] = v49
+    JtF[4] = v35
+    JtF[5] = F[5]
+    return JtF.reshape((6,))
+
+
+@njit(cache=True)
+def JtF_batch(Q, F):
+    """JtF over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    out = np.empty((Q.shape[0],) + (6,))
+    for p in range(Q.shape[0]):
+        out[p] = JtF(Q[p], F[p])
     return out
 
 
