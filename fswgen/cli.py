@@ -856,7 +856,15 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     default=None,
     help="Folder of the model cache and the emitted plant code (default generated/<robot>/).",
 )
-def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir) -> None:
+@click.option(
+    "--observer",
+    type=click.Choice(["simplified", "full", "none"]),
+    default="simplified",
+    show_default=True,
+    help="Deflection/force observer on the logged measurements, with the simplified (kt 5 %, kp 1 %) "
+    "or the exact model.",
+)
+def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir, observer) -> None:
     """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
     import importlib.util
 
@@ -902,9 +910,35 @@ def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_di
         + ["Fzm"]
         + ["Fx", "Fy", "Fz", "Cx", "Cy", "Cz", "Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
     )
-    table = np.column_stack(
-        [log.t, log.q, log.qd, log.theta_l, log.current, -log.fz_measured, -log.wrench, log.tool_desired, log.tool]
-    )
+    columns = [
+        log.t,
+        log.q,
+        log.qd,
+        log.theta_l,
+        log.current,
+        -log.fz_measured,
+        -log.wrench,
+        log.tool_desired,
+        log.tool,
+    ]
+    if observer != "none":
+        from fswgen.observer import observe
+        from fswgen.simplify.box import box_from_limits
+        from fswgen.simplify.steps import Settings, simplify
+
+        observer_model = (
+            numeric
+            if observer == "full"
+            else NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
+        )
+        estimate = observe(observer_model, log.t, log.theta_l, log.current)
+        names += (
+            [f"qhat{j}" for j in range(1, n + 1)]
+            + [f"{c}_hat" for c in ("Fx", "Fy", "Fz", "Cx", "Cy", "Cz")]
+            + ["Px_hat", "Py_hat", "Pz_hat"]
+        )
+        columns += [estimate.q, estimate.wrench, estimate.tool]
+    table = np.column_stack(columns)
     lines = [",".join(names)] + [",".join(f"{v:.12g}" for v in row) for row in table]
     atomic_write_text(log_path, "\n".join(lines) + "\n")
     error = np.linalg.norm(log.tool - log.tool_desired, axis=1)

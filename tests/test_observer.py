@@ -1,0 +1,73 @@
+"""The deflection/force observer on the simulated FSW seam (9 kN step, realistic sensor noise)."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+
+import numpy as np
+import pytest
+
+from fswgen.emit.program import emit_model, numba_file
+from fswgen.evaluate import NumericModel
+from fswgen.kinematics import frame_transform
+from fswgen.observer import observe
+from fswgen.paths import linear_seam
+from fswgen.sim.controller import CascadeController
+from fswgen.sim.plant import Plant
+from fswgen.sim.simulator import SimSettings, simulate
+from fswgen.simplify.box import box_from_limits
+from fswgen.simplify.steps import Settings, simplify
+from fswgen.trajectory import Trajectory
+
+# realistic sensors: a 20-bit encoder per motor turn seen through the gear, 20 mA current noise,
+# 30 N force-sensor noise
+NOISE = SimSettings(encoder_resolution=2 * np.pi / 2**20 / 150, current_noise=0.02, force_noise=30.0, seed=1)
+
+
+@pytest.fixture(scope="module")
+def seam_run(models, tmp_path_factory):
+    model = models["kr500_2mt"]
+    folder = tmp_path_factory.mktemp("obs")
+    for name, text in numba_file(model, None, emit_model(model, None)).items():
+        (folder / name).write_text(text)
+    spec = importlib.util.spec_from_file_location("kr500_2mt_model", folder / "kr500_2mt_model.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    numeric = NumericModel(model)
+    plant = Plant(numeric, module.M, module.H, module.JtF)
+    seam = linear_seam(model.robot)
+    keep = seam.t <= 0.8
+    traj = Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
+    on_environment = lambda t: np.array([0.0, 0.0, -9000.0 if t >= 0.1 else 0.0, 0.0, 0.0, 0.0])  # noqa: E731
+    log = simulate(plant, CascadeController(numeric), traj, on_environment, NOISE)
+    simplified = NumericModel(simplify(model, box_from_limits(model.robot), Settings()).simplified)
+    return (
+        model,
+        log,
+        observe(simplified, log.t, log.theta_l, log.current),
+        observe(numeric, log.t, log.theta_l, log.current),
+    )
+
+
+def test_observer_estimates_the_tool_deflection_and_the_force(seam_run):
+    model, log, estimate, _ = seam_run
+    settled = log.t >= 0.4  # 0.3 s after the step
+    rigid = frame_transform(model.robot, log.theta_l)[:, :3, 3]  # where the motor side puts the tool
+    deflection = np.sqrt(np.mean(np.sum((log.tool - rigid)[settled] ** 2, axis=1)))
+    position_error = np.sqrt(np.mean(np.sum((estimate.tool - log.tool)[settled] ** 2, axis=1)))
+    assert deflection > 1e-3  # the 9 kN push deflects the tool by millimetres
+    assert position_error <= 0.10 * deflection, (position_error, deflection)
+    fz_true = -log.wrench[settled, 2]  # on the tool
+    fz_error = np.sqrt(np.mean((estimate.wrench[settled, 2] - fz_true) ** 2))
+    assert fz_error <= 0.05 * 9000.0, fz_error
+
+
+def test_simplified_and_exact_observers_agree(seam_run):
+    _, log, simplified, exact = seam_run
+    settled = log.t >= 0.4
+    fz_s, fz_e = simplified.wrench[settled, 2], exact.wrench[settled, 2]
+    assert np.sqrt(np.mean((fz_s - fz_e) ** 2)) <= 0.01 * np.sqrt(np.mean(fz_e**2))
+    dq = np.sqrt(np.mean((simplified.q - exact.q)[settled] ** 2))
+    assert dq <= 0.01 * np.sqrt(np.mean((exact.q[settled] - log.theta_l[settled]) ** 2)) + 1e-7
