@@ -864,7 +864,12 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     help="Deflection/force observer on the logged measurements, with the simplified (kt 5 %, kp 1 %) "
     "or the exact model.",
 )
-def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir, observer) -> None:
+@click.option(
+    "--compensate",
+    is_flag=True,
+    help="Observer-based deflection compensation (Fig. 3.23): the tool, not the motor side, follows.",
+)
+def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir, observer, compensate) -> None:
     """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
     import importlib.util
 
@@ -899,7 +904,24 @@ def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_di
         force_noise=30.0 if noise else 0.0,
     )
     fe = (lambda t: -on_tool(t)) if on_tool is not None else None
-    log = run(plant, CascadeController(numeric), traj, fe, settings)
+    observer_model = None
+    if observer != "none":
+        from fswgen.simplify.box import box_from_limits
+        from fswgen.simplify.steps import Settings, simplify
+
+        observer_model = (
+            numeric
+            if observer == "full"
+            else NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
+        )
+    if compensate and observer_model is None:
+        raise FswgenError("--compensate needs an observer (--observer simplified or full)")
+    compensation = None
+    if compensate:
+        from fswgen.observer import DeflectionObserver
+
+        compensation = DeflectionObserver(observer_model, traj.q[0])
+    log = run(plant, CascadeController(numeric), traj, fe, settings, compensation)
     n = robot.n
     names = (
         ["t"]
@@ -921,16 +943,9 @@ def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_di
         log.tool_desired,
         log.tool,
     ]
-    if observer != "none":
+    if observer_model is not None:
         from fswgen.observer import observe
-        from fswgen.simplify.box import box_from_limits
-        from fswgen.simplify.steps import Settings, simplify
 
-        observer_model = (
-            numeric
-            if observer == "full"
-            else NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
-        )
         estimate = observe(observer_model, log.t, log.theta_l, log.current)
         names += (
             [f"qhat{j}" for j in range(1, n + 1)]

@@ -49,6 +49,66 @@ def tool_jacobian(robot, q: np.ndarray) -> np.ndarray:
     return np.vstack([R.T @ J[:3], R.T @ J[3:]])
 
 
+class DeflectionObserver:
+    """The observer as it runs on a controller: fed every 12 ms, stepping at ``period`` in between.
+
+    Between two measurements the inputs are interpolated linearly (Fig. 4.8), so the estimate at a
+    measurement instant uses that measurement and the previous one; θ̇l is their difference.
+    """
+
+    def __init__(
+        self, model: NumericModel, theta_l: np.ndarray, period: float = 0.0012, bandwidth: float = DEFAULT_BANDWIDTH
+    ) -> None:
+        self.model = model
+        drives = model.robot.drives
+        self.drives = drives
+        self.N = drives.ratio_matrix()
+        self.K = np.asarray(drives.stiffness)
+        self.kt = np.asarray(drives.torque_constant)
+        self.period = period
+        self.gains = (3 * bandwidth, 3 * bandwidth**2, bandwidth**3)
+        self.z1 = np.array(theta_l, dtype=float)
+        self.z2 = np.zeros_like(self.z1)
+        self.z3 = np.zeros_like(self.z1)
+        self._last: tuple[float, np.ndarray, np.ndarray] | None = None
+
+    def measurement(self, theta_l: np.ndarray, dtheta_l: np.ndarray, current: np.ndarray) -> np.ndarray:
+        """y = θl − Kr⁻¹ Γ̂, Γ̂ = Nᵀ (kt I − Ffm(N θ̇l)) (eq. 4.21–4.23)."""
+        gamma = self.N.T @ (self.kt * current - motor_friction(self.drives, self.N @ dtheta_l))
+        return theta_l - gamma / self.K, gamma
+
+    def update(self, t: float, theta_l: np.ndarray, current: np.ndarray) -> None:
+        """Feed one measurement; steps the observer from the previous measurement up to ``t``."""
+        theta_l, current = np.asarray(theta_l, dtype=float), np.asarray(current, dtype=float)
+        if self._last is None:
+            self._last = (t, theta_l, current)
+            return
+        t0, th0, cur0 = self._last
+        rate = (theta_l - th0) / (t - t0)
+        steps = max(1, round((t - t0) / self.period))
+        h = (t - t0) / steps
+        l1, l2, l3 = self.gains
+        m = self.model
+        for k in range(steps):
+            s = k / steps
+            y, gamma = self.measurement(th0 + s * (theta_l - th0), rate, cur0 + s * (current - cur0))
+            e = y - self.z1
+            accel = np.linalg.solve(
+                m.inertia_matrix(self.z1),
+                gamma - m.bias(self.z1, self.z2) - m.friction(self.z2) - m.extra_torques(self.z1),
+            )
+            self.z1, self.z2, self.z3 = (
+                self.z1 + h * (self.z2 + l1 * e),
+                self.z2 + h * (accel + self.z3 + l2 * e),
+                self.z3 + h * (l3 * e),
+            )
+        self._last = (t, theta_l, current)
+
+    def wrench(self) -> np.ndarray:
+        """F̂ on the tool, tool frame: J_t(q̂)⁻ᵀ Ms(q̂) z3 (eq. 3.48)."""
+        return np.linalg.solve(tool_jacobian(self.model.robot, self.z1).T, self.model.inertia_matrix(self.z1) @ self.z3)
+
+
 def observe(
     model: NumericModel,
     t: np.ndarray,
@@ -57,47 +117,13 @@ def observe(
     period: float = 0.0012,
     bandwidth: float = DEFAULT_BANDWIDTH,
 ) -> ObserverResult:
-    """Run the observer over a 12 ms log (θl, I); outputs at the log's instants."""
-    robot = model.robot
-    drives = robot.drives
-    n = robot.n
-    N = drives.ratio_matrix()
-    K = np.asarray(drives.stiffness)
-    kt = np.asarray(drives.torque_constant)
-    l1, l2, l3 = 3 * bandwidth, 3 * bandwidth**2, bandwidth**3
-    theta_rate = np.gradient(theta_l, t, axis=0)
-    times = np.arange(t[0], t[-1] + 1e-12, period)
-    z1, z2, z3 = theta_l[0].copy(), np.zeros(n), np.zeros(n)
-    out_q, out_qd, out_w = [], [], []
-    log_index = 0
-    for k, tk in enumerate(times):
-        th = np.array([np.interp(tk, t, theta_l[:, j]) for j in range(n)])
-        dth = np.array([np.interp(tk, t, theta_rate[:, j]) for j in range(n)])
-        cur = np.array([np.interp(tk, t, current[:, j]) for j in range(n)])
-        gamma = N.T @ (kt * cur - motor_friction(drives, N @ dth))
-        y = th - gamma / K
-        e = y - z1
-        accel = np.linalg.solve(
-            model.inertia_matrix(z1), gamma - model.bias(z1, z2) - model.friction(z2) - model.extra_torques(z1)
-        )
-        while log_index < len(t) and t[log_index] <= tk + 0.5 * period:
-            out_q.append(z1.copy())
-            out_qd.append(z2.copy())
-            out_w.append(z3.copy())
-            log_index += 1
-        if k == len(times) - 1:
-            break
-        z1, z2, z3 = z1 + period * (z2 + l1 * e), z2 + period * (accel + z3 + l2 * e), z3 + period * (l3 * e)
-    while len(out_q) < len(t):
-        out_q.append(z1.copy())
-        out_qd.append(z2.copy())
-        out_w.append(z3.copy())
-    q_hat = np.array(out_q)
-    wrench = np.array(
-        [
-            np.linalg.solve(tool_jacobian(robot, q).T, model.inertia_matrix(q) @ w)
-            for q, w in zip(q_hat, out_w, strict=True)
-        ]
-    )
-    tool = frame_transform(robot, q_hat)[:, :3, 3]
-    return ObserverResult(t, q_hat, np.array(out_qd), wrench, tool)
+    """Run :class:`DeflectionObserver` over a 12 ms log (θl, I); estimates at the log's instants."""
+    observer = DeflectionObserver(model, theta_l[0], period, bandwidth)
+    q, qd, wrench = [], [], []
+    for k in range(len(t)):
+        observer.update(float(t[k]), theta_l[k], current[k])
+        q.append(observer.z1.copy())
+        qd.append(observer.z2.copy())
+        wrench.append(observer.wrench())
+    q_hat = np.array(q)
+    return ObserverResult(t, q_hat, np.array(qd), np.array(wrench), frame_transform(model.robot, q_hat)[:, :3, 3])

@@ -65,9 +65,36 @@ def test_observer_estimates_the_tool_deflection_and_the_force(seam_run):
 
 
 def test_simplified_and_exact_observers_agree(seam_run):
-    _, log, simplified, exact = seam_run
+    """Force and tool-position estimates within 1 % (of Fz, of the tool deflection)."""
+    model, log, simplified, exact = seam_run
     settled = log.t >= 0.4
     fz_s, fz_e = simplified.wrench[settled, 2], exact.wrench[settled, 2]
     assert np.sqrt(np.mean((fz_s - fz_e) ** 2)) <= 0.01 * np.sqrt(np.mean(fz_e**2))
-    dq = np.sqrt(np.mean((simplified.q - exact.q)[settled] ** 2))
-    assert dq <= 0.01 * np.sqrt(np.mean((exact.q[settled] - log.theta_l[settled]) ** 2)) + 1e-7
+    rigid = frame_transform(model.robot, log.theta_l)[:, :3, 3]
+    deflection = np.sqrt(np.mean(np.sum((log.tool - rigid)[settled] ** 2, axis=1)))
+    gap = np.sqrt(np.mean(np.sum((simplified.tool - exact.tool)[settled] ** 2, axis=1)))
+    assert gap <= 0.01 * deflection, (gap, deflection)
+
+
+def test_compensation_makes_the_tool_follow_the_seam(models, seam_run):
+    """Observer-based deflection compensation (Fig. 3.23): tool-path RMS error ≥ 5× smaller."""
+    import importlib
+
+    from fswgen.observer import DeflectionObserver
+
+    model, log_plain, _, _ = seam_run
+    module = importlib.import_module("kr500_2mt_model")  # loaded by the seam_run fixture
+    numeric = NumericModel(model)
+    plant = Plant(numeric, module.M, module.H, module.JtF)
+    seam = linear_seam(model.robot)
+    keep = seam.t <= 0.8
+    traj = Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
+    on_environment = lambda t: np.array([0.0, 0.0, -9000.0 if t >= 0.1 else 0.0, 0.0, 0.0, 0.0])  # noqa: E731
+    simplified = NumericModel(simplify(model, box_from_limits(model.robot), Settings()).simplified)
+    observer = DeflectionObserver(simplified, traj.q[0])
+    log = simulate(plant, CascadeController(numeric), traj, on_environment, NOISE, compensation=observer)
+    settled = log.t >= 0.4
+    plain = np.sqrt(np.mean(np.sum((log_plain.tool - log_plain.tool_desired)[settled] ** 2, axis=1)))
+    compensated = np.sqrt(np.mean(np.sum((log.tool - log.tool_desired)[settled] ** 2, axis=1)))
+    print(f"tool path RMS error: {1000 * plain:.3f} mm without, {1000 * compensated:.3f} mm with compensation")
+    assert compensated * 5 <= plain, (compensated, plain)

@@ -80,8 +80,14 @@ def simulate(
     traj: Trajectory,
     wrench: Callable[[float], np.ndarray] | None = None,
     settings: SimSettings = SimSettings(),
+    compensation=None,
 ) -> SimLog:
-    """Run the cell along ``traj`` (12 ms points); ``wrench(t)`` the tool's wrench on its environment."""
+    """Run the cell along ``traj`` (12 ms points); ``wrench(t)`` the tool's wrench on its environment.
+
+    ``compensation``, a :class:`~fswgen.observer.DeflectionObserver`, turns on the observer-based
+    deflection compensation of Fig. 3.23 / 4.9: every 12 ms the observer takes the new measurements
+    and the position command becomes q_d + (θl − q̂), so that the link, not the motor, follows q_d.
+    """
     n = plant.n
     rng = np.random.default_rng(settings.seed)
     vp = controller.velocity_period
@@ -95,6 +101,7 @@ def simulate(
     steps = round((traj.t[-1] - traj.t[0]) / vp)
     rows: dict[str, list] = {k: [] for k in SimLog.__dataclass_fields__}
     current = np.zeros(n)
+    offset = np.zeros(n)
     for k in range(steps + 1):
         t = traj.t[0] + k * vp
         q_d, qd_d, qdd_d = hermite(traj, t)
@@ -116,10 +123,13 @@ def simulate(
             rows["wrench"].append(np.zeros(6) if fe is None else np.asarray(fe, dtype=float))
             rows["tool_desired"].append(frame_transform(plant.model.robot, q_d)[:3, 3])
             rows["tool"].append(frame_transform(plant.model.robot, x[:n])[:3, 3])
+            if compensation is not None:
+                compensation.update(t, theta_l, noisy)
+                offset = theta_l - compensation.z1
         if k == steps:
             break
         if k % per_position == 0:
-            controller.position_step(q_d, x[2 * n : 3 * n])
+            controller.position_step(q_d + offset, x[2 * n : 3 * n])
         current, torque = controller.velocity_step(q_d, qd_d, qdd_d, x[3 * n :])
         for _ in range(substeps):
             x = plant.step(x, h, torque, fe)
