@@ -263,3 +263,54 @@ def test_emit_bad_input(tmp_path, capsys, monkeypatch, args, words):
         main(["emit", "--out", str(tmp_path / "o"), *args])
     err = [line for line in capsys.readouterr().err.splitlines() if not line.startswith("warning: ")]
     assert exc.value.code == 2 and len(err) == 1 and err[0].startswith("fswgen: error: ") and words in err[0], err
+
+
+class _ObserverState(ctypes.Structure):
+    _fields_ = [
+        ("z1", ctypes.c_double * 6),
+        ("z2", ctypes.c_double * 6),
+        ("z3", ctypes.c_double * 6),
+        ("l1", ctypes.c_double),
+        ("l2", ctypes.c_double),
+        ("l3", ctypes.c_double),
+        ("period", ctypes.c_double),
+    ]
+
+
+def test_emitted_observer_matches_the_python_observer(robots, emitted):
+    """C observer_step and numba observer_step equal one step of fswgen.observer.DeflectionObserver."""
+    from fswgen.observer import DeflectionObserver
+
+    robots["kr500_2mt"]
+    _, result, lib, module = emitted["kr500_2mt"]
+    simplified = NumericModel(result.simplified)
+    rng = np.random.default_rng(11)
+    theta0 = np.radians([0, -60, 100, 0, 50, 0])
+    python = DeflectionObserver(simplified, theta0, period=0.0012, bandwidth=60.0)
+    state = _ObserverState()
+    ptr = ctypes.POINTER(ctypes.c_double)
+    lib.kr500_2mt_observer_init(
+        ctypes.byref(state), theta0.ctypes.data_as(ptr), ctypes.c_double(60.0), ctypes.c_double(0.0012)
+    )
+    nb = module.observer_init(theta0, 60.0, 0.0012)
+    t, theta, current = 0.0, theta0.copy(), rng.normal(size=6)
+    python.update(t, theta, current)
+    for _ in range(40):
+        new_theta = theta + rng.normal(size=6) * 1e-4
+        new_current = current + rng.normal(size=6)
+        rate = (new_theta - theta) / 0.0012
+        lib.kr500_2mt_observer_step(
+            ctypes.byref(state), theta.ctypes.data_as(ptr), rate.ctypes.data_as(ptr), current.ctypes.data_as(ptr)
+        )
+        module.observer_step(nb, theta, rate, current)
+        t += 0.0012
+        python.update(t, new_theta, new_current)  # one Euler step with (theta, rate, current)
+        theta, current = new_theta, new_current
+        for c_part, nb_part, py in (
+            (state.z1, nb[:6], python.z1),
+            (state.z2, nb[6:12], python.z2),
+            (state.z3, nb[12:18], python.z3),
+        ):
+            scale = max(np.abs(py).max(), 1e-3)
+            np.testing.assert_allclose(np.array(c_part), py, rtol=0, atol=1e-9 * scale)
+            np.testing.assert_allclose(nb_part, py, rtol=0, atol=1e-9 * scale)

@@ -91,7 +91,13 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots):
     rows = list(csv.DictReader((tmp_path / "log.csv").open()))
     assert len(rows) == short.t.size
     header = list(rows[0])
-    assert header[:3] == ["t", "q1", "q2"] and header[-6:] == ["Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
+    base = header.index("Pz")
+    assert header[:3] == ["t", "q1", "q2"] and header[base - 5 : base + 1] == ["Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
+    assert header[base + 1 :] == (
+        [f"qhat{j}" for j in range(1, 7)]
+        + [f"{c}_hat" for c in ("Fx", "Fy", "Fz", "Cx", "Cy", "Cz")]
+        + ["Px_hat", "Py_hat", "Pz_hat"]
+    )  # the default simplified observer
     fz = [float(r["Fz"]) for r in rows]
     assert fz[0] == 0.0 and fz[-1] == 9000.0 and float(rows[-1]["Fzm"]) == 9000.0
     # the tool is pushed back (up, along +z0) by the 9 kN reaction: the true path leaves the desired one

@@ -232,10 +232,16 @@ def c_files(model: SymbolicModel, simplification: Simplification | None, emitted
     header = f"{prefix}_model.h"
     text_banner = banner(model, simplification, emitted, "c")
     protos = "\n\n".join(c_prototype(f, prefix, params) for f, params, _ in emitted.functions)
+    bodies = "\n\n".join(c_function(f, prefix, params) for f, params, _ in emitted.functions)
+    if model.robot.drives is not None:
+        from fswgen.emit.observer_code import observer_c
+
+        decl, src = observer_c(model, prefix, simplification is not None)
+        protos += "\n\n" + decl
+        bodies += "\n\n" + src
     h = _template("model.h.tmpl").substitute(
         banner=text_banner, GUARD=f"{prefix.upper()}_MODEL_H", PREFIX=prefix.upper(), n=model.n, prototypes=protos
     )
-    bodies = "\n\n".join(c_function(f, prefix, params) for f, params, _ in emitted.functions)
     c = _template("model.c.tmpl").substitute(banner=text_banner, header=header, functions=bodies)
     return {header: h, f"{prefix}_model.c": c}
 
@@ -257,6 +263,10 @@ def numba_file(model: SymbolicModel, simplification: Simplification | None, emit
             f"        out[p] = {f.name}({rows})\n"
             f"    return out"
         )
+    if model.robot.drives is not None:
+        from fswgen.emit.observer_code import observer_numba
+
+        parts.append(observer_numba(model, simplification is not None))
     text = _template("model.py.tmpl").substitute(
         banner=banner(model, simplification, emitted, "py"), n=n, functions="\n\n\n".join(parts)
     )

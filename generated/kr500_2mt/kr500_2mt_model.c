@@ -3609,3 +3609,76 @@ void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], doubl
     T[4] = v1046;
     T[5] = v1057;
 }
+
+void kr500_2mt_observer_init(kr500_2mt_observer *obs, const double theta_l[], double bandwidth,
+                            double period)
+{
+    int j;
+    for (j = 0; j < 6; ++j) {
+        obs->z1[j] = theta_l[j];
+        obs->z2[j] = 0.0;
+        obs->z3[j] = 0.0;
+    }
+    obs->l1 = 3.0 * bandwidth;
+    obs->l2 = 3.0 * bandwidth * bandwidth;
+    obs->l3 = bandwidth * bandwidth * bandwidth;
+    obs->period = period;
+}
+
+void kr500_2mt_observer_step(kr500_2mt_observer *obs, const double theta_l[], const double dtheta_l[],
+                            const double current[])
+{
+    const double gear[36] = {240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 220.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 150.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.6000000000000001, 130.0, 0.0, 0.0, 0.0, 0.0, 1.8999999999999999, 2.2000000000000002, 90.0};
+    const double stiffness[6] = {2300000.0, 8600000.0, 2800000.0, 3000000.0, 200000.0, 900000.0};
+    const double kt[6] = {2.6000000000000001, 2.6000000000000001, 2.3999999999999999, 1.5, 1.3999999999999999, 1.2};
+    const double fcm[6] = {0.59999999999999998, 0.59999999999999998, 0.5, 0.25, 0.20000000000000001, 0.14999999999999999};
+    const double fvm[6] = {0.0040000000000000001, 0.0040000000000000001, 0.0030000000000000001, 0.0015, 0.0011999999999999999, 0.001};
+    const double fc[6] = {300.0, 350.0, 250.0, 60.0, 50.0, 30.0};
+    const double fv[6] = {350.0, 400.0, 300.0, 60.0, 50.0, 25.0};
+    double M[36], H[6], gamma[6], motor[6], acc[6], e[6], extra[6];
+    int i, j, k;
+    const double q2 = obs->z1[1];
+    for (i = 0; i < 6; ++i) {
+        double rate = 0.0;
+        for (j = 0; j < 6; ++j) rate += gear[i * 6 + j] * dtheta_l[j];
+        motor[i] = kt[i] * current[i] - (fcm[i] * (double)((rate > 0.0) - (rate < 0.0)) + fvm[i] * rate);
+    }
+    for (j = 0; j < 6; ++j) {
+        gamma[j] = 0.0;
+        for (i = 0; i < 6; ++i) gamma[j] += gear[i * 6 + j] * motor[i];
+        e[j] = theta_l[j] - gamma[j] / stiffness[j] - obs->z1[j];
+        extra[j] = 0.0;
+    }
+    extra[1] = 0.14999999999999999*(15000.0*sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997) + 16750.0)*cos(q2)/sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997);
+    kr500_2mt_Ms(obs->z1, M);
+    kr500_2mt_Hs(obs->z1, obs->z2, H);
+    for (j = 0; j < 6; ++j) {
+        const double v = obs->z2[j];
+        acc[j] = gamma[j] - H[j] - (fc[j] * (double)((v > 0.0) - (v < 0.0)) + fv[j] * v) - extra[j];
+    }
+    /* Cholesky M = L L^T in place (lower triangle), then L y = rhs, L^T acc = y */
+    for (j = 0; j < 6; ++j) {
+        double s = M[j * 6 + j];
+        for (k = 0; k < j; ++k) s -= M[j * 6 + k] * M[j * 6 + k];
+        M[j * 6 + j] = sqrt(s);
+        for (i = j + 1; i < 6; ++i) {
+            double t = M[i * 6 + j];
+            for (k = 0; k < j; ++k) t -= M[i * 6 + k] * M[j * 6 + k];
+            M[i * 6 + j] = t / M[j * 6 + j];
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        for (k = 0; k < i; ++k) acc[i] -= M[i * 6 + k] * acc[k];
+        acc[i] /= M[i * 6 + i];
+    }
+    for (i = 6 - 1; i >= 0; --i) {
+        for (k = i + 1; k < 6; ++k) acc[i] -= M[k * 6 + i] * acc[k];
+        acc[i] /= M[i * 6 + i];
+    }
+    for (j = 0; j < 6; ++j) {
+        const double z1 = obs->z1[j], z2 = obs->z2[j], z3 = obs->z3[j], h = obs->period;
+        obs->z1[j] = z1 + h * (z2 + obs->l1 * e[j]);
+        obs->z2[j] = z2 + h * (acc[j] + z3 + obs->l2 * e[j]);
+        obs->z3[j] = z3 + h * (obs->l3 * e[j]);
+    }
+}

@@ -60,6 +60,19 @@ void kr500_2mt_Hs(const double q[], const double qd[], double H[]);
 /* simplified torque T = M qdd + H + Ffr */
 void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], double T[]);
 
+/* Deflection/force observer state (fswgen/observer.py): z1 = q, z2 = qd, z3 = w. */
+typedef struct {
+    double z1[6], z2[6], z3[6];
+    double l1, l2, l3, period;
+} kr500_2mt_observer;
+
+/* Start at rest at the motor-side positions; gains l1 = 3 w0, l2 = 3 w0^2, l3 = w0^3. */
+void kr500_2mt_observer_init(kr500_2mt_observer *obs, const double theta_l[], double bandwidth, double period);
+
+/* One Euler step of obs->period with the measurements at its start (theta_l, dtheta_l, current). */
+void kr500_2mt_observer_step(kr500_2mt_observer *obs, const double theta_l[], const double dtheta_l[],
+                            const double current[]);
+
 #ifdef __cplusplus
 }
 #endif

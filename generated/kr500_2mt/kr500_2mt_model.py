@@ -3710,3 +3710,51 @@ def Ts_batch(Q, QD, QDD):
     for p in range(Q.shape[0]):
         out[p] = Ts(Q[p], QD[p], QDD[p])
     return out
+
+
+OBS_GEAR = np.array([240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 220.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 150.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.6, 130.0, 0.0, 0.0, 0.0, 0.0, 1.9, 2.2, 90.0]).reshape((6, 6))
+OBS_STIFFNESS = np.array([2300000.0, 8600000.0, 2800000.0, 3000000.0, 200000.0, 900000.0])
+OBS_KT = np.array([2.6, 2.6, 2.4, 1.5, 1.4, 1.2])
+OBS_FCM = np.array([0.6, 0.6, 0.5, 0.25, 0.2, 0.15])
+OBS_FVM = np.array([0.004, 0.004, 0.003, 0.0015, 0.0012, 0.001])
+OBS_FC = np.array([300.0, 350.0, 250.0, 60.0, 50.0, 30.0])
+OBS_FV = np.array([350.0, 400.0, 300.0, 60.0, 50.0, 25.0])
+
+
+@njit(cache=True)
+def observer_init(theta_l, bandwidth, period):
+    """State [z1, z2, z3, l1, l2, l3, period] at rest at the motor-side positions."""
+    state = np.zeros(22)
+    state[:6] = theta_l
+    state[18] = 3.0 * bandwidth
+    state[19] = 3.0 * bandwidth * bandwidth
+    state[20] = bandwidth * bandwidth * bandwidth
+    state[21] = period
+    return state
+
+
+@njit(cache=True)
+def observer_step(state, theta_l, dtheta_l, current):
+    """One Euler step of the observer with the measurements at its start, in place."""
+    rate = OBS_GEAR @ dtheta_l
+    motor = OBS_KT * current - (OBS_FCM * np.sign(rate) + OBS_FVM * rate)
+    gamma = OBS_GEAR.T @ motor
+    z1 = state[:6].copy()
+    z2 = state[6:12].copy()
+    z3 = state[12:18].copy()
+    e = theta_l - gamma / OBS_STIFFNESS - z1
+    extra = np.zeros(6)
+    q1 = state[0]
+    q2 = state[1]
+    q3 = state[2]
+    q4 = state[3]
+    q5 = state[4]
+    q6 = state[5]
+    extra[1] = 0.14999999999999999*(15000.0*math.sqrt(0.29999999999999999*math.sin(q2) + 0.42249999999999997) + 16750.0)*math.cos(q2)/math.sqrt(0.29999999999999999*math.sin(q2) + 0.42249999999999997)
+    rhs = gamma - Hs(z1, z2) - (OBS_FC * np.sign(z2) + OBS_FV * z2) - extra
+    acc = np.linalg.solve(Ms(z1), rhs)
+    h = state[21]
+    state[:6] = z1 + h * (z2 + state[18] * e)
+    state[6:12] = z2 + h * (acc + z3 + state[19] * e)
+    state[12:18] = z3 + h * (state[20] * e)
+
