@@ -40,3 +40,28 @@ def random_rates(robot: Robot, count: int, seed: int = 1) -> np.ndarray:
     lo = np.array([a for a, _ in robot.limits.qd])
     hi = np.array([b for _, b in robot.limits.qd])
     return rng.uniform(lo, hi, size=(count, robot.n))
+
+
+def import_file(path, name: str):
+    """Import a generated module under its own file name (numba's cache keys on it)."""
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="session")
+def kr500_exact_numba(models, tmp_path_factory):
+    """The emitted numba module of the exact KR500 model (M, H, JtF, …): what the simulator runs."""
+    from fswgen.emit.program import emit_model, numba_file
+
+    model = models["kr500_2mt"]
+    folder = tmp_path_factory.mktemp("exact_numba")
+    (text,) = numba_file(model, None, emit_model(model, None)).values()
+    path = folder / "kr500_2mt_exact_model.py"
+    path.write_text(text)
+    return import_file(path, "kr500_2mt_exact_model")

@@ -3,14 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
-import sys
 
 import numpy as np
 import pytest
 
-from fswgen.emit.program import emit_model, numba_file
 from fswgen.errors import FswgenError
 from fswgen.evaluate import NumericModel
 from fswgen.robot import Drives, Friction
@@ -33,15 +30,10 @@ def test_poles_without_real_gains_are_refused():
         gains_from_poles((10.0, -50.0, -80.0))
 
 
-def test_the_cascade_holds_a_pose_against_gravity(models, tmp_path):
+def test_the_cascade_holds_a_pose_against_gravity(models, kr500_exact_numba):
     """From rest at the undeflected pose, the motors settle on qd and the link on the static deflection."""
     model = models["kr500_2mt"]
-    for name, text in numba_file(model, None, emit_model(model, None)).items():
-        (tmp_path / name).write_text(text)
-    spec = importlib.util.spec_from_file_location("kr500_ctrl_model", tmp_path / "kr500_2mt_model.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
+    module = kr500_exact_numba
     d = model.robot.drives  # without Coulomb friction, whose stiction band would blur the equilibrium
     drives = Drives(
         d.ratio, d.rotor_inertia, d.stiffness, d.damping, d.torque_constant, tuple(Friction() for _ in d.friction)

@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 import numpy as np
 import pytest
 
-from fswgen.emit.program import emit_model, numba_file
 from fswgen.evaluate import NumericModel
 from fswgen.kinematics import frame_transform
 from fswgen.observer import observe
@@ -25,23 +21,24 @@ from fswgen.trajectory import Trajectory
 NOISE = SimSettings(encoder_resolution=2 * np.pi / 2**20 / 150, current_noise=0.02, force_noise=30.0, seed=1)
 
 
+def _seam(robot) -> Trajectory:
+    seam = linear_seam(robot)
+    keep = seam.t <= 0.8
+    return Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
+
+
+def _pressing(t: float) -> np.ndarray:
+    """The tool presses on the workpiece with 9 kN from t = 0.1 s (wrench on the environment)."""
+    return np.array([0.0, 0.0, -9000.0 if t >= 0.1 else 0.0, 0.0, 0.0, 0.0])
+
+
 @pytest.fixture(scope="module")
-def seam_run(models, tmp_path_factory):
+def seam_run(models, kr500_exact_numba):
     model = models["kr500_2mt"]
-    folder = tmp_path_factory.mktemp("obs")
-    for name, text in numba_file(model, None, emit_model(model, None)).items():
-        (folder / name).write_text(text)
-    spec = importlib.util.spec_from_file_location("kr500_2mt_model", folder / "kr500_2mt_model.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
+    module = kr500_exact_numba
     numeric = NumericModel(model)
     plant = Plant(numeric, module.M, module.H, module.JtF)
-    seam = linear_seam(model.robot)
-    keep = seam.t <= 0.8
-    traj = Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
-    on_environment = lambda t: np.array([0.0, 0.0, -9000.0 if t >= 0.1 else 0.0, 0.0, 0.0, 0.0])  # noqa: E731
-    log = simulate(plant, CascadeController(numeric), traj, on_environment, NOISE)
+    log = simulate(plant, CascadeController(numeric), _seam(model.robot), _pressing, NOISE)
     simplified = NumericModel(simplify(model, box_from_limits(model.robot), Settings()).simplified)
     return (
         model,
@@ -76,23 +73,18 @@ def test_simplified_and_exact_observers_agree(seam_run):
     assert gap <= 0.01 * deflection, (gap, deflection)
 
 
-def test_compensation_makes_the_tool_follow_the_seam(models, seam_run):
+def test_compensation_makes_the_tool_follow_the_seam(models, seam_run, kr500_exact_numba):
     """Observer-based deflection compensation (Fig. 3.23): tool-path RMS error ≥ 5× smaller."""
-    import importlib
-
     from fswgen.observer import DeflectionObserver
 
     model, log_plain, _, _ = seam_run
-    module = importlib.import_module("kr500_2mt_model")  # loaded by the seam_run fixture
+    module = kr500_exact_numba
     numeric = NumericModel(model)
     plant = Plant(numeric, module.M, module.H, module.JtF)
-    seam = linear_seam(model.robot)
-    keep = seam.t <= 0.8
-    traj = Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
-    on_environment = lambda t: np.array([0.0, 0.0, -9000.0 if t >= 0.1 else 0.0, 0.0, 0.0, 0.0])  # noqa: E731
+    traj = _seam(model.robot)
     simplified = NumericModel(simplify(model, box_from_limits(model.robot), Settings()).simplified)
     observer = DeflectionObserver(simplified, traj.q[0])
-    log = simulate(plant, CascadeController(numeric), traj, on_environment, NOISE, compensation=observer)
+    log = simulate(plant, CascadeController(numeric), traj, _pressing, NOISE, compensation=observer)
     settled = log.t >= 0.4
     plain = np.sqrt(np.mean(np.sum((log_plain.tool - log_plain.tool_desired)[settled] ** 2, axis=1)))
     compensated = np.sqrt(np.mean(np.sum((log.tool - log.tool_desired)[settled] ** 2, axis=1)))

@@ -3,33 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
-import sys
 
 import numpy as np
 import pinocchio as pin
-import pytest
 from pinocchio_reference import pinocchio_model
 from scipy.optimize import fsolve
 
-from fswgen.emit.program import emit_model, numba_file
 from fswgen.evaluate import NumericModel
 from fswgen.robot import Drives, Friction
 from fswgen.sim.plant import Plant
-
-
-@pytest.fixture(scope="module")
-def emitted_kr500(models, tmp_path_factory):
-    """The emitted numba module of the exact KR500 model (what the simulator runs)."""
-    model = models["kr500_2mt"]
-    folder = tmp_path_factory.mktemp("plant")
-    for name, text in numba_file(model, None, emit_model(model, None)).items():
-        (folder / name).write_text(text)
-    spec = importlib.util.spec_from_file_location("kr500_plant_model", folder / "kr500_2mt_model.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 def _conservative(robot):
@@ -48,11 +30,11 @@ def _conservative(robot):
     )
 
 
-def test_energy_is_conserved_without_losses(models, emitted_kr500):
+def test_energy_is_conserved_without_losses(models, kr500_exact_numba):
     model = models["kr500_2mt"]
     robot = _conservative(model.robot)
     numeric = NumericModel(dataclasses.replace(model, robot=robot))
-    plant = Plant(numeric, emitted_kr500.M, emitted_kr500.H)
+    plant = Plant(numeric, kr500_exact_numba.M, kr500_exact_numba.H)
     n = robot.n
     q0 = np.radians([10, -80, 95, 20, 35, -40])
     x = np.concatenate([q0, 0.3 * np.ones(n), q0 + 1e-4, -0.2 * np.ones(n)])
@@ -68,7 +50,7 @@ def test_energy_is_conserved_without_losses(models, emitted_kr500):
     assert drift <= 1e-6 * scale, drift / scale
 
 
-def test_static_deflection_under_a_wrench(models, emitted_kr500):
+def test_static_deflection_under_a_wrench(models, kr500_exact_numba):
     """Motors held, joint damping on: the link settles where Kr (θl − q) = G(q) + Jᵀ(q) Fe."""
     model = models["kr500_2mt"]
     d = model.robot.drives
@@ -80,7 +62,7 @@ def test_static_deflection_under_a_wrench(models, emitted_kr500):
     robot = dataclasses.replace(
         model.robot, friction=tuple(Friction() for _ in model.robot.friction), joint_torques={}, drives=drives
     )
-    plant = Plant(NumericModel(dataclasses.replace(model, robot=robot)), emitted_kr500.M, emitted_kr500.H)
+    plant = Plant(NumericModel(dataclasses.replace(model, robot=robot)), kr500_exact_numba.M, kr500_exact_numba.H)
     n = robot.n
     wrench = np.array([0.0, 0.0, -9000.0, 0.0, 0.0, 0.0])  # the tool presses with 9 kN along −z7
     pmodel, ids = pinocchio_model(robot)  # the independent solution: Pinocchio's gravity and Jacobian

@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-
 import numpy as np
 import pytest
 
-from fswgen.emit.program import emit_model, numba_file
 from fswgen.evaluate import NumericModel
 from fswgen.paths import identification_trajectory
 from fswgen.sim.controller import CascadeController
@@ -18,17 +14,8 @@ from fswgen.trajectory import Trajectory
 
 
 @pytest.fixture(scope="module")
-def cell(models, tmp_path_factory):
-    model = models["kr500_2mt"]
-    folder = tmp_path_factory.mktemp("cell")
-    for name, text in numba_file(model, None, emit_model(model, None)).items():
-        (folder / name).write_text(text)
-    spec = importlib.util.spec_from_file_location("kr500_cell_model", folder / "kr500_2mt_model.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    numeric = NumericModel(model)
-    return numeric, module
+def cell(models, kr500_exact_numba):
+    return NumericModel(models["kr500_2mt"]), kr500_exact_numba
 
 
 def test_hermite_interpolation_hits_the_samples_and_is_smooth(robots):
