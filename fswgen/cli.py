@@ -603,7 +603,15 @@ def _float_list(text: str, option: str) -> list[float]:
     help="Folder for pareto.csv and pareto.png.",
 )
 @click.option("--quiet", is_flag=True)
-def pareto(robot_path, kt_text, kp_text, kw, norm, trajectories, margin, points, seed, out_dir, quiet) -> None:
+@click.option(
+    "--model-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Folder of the model cache (default generated/<robot>/).",
+)
+def pareto(
+    robot_path, kt_text, kp_text, kw, norm, trajectories, margin, points, seed, out_dir, quiet, model_dir
+) -> None:
     """Terms of M and H vs global RMS error over a grid of (kt, kp) (Fig. 3.12)."""
     from fswgen import plots
     from fswgen.accuracy import ModelPair
@@ -617,7 +625,7 @@ def pareto(robot_path, kt_text, kp_text, kw, norm, trajectories, margin, points,
     robot = _load(robot_path)
     trajs = [read_trajectory(p, robot.n) for p in trajectories]
     box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
-    model = model_for(robot, None)[0]
+    model = model_for(robot, model_dir)[0]
     states = box.sample(points, seed)
     rows = []
     grid = [(kt, kp) for kp in kps for kt in kts]
