@@ -139,11 +139,15 @@ def test_larger_kt_never_keeps_more_terms(models, name):
         previous = pruned
 
 
-@pytest.mark.parametrize("norm", ["max", "sum", "rms"])
-def test_norms_order_the_thresholds(models, norm):
+def test_norms_order_the_thresholds(models):
+    """g = sum ≥ max ≥ rms of the norms, so step 2 keeps the fewest terms with sum, the most with rms."""
     model = models["puma560"]
-    result = simplify(model, box_from_limits(model.robot), Settings(0.05, 0.01, 0.0, norm))
-    assert all(s.pruned <= s.compressed for s in result.steps.values())
+    box = box_from_limits(model.robot)
+    kept = {norm: simplify(model, box, Settings(0.05, 0.01, 0.0, norm)).steps for norm in ("max", "sum", "rms")}
+    for name in kept["max"]:
+        assert kept["sum"][name].pruned <= kept["max"][name].pruned <= kept["rms"][name].pruned, name
+    total = {norm: sum(s.pruned for s in steps.values()) for norm, steps in kept.items()}
+    assert total["sum"] < total["max"] < total["rms"]
 
 
 def test_kr500_targets_at_kt_5_kp_1(kr500_result):
