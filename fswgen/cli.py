@@ -877,7 +877,16 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     is_flag=True,
     help="Observer-based deflection compensation (Fig. 3.23): the tool, not the motor side, follows.",
 )
-def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir, observer, compensate) -> None:
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write force.png and tool_path.png (desired, true, estimated) here.",
+)
+def simulate(
+    robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir, observer, compensate, plots_dir
+) -> None:
     """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
     import importlib.util
 
@@ -951,6 +960,7 @@ def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_di
         log.tool_desired,
         log.tool,
     ]
+    estimate = None
     if observer_model is not None:
         from fswgen.observer import observe
 
@@ -964,6 +974,12 @@ def simulate(robot_path, trajectory_path, wrench_spec, noise, log_path, model_di
     table = np.column_stack(columns)
     lines = [",".join(names)] + [",".join(f"{v:.12g}" for v in row) for row in table]
     atomic_write_text(log_path, "\n".join(lines) + "\n")
+    if plots_dir is not None:
+        from fswgen import plots
+        from fswgen.files import atomic_write_bytes
+
+        for name, data in plots.simulation_figures(log, estimate).items():
+            atomic_write_bytes(plots_dir / name, data)
     error = np.linalg.norm(log.tool - log.tool_desired, axis=1)
     click.echo(
         f"simulated {log.t[-1] - log.t[0]:.3f} s: {len(log.t)} log rows -> {log_path}; tool path error "

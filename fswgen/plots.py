@@ -91,3 +91,35 @@ def pareto_figure(rows: list[dict]) -> bytes:
     ax.legend()
     fig.tight_layout()
     return _png(fig)
+
+
+def simulation_figures(log, estimate) -> dict[str, bytes]:
+    """Fig. 5.22–5.26 style: axial force (true, measured, estimated) and the tool path
+    (desired, true, estimated) of a simulation log; ``estimate`` may be None."""
+    out = {}
+    fig, ax = plt.subplots(figsize=(7.0, 3.4))
+    ax.plot(log.t, -log.wrench[:, 2], color="#222222", linewidth=1.2, label="Fz true")
+    ax.plot(log.t, -log.fz_measured, color="#999999", linewidth=0.8, label="Fz measured")
+    if estimate is not None:
+        ax.plot(log.t, estimate.wrench[:, 2], color="#cc3311", linestyle="--", linewidth=1.0, label="Fz estimated")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("axial force on the tool [N]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out["force.png"] = _png(fig)
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 6.0), sharex=True)
+    for i, (ax, label) in enumerate(zip(axes, ("x", "y", "z"), strict=True)):
+        ax.plot(log.t, 1000 * log.tool_desired[:, i], color="#222222", linewidth=1.2, label="desired")
+        ax.plot(log.t, 1000 * log.tool[:, i], color="#4477aa", linewidth=1.0, label="true")
+        if estimate is not None:
+            ax.plot(
+                log.t, 1000 * estimate.tool[:, i], color="#cc3311", linestyle="--", linewidth=1.0, label="estimated"
+            )
+        ax.set_ylabel(f"tool {label} [mm]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    out["tool_path.png"] = _png(fig)
+    return out

@@ -73,10 +73,11 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots):
     short = Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
     (tmp_path / "seam.csv").write_text(trajectory_csv(short))
     with pytest.raises(SystemExit) as exc:
-        main(["simulate", "--trajectory", "seam.csv", "--wrench", "Fz=9000@0.1", "--out", "log.csv"])
+        main(["simulate", "--trajectory", "seam.csv", "--wrench", "Fz=9000@0.1", "--out", "log.csv", "--plots", "p"])
     assert exc.value.code == 0, capsys.readouterr().err
     rows = list(csv.DictReader((tmp_path / "log.csv").open()))
     assert len(rows) == short.t.size
+    assert all((tmp_path / "p" / f).read_bytes().startswith(b"\x89PNG") for f in ("force.png", "tool_path.png"))
     header = list(rows[0])
     base = header.index("Pz")
     assert header[:3] == ["t", "q1", "q2"] and header[base - 5 : base + 1] == ["Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
