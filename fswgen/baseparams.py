@@ -198,18 +198,24 @@ def eliminate_dependencies(
     return independent, dependencies, zero
 
 
+def drop_generators(poly: PolyElement, indices: list[int]) -> PolyElement:
+    """``poly`` with the generators at ``indices`` set to 0 (monomials containing them dropped)."""
+    if not poly or not indices:
+        return poly
+    kept = {m: c for m, c in poly.items() if not any(m[i] for i in indices)}
+    return poly.ring.from_dict(kept) if kept else poly.ring(0)
+
+
 def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) -> dict[str, Harmonic]:
     """The components with the given generators set to 0 (monomials containing them dropped)."""
     idx = [table.index(n) for n in names]
     if not idx:
         return harmonic
-    ring = table.ring
     out: dict[str, Harmonic] = {}
     for comp, terms in harmonic.items():
         new = {}
         for key, (a, b) in terms.items():
-            a2 = ring.from_dict({m: c for m, c in a.items() if not any(m[i] for i in idx)}) if a else a
-            b2 = ring.from_dict({m: c for m, c in b.items() if not any(m[i] for i in idx)}) if b else b
+            a2, b2 = drop_generators(a, idx), drop_generators(b, idx)
             if a2 or b2:
                 new[key] = (a2, b2)
         out[comp] = new

@@ -158,15 +158,6 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
     return result
 
 
-def compressed_count(terms: dict[Key, tuple[PolyElement, PolyElement]]) -> int:
-    """Terms after step 1 (conventions.md): one per non-constant harmonic (k ≠ 0, per state
-    monomial), plus the number of parameter monomials of each constant part (k = 0)."""
-    count = 0
-    for (k, _qp, _qd), (a, _b) in terms.items():
-        count += 1 if any(k) else len(a)
-    return count
-
-
 _PENDING: list[PolyElement] = []
 _PENDING_TABLE: list[SymbolTable] = []
 

@@ -25,6 +25,11 @@ class Trajectory:
     qd: np.ndarray
     qdd: np.ndarray
 
+    def until(self, t_end: float) -> Trajectory:
+        """The samples with t ≤ t_end."""
+        keep = self.t <= t_end
+        return Trajectory(self.name, self.t[keep], self.q[keep], self.qd[keep], self.qdd[keep])
+
 
 def header(n: int) -> list[str]:
     return ["t"] + [f"{p}{j}" for p in ("q", "qd", "qdd") for j in range(1, n + 1)]

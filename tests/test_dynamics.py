@@ -13,7 +13,14 @@ from pinocchio_reference import pinocchio_model
 
 from fswgen.baseparams import regrouping_rules
 from fswgen.dynamics import inertial_parameter_names, newton_euler, split_inertia_and_bias
-from fswgen.evaluate import NumericModel, christoffel_matrix, external_wrench_torque, generator_values, term_arrays
+from fswgen.evaluate import (
+    NumericModel,
+    christoffel_matrix,
+    coefficient_value,
+    external_wrench_torque,
+    generator_values,
+    term_arrays,
+)
 from fswgen.flexible import joint_torque, link_acceleration, motor_acceleration, motor_torque
 from fswgen.harmonic import harmonic_form
 from fswgen.model import coefficient_symbols, format_polynomial, model_from_json, model_to_json
@@ -74,17 +81,6 @@ def test_published_gravity_torques(numeric):
     np.testing.assert_allclose(puma.gravity(qn), [0, 31.6334, 6.0286, -0.0119, 0.0218, 0], atol=5e-4)
 
 
-def _evaluate_ring(poly, values: np.ndarray) -> float:
-    total = 0.0
-    for monom, coeff in poly.items():
-        term = float(coeff)
-        for i, e in enumerate(monom):
-            if e:
-                term *= values[i] ** e
-        total += term
-    return total
-
-
 @pytest.mark.parametrize("name", ROBOTS)
 def test_standard_and_base_parameters_give_the_same_model(robots, numeric, name):
     robot = robots[name]
@@ -100,8 +96,8 @@ def test_standard_and_base_parameters_give_the_same_model(robots, numeric, name)
             else:
                 vals[table.index(f"q{j}")] = q[j - 1]
             vals[table.index(f"qd{j}")] = qd[j - 1]
-        M = np.array([[_evaluate_ring(M_std[i][k], vals) for k in range(robot.n)] for i in range(robot.n)])
-        H = np.array([_evaluate_ring(h, vals) for h in H_std])
+        M = np.array([[coefficient_value(M_std[i][k], vals) for k in range(robot.n)] for i in range(robot.n)])
+        H = np.array([coefficient_value(h, vals) for h in H_std])
         np.testing.assert_allclose(numeric[name].inertia_matrix(q), M, atol=1e-10 * np.abs(M).max())
         np.testing.assert_allclose(numeric[name].bias(q, qd), H, atol=1e-10 * np.abs(H).max())
 
@@ -215,8 +211,8 @@ def test_harmonic_form_equals_expanded_form_numerically(robots, numeric):
         for j in range(1, 7):
             vals[table.index(f"c{j}")], vals[table.index(f"s{j}")] = np.cos(q[j - 1]), np.sin(q[j - 1])
             vals[table.index(f"qd{j}")] = qd[j - 1]
-        expanded_M = np.array([[_evaluate_ring(M[i][k], vals) for k in range(6)] for i in range(6)])
-        expanded_H = np.array([_evaluate_ring(h, vals) for h in H])
+        expanded_M = np.array([[coefficient_value(M[i][k], vals) for k in range(6)] for i in range(6)])
+        expanded_H = np.array([coefficient_value(h, vals) for h in H])
         nm = numeric["kr500_2mt"]
         np.testing.assert_allclose(nm.inertia_matrix(q), expanded_M, atol=1e-10 * np.abs(expanded_M).max())
         np.testing.assert_allclose(nm.bias(q, qd), expanded_H, atol=1e-10 * np.abs(expanded_H).max())

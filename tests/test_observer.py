@@ -22,9 +22,7 @@ NOISE = SimSettings(encoder_resolution=2 * np.pi / 2**20 / 150, current_noise=0.
 
 
 def _seam(robot) -> Trajectory:
-    seam = linear_seam(robot)
-    keep = seam.t <= 0.8
-    return Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
+    return linear_seam(robot).until(0.8)
 
 
 def _pressing(t: float) -> np.ndarray:

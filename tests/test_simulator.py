@@ -10,7 +10,6 @@ from fswgen.paths import identification_trajectory
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimSettings, hermite, simulate
-from fswgen.trajectory import Trajectory
 
 
 @pytest.fixture(scope="module")
@@ -32,9 +31,7 @@ def test_hermite_interpolation_hits_the_samples_and_is_smooth(robots):
 def test_tracking_of_the_identification_trajectory(robots, cell):
     """Without force: joint tracking error of the motor side and of the link (documented bound)."""
     numeric, module = cell
-    full = identification_trajectory(robots["kr500_2mt"], duration=15.0)
-    keep = full.t <= 0.6
-    traj = Trajectory("identification", full.t[keep], full.q[keep], full.qd[keep], full.qdd[keep])
+    traj = identification_trajectory(robots["kr500_2mt"], duration=15.0).until(0.6)
     plant = Plant(numeric, module.M, module.H)
     log = simulate(plant, CascadeController(numeric), traj, settings=SimSettings())
     desired = np.array([hermite(traj, t)[0] for t in log.t])
@@ -49,9 +46,7 @@ def test_tracking_of_the_identification_trajectory(robots, cell):
 
 def test_measurements_are_quantised_and_noisy(robots, cell):
     numeric, module = cell
-    full = identification_trajectory(robots["kr500_2mt"], duration=15.0)
-    keep = full.t <= 0.12
-    traj = Trajectory("identification", full.t[keep], full.q[keep], full.qd[keep], full.qdd[keep])
+    traj = identification_trajectory(robots["kr500_2mt"], duration=15.0).until(0.12)
     plant = Plant(numeric, module.M, module.H)
     settings = SimSettings(encoder_resolution=1e-5, current_noise=0.05, force_noise=20.0, seed=3)
     log = simulate(plant, CascadeController(numeric), traj, lambda t: np.array([0, 0, -9000.0, 0, 0, 0]), settings)
@@ -68,9 +63,7 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots):
     from fswgen.trajectory import trajectory_csv
 
     monkeypatch.chdir(tmp_path)
-    seam = linear_seam(robots["kr500_2mt"])
-    keep = seam.t <= 0.2
-    short = Trajectory("seam", seam.t[keep], seam.q[keep], seam.qd[keep], seam.qdd[keep])
+    short = linear_seam(robots["kr500_2mt"]).until(0.2)
     (tmp_path / "seam.csv").write_text(trajectory_csv(short))
     with pytest.raises(SystemExit) as exc:
         main(["simulate", "--trajectory", "seam.csv", "--wrench", "Fz=9000@0.1", "--out", "log.csv", "--plots", "p"])

@@ -18,6 +18,7 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.evaluate import NumericModel
+from fswgen.flexible import motor_current
 
 DEFAULT_POLES = (-15.0, -50.0, -80.0)
 """rad/s: well below the KR500's lowest joint–motor mode (≈ 100 rad/s) and the 2 ms position loop."""
@@ -81,4 +82,4 @@ class CascadeController:
         torque = (
             Me @ (np.asarray(qdd_d) + acceleration) + self.model.bias(q_d, qd_d) + self.model.equivalent_friction(qd_d)
         )
-        return np.linalg.solve(self.N.T, torque) / self.kt
+        return motor_current(self.model.robot.drives, np.linalg.solve(self.N.T, torque))

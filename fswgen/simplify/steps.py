@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from sympy.polys.rings import PolyElement
 
+from fswgen.baseparams import drop_generators
 from fswgen.evaluate import coefficient_value, generator_values
 from fswgen.model import Component, SymbolicModel, Term
 from fswgen.simplify import intervals as iv
@@ -191,13 +192,6 @@ def _units_of(component: Component) -> list[Unit]:
     return [Unit(component.name, t.k, t.qp, t.qd, t.cos, t.sin) for t in component.terms]
 
 
-def _drop_generators(poly: PolyElement, indices: list[int]) -> PolyElement:
-    if not poly or not indices:
-        return poly
-    kept = {m: c for m, c in poly.items() if not any(m[i] for i in indices)}
-    return poly.ring.from_dict(kept) if kept else poly.ring(0)
-
-
 def _aggregate(norms: np.ndarray, how: str) -> float:
     if norms.size == 0:
         return 0.0
@@ -234,7 +228,7 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
         # step 1: harmonic form, zero-valued parameters and vanishing units dropped
         units = []
         for u in _units_of(comp):
-            u.cos, u.sin = _drop_generators(u.cos, zero_idx), _drop_generators(u.sin, zero_idx)
+            u.cos, u.sin = drop_generators(u.cos, zero_idx), drop_generators(u.sin, zero_idx)
             if u.cos or u.sin:
                 units.append(u)
         a, b = _coefficients(units, values)
