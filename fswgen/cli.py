@@ -5,6 +5,7 @@ Every error a user can cause is one line on stderr and exit code 2, no traceback
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import sys
@@ -850,7 +851,17 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     default=None,
     help="Wrench on the tool, tool frame: Fz=9000, Fz=9000@1.0 (step), or a CSV t,Fx,Fy,Fz,Cx,Cy,Cz.",
 )
-@click.option("--noise", is_flag=True, help="Realistic sensors: encoder quantization, current and force noise.")
+@click.option(
+    "--noise",
+    is_flag=True,
+    help="Realistic sensors: 20-bit motor encoder through a ~150:1 gear, 20 mA current and 30 N force noise.",
+)
+@click.option(
+    "--encoder-resolution", type=float, default=None, help="Link-side encoder step [rad] (overrides --noise)."
+)
+@click.option("--current-noise", type=float, default=None, help="Current noise std [A] (overrides --noise).")
+@click.option("--force-noise", type=float, default=None, help="Fz sensor noise std [N] (overrides --noise).")
+@click.option("--seed", type=int, default=1, show_default=True, help="Seed of the sensor noise.")
 @click.option(
     "--out",
     "log_path",
@@ -862,7 +873,8 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     "--model-dir",
     type=click.Path(file_okay=False, path_type=Path),
     default=None,
-    help="Folder of the model cache and the emitted plant code (default generated/<robot>/).",
+    help="Folder of the model cache and the compiled cell module <robot>_cell[_simplified].py "
+    "(default generated/<robot>/).",
 )
 @click.option(
     "--observer",
@@ -885,14 +897,25 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     help="Write force.png and tool_path.png (desired, true, estimated) here.",
 )
 def simulate(
-    robot_path, trajectory_path, wrench_spec, noise, log_path, model_dir, observer, compensate, plots_dir
+    robot_path,
+    trajectory_path,
+    wrench_spec,
+    noise,
+    encoder_resolution,
+    current_noise,
+    force_noise,
+    seed,
+    log_path,
+    model_dir,
+    observer,
+    compensate,
+    plots_dir,
 ) -> None:
     """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
-    import importlib.util
-
-    from fswgen.emit.program import emit_model, numba_file
     from fswgen.evaluate import NumericModel
     from fswgen.files import output_dir
+    from fswgen.observer import EmittedObserver
+    from fswgen.sim.cell import load_cell
     from fswgen.sim.controller import CascadeController
     from fswgen.sim.plant import Plant
     from fswgen.sim.simulator import SimSettings
@@ -903,48 +926,36 @@ def simulate(
     robot = _load(robot_path)
     traj = read_trajectory(trajectory_path, robot.n)
     on_tool = parse_wrench(wrench_spec) if wrench_spec else None
+    if compensate and observer == "none":
+        raise FswgenError("--compensate needs an observer (--observer simplified or full)")
     model = model_for(robot, model_dir)[0]
-    folder = output_dir(robot, model_dir)
-    plant_file = folder / f"{robot.name}_plant.py"
-    text = numba_file(model, None, emit_model(model, None))[f"{robot.name}_model.py"]
-    if not plant_file.exists() or plant_file.read_text(encoding="utf-8") != text:
-        atomic_write_text(plant_file, text)
-    spec = importlib.util.spec_from_file_location(f"{robot.name}_plant", plant_file)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    numeric = NumericModel(model)
-    plant = Plant(numeric, module.M, module.H, module.JtF)
-    settings = SimSettings(
-        encoder_resolution=2 * np.pi / 2**20 if noise else 0.0,
-        current_noise=0.02 if noise else 0.0,
-        force_noise=30.0 if noise else 0.0,
-    )
-    fe = (lambda t: -on_tool(t)) if on_tool is not None else None
-    observer_model = None
-    if observer != "none":
+    simplification = None
+    if observer == "simplified":
         from fswgen.simplify.box import box_from_limits
         from fswgen.simplify.steps import Settings, simplify
 
-        observer_model = (
-            numeric
-            if observer == "full"
-            else NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
-        )
-    if compensate and observer_model is None:
-        raise FswgenError("--compensate needs an observer (--observer simplified or full)")
-    compensation = None
-    if compensate:
-        from fswgen.observer import DeflectionObserver
-
-        compensation = DeflectionObserver(observer_model, traj.q[0])
-    log = run(plant, CascadeController(numeric), traj, fe, settings, compensation)
+        simplification = simplify(model, box_from_limits(robot), Settings())
+    # one compiled module: the emitted exact model for the plant, the emitted observer, the kernel
+    name = f"{robot.name}_cell" + ("_simplified" if simplification is not None else "")
+    cell = load_cell(model, simplification, output_dir(robot, model_dir), name)
+    numeric = NumericModel(model)
+    settings = SimSettings.realistic(seed) if noise else SimSettings(seed=seed)
+    overrides = {"encoder_resolution": encoder_resolution, "current_noise": current_noise, "force_noise": force_noise}
+    for field_name, value in overrides.items():
+        if value is not None:
+            if not (np.isfinite(value) and value >= 0):
+                raise FswgenError(f"--{field_name.replace('_', '-')}: {value} must be finite and >= 0")
+            settings = dataclasses.replace(settings, **{field_name: value})
+    fe = (lambda t: -on_tool(t)) if on_tool is not None else None
+    estimator = EmittedObserver(cell, robot, traj.q[0]) if observer != "none" else None
+    log = run(Plant(numeric, cell), CascadeController(numeric), traj, fe, settings, estimator, compensate)
     n = robot.n
     names = (
         ["t"]
         + [f"q{j}" for j in range(1, n + 1)]
         + [f"qd{j}" for j in range(1, n + 1)]
         + [f"thetal{j}" for j in range(1, n + 1)]
+        + [f"dthetal{j}" for j in range(1, n + 1)]
         + [f"I{j}" for j in range(1, n + 1)]
         + ["Fzm"]
         + ["Fx", "Fy", "Fz", "Cx", "Cy", "Cz", "Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
@@ -954,17 +965,15 @@ def simulate(
         log.q,
         log.qd,
         log.theta_l,
+        log.dtheta_l,
         log.current,
         -log.fz_measured,
         -log.wrench,
         log.tool_desired,
         log.tool,
     ]
-    estimate = None
-    if observer_model is not None:
-        from fswgen.observer import observe
-
-        estimate = observe(observer_model, log.t, log.theta_l, log.current)
+    estimate = log.estimate
+    if estimate is not None:
         names += (
             [f"qhat{j}" for j in range(1, n + 1)]
             + [f"{c}_hat" for c in ("Fx", "Fy", "Fz", "Cx", "Cy", "Cz")]

@@ -22,6 +22,7 @@ exact one (``--observer full``).
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,33 +50,25 @@ def tool_jacobian(robot, q: np.ndarray) -> np.ndarray:
     return np.vstack([R.T @ J[:3], R.T @ J[3:]])
 
 
-class DeflectionObserver:
-    """The observer as it runs on a controller: fed every 12 ms, stepping at ``period`` in between.
+class _InterpolatingObserver(ABC):
+    """Fed every 12 ms, stepping at ``period`` in between (Fig. 4.8): between two measurements the
+    inputs are interpolated linearly, so the estimate at a measurement instant uses that measurement
+    and the previous one; θ̇l is their difference quotient (a real 12 ms log has no θ̇l)."""
 
-    Between two measurements the inputs are interpolated linearly (Fig. 4.8), so the estimate at a
-    measurement instant uses that measurement and the previous one; θ̇l is their difference.
-    """
+    period: float
+    _last: tuple[float, np.ndarray, np.ndarray] | None = None
 
-    def __init__(
-        self, model: NumericModel, theta_l: np.ndarray, period: float = 0.0012, bandwidth: float = DEFAULT_BANDWIDTH
-    ) -> None:
-        self.model = model
-        drives = model.robot.drives
-        self.drives = drives
-        self.N = drives.ratio_matrix()
-        self.K = np.asarray(drives.stiffness)
-        self.kt = np.asarray(drives.torque_constant)
-        self.period = period
-        self.gains = (3 * bandwidth, 3 * bandwidth**2, bandwidth**3)
-        self.z1 = np.array(theta_l, dtype=float)
-        self.z2 = np.zeros_like(self.z1)
-        self.z3 = np.zeros_like(self.z1)
-        self._last: tuple[float, np.ndarray, np.ndarray] | None = None
+    @abstractmethod
+    def _step(self, theta_l: np.ndarray, dtheta_l: np.ndarray, current: np.ndarray, h: float) -> None:
+        """One Euler step of length h with the (interpolated) measurements at its start."""
 
-    def measurement(self, theta_l: np.ndarray, dtheta_l: np.ndarray, current: np.ndarray) -> np.ndarray:
-        """y = θl − Kr⁻¹ Γ̂, Γ̂ = Nᵀ (kt I − Ffm(N θ̇l)) (eq. 4.21–4.23)."""
-        gamma = self.N.T @ (self.kt * current - motor_friction(self.drives, self.N @ dtheta_l))
-        return theta_l - gamma / self.K, gamma
+    @abstractmethod
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        """The observer's inertia matrix (Ms, or M with ``--observer full``)."""
+
+    def wrench(self) -> np.ndarray:
+        """F̂ on the tool, tool frame: J_t(q̂)⁻ᵀ Ms(q̂) z3 (eq. 3.48)."""
+        return np.linalg.solve(tool_jacobian(self.robot, self.z1).T, self.inertia(self.z1) @ self.z3)
 
     def update(self, t: float, theta_l: np.ndarray, current: np.ndarray) -> None:
         """Feed one measurement; steps the observer from the previous measurement up to ``t``."""
@@ -87,38 +80,96 @@ class DeflectionObserver:
         rate = (theta_l - th0) / (t - t0)
         steps = max(1, round((t - t0) / self.period))
         h = (t - t0) / steps
-        l1, l2, l3 = self.gains
-        m = self.model
         for k in range(steps):
             s = k / steps
-            y, gamma = self.measurement(th0 + s * (theta_l - th0), rate, cur0 + s * (current - cur0))
-            e = y - self.z1
-            accel = np.linalg.solve(
-                m.inertia_matrix(self.z1),
-                gamma - m.bias(self.z1, self.z2) - m.friction(self.z2) - m.extra_torques(self.z1),
-            )
-            self.z1, self.z2, self.z3 = (
-                self.z1 + h * (self.z2 + l1 * e),
-                self.z2 + h * (accel + self.z3 + l2 * e),
-                self.z3 + h * (l3 * e),
-            )
+            self._step(th0 + s * (theta_l - th0), rate, cur0 + s * (current - cur0), h)
         self._last = (t, theta_l, current)
 
-    def wrench(self) -> np.ndarray:
-        """F̂ on the tool, tool frame: J_t(q̂)⁻ᵀ Ms(q̂) z3 (eq. 3.48)."""
-        return np.linalg.solve(tool_jacobian(self.model.robot, self.z1).T, self.model.inertia_matrix(self.z1) @ self.z3)
+
+class DeflectionObserver(_InterpolatingObserver):
+    """The observer in numpy on a :class:`NumericModel`: the readable reference of the emitted one."""
+
+    def __init__(
+        self, model: NumericModel, theta_l: np.ndarray, period: float = 0.0012, bandwidth: float = DEFAULT_BANDWIDTH
+    ) -> None:
+        self.model = model
+        self.robot = model.robot
+        drives = model.robot.drives
+        self.drives = drives
+        self.N = drives.ratio_matrix()
+        self.K = np.asarray(drives.stiffness)
+        self.kt = np.asarray(drives.torque_constant)
+        self.period = period
+        self.gains = (3 * bandwidth, 3 * bandwidth**2, bandwidth**3)
+        self.z1 = np.array(theta_l, dtype=float)
+        self.z2 = np.zeros_like(self.z1)
+        self.z3 = np.zeros_like(self.z1)
+
+    def measurement(self, theta_l: np.ndarray, dtheta_l: np.ndarray, current: np.ndarray) -> np.ndarray:
+        """y = θl − Kr⁻¹ Γ̂, Γ̂ = Nᵀ (kt I − Ffm(N θ̇l)) (eq. 4.21–4.23)."""
+        gamma = self.N.T @ (self.kt * current - motor_friction(self.drives, self.N @ dtheta_l))
+        return theta_l - gamma / self.K, gamma
+
+    def _step(self, theta_l: np.ndarray, dtheta_l: np.ndarray, current: np.ndarray, h: float) -> None:
+        l1, l2, l3 = self.gains
+        m = self.model
+        y, gamma = self.measurement(theta_l, dtheta_l, current)
+        e = y - self.z1
+        accel = np.linalg.solve(
+            m.inertia_matrix(self.z1),
+            gamma - m.bias(self.z1, self.z2) - m.friction(self.z2) - m.extra_torques(self.z1),
+        )
+        self.z1, self.z2, self.z3 = (
+            self.z1 + h * (self.z2 + l1 * e),
+            self.z2 + h * (accel + self.z3 + l2 * e),
+            self.z3 + h * (l3 * e),
+        )
+
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        return self.model.inertia_matrix(q)
+
+
+class EmittedObserver(_InterpolatingObserver):
+    """The emitted numba observer (``observer_init`` / ``observer_step`` of a generated module),
+    as the simulator runs it; on Ms, Hs when the module was emitted with a simplification."""
+
+    def __init__(
+        self, module, robot, theta_l: np.ndarray, period: float = 0.0012, bandwidth: float = DEFAULT_BANDWIDTH
+    ) -> None:
+        self.module = module
+        self.robot = robot
+        self.n = robot.n
+        self.period = period
+        self.simplified = hasattr(module, "Ms")
+        self.state = module.observer_init(np.asarray(theta_l, dtype=float), float(bandwidth), float(period))
+
+    @property
+    def z1(self) -> np.ndarray:
+        return self.state[: self.n]
+
+    @property
+    def z2(self) -> np.ndarray:
+        return self.state[self.n : 2 * self.n]
+
+    @property
+    def z3(self) -> np.ndarray:
+        return self.state[2 * self.n : 3 * self.n]
+
+    def _step(self, theta_l: np.ndarray, dtheta_l: np.ndarray, current: np.ndarray, h: float) -> None:
+        self.state[3 * self.n + 3] = h
+        self.module.observer_step(self.state, theta_l, dtheta_l, current)
+
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        return (self.module.Ms if self.simplified else self.module.M)(np.asarray(q, dtype=float))
 
 
 def observe(
-    model: NumericModel,
+    observer: DeflectionObserver | EmittedObserver,
     t: np.ndarray,
     theta_l: np.ndarray,
     current: np.ndarray,
-    period: float = 0.0012,
-    bandwidth: float = DEFAULT_BANDWIDTH,
 ) -> ObserverResult:
-    """Run :class:`DeflectionObserver` over a 12 ms log (θl, I); estimates at the log's instants."""
-    observer = DeflectionObserver(model, theta_l[0], period, bandwidth)
+    """Run an observer over a 12 ms log (θl, I); estimates at the log's instants."""
     q, qd, wrench = [], [], []
     for k in range(len(t)):
         observer.update(float(t[k]), theta_l[k], current[k])
@@ -126,4 +177,4 @@ def observe(
         qd.append(observer.z2.copy())
         wrench.append(observer.wrench())
     q_hat = np.array(q)
-    return ObserverResult(t, q_hat, np.array(qd), np.array(wrench), frame_transform(model.robot, q_hat)[:, :3, 3])
+    return ObserverResult(t, q_hat, np.array(qd), np.array(wrench), frame_transform(observer.robot, q_hat)[:, :3, 3])

@@ -55,13 +55,32 @@ def import_file(path, name: str):
 
 
 @pytest.fixture(scope="session")
-def kr500_exact_numba(models, tmp_path_factory):
-    """The emitted numba module of the exact KR500 model (M, H, JtF, …): what the simulator runs."""
-    from fswgen.emit.program import emit_model, numba_file
+def cell_dir(tmp_path_factory):
+    """One folder for the compiled cell modules of the session (numba compiles each once)."""
+    return tmp_path_factory.mktemp("cells")
+
+
+@pytest.fixture(scope="session")
+def kr500_simplification(models):
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.steps import Settings, simplify
 
     model = models["kr500_2mt"]
-    folder = tmp_path_factory.mktemp("exact_numba")
-    (text,) = numba_file(model, None, emit_model(model, None)).values()
-    path = folder / "kr500_2mt_exact_model.py"
-    path.write_text(text)
-    return import_file(path, "kr500_2mt_exact_model")
+    return simplify(model, box_from_limits(model.robot), Settings())
+
+
+@pytest.fixture(scope="session")
+def kr500_cell(models, cell_dir):
+    """The KR500's cell module without simplification: the emitted numba exact model (M, H, JtF,
+    Textra, the observer on M, H) and the simulation kernel, what ``fswgen simulate`` runs."""
+    from fswgen.sim.cell import load_cell
+
+    return load_cell(models["kr500_2mt"], None, cell_dir, "kr500_2mt_cell")
+
+
+@pytest.fixture(scope="session")
+def kr500_simplified_cell(models, cell_dir, kr500_simplification):
+    """The cell module with the default simplification (kt 5 %, kp 1 %): its observer runs on Ms, Hs."""
+    from fswgen.sim.cell import load_cell
+
+    return load_cell(models["kr500_2mt"], kr500_simplification, cell_dir, "kr500_2mt_cell_simplified")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
@@ -13,6 +12,8 @@ from fswgen.evaluate import NumericModel
 from fswgen.robot import Drives, Friction
 from fswgen.sim.controller import CascadeController, gains_from_poles
 from fswgen.sim.plant import Plant
+from fswgen.sim.simulator import simulate
+from fswgen.trajectory import Trajectory
 
 
 @pytest.mark.parametrize("poles", [(-15.0, -50.0, -80.0), (-10.0, -60.0, -60.0), (-5.0, -30.0, -200.0)])
@@ -30,34 +31,31 @@ def test_poles_without_real_gains_are_refused():
         gains_from_poles((10.0, -50.0, -80.0))
 
 
-def test_the_cascade_holds_a_pose_against_gravity(models, kr500_exact_numba):
+def test_the_cascade_holds_a_pose_against_gravity(models, kr500_cell):
     """From rest at the undeflected pose, the motors settle on qd and the link on the static deflection."""
     model = models["kr500_2mt"]
-    module = kr500_exact_numba
     d = model.robot.drives  # without Coulomb friction, whose stiction band would blur the equilibrium
     drives = Drives(
         d.ratio, d.rotor_inertia, d.stiffness, d.damping, d.torque_constant, tuple(Friction() for _ in d.friction)
     )
     robot = dataclasses.replace(model.robot, friction=tuple(Friction() for _ in model.robot.friction), drives=drives)
     numeric = NumericModel(dataclasses.replace(model, robot=robot))
-    plant = Plant(numeric, module.M, module.H)
-    controller = CascadeController(numeric)
+    plant = Plant(numeric, kr500_cell)
     n = model.n
     q0 = np.radians([0, -60, 100, 0, 50, 0])
-    x = np.concatenate([q0, np.zeros(n), q0, np.zeros(n)])
-    substeps = math.ceil(controller.velocity_period / plant.stable_step(q0))
-    h = controller.velocity_period / substeps
-    zero = np.zeros(n)
-    for k in range(round(0.6 / controller.velocity_period)):
-        if k % 4 == 0:
-            controller.position_step(q0, x[2 * n : 3 * n])
-        _, torque = controller.velocity_step(q0, zero, zero, x[3 * n :])
-        for _ in range(substeps):
-            x = plant.step(x, h, torque)
-    theta, q = x[2 * n : 3 * n], x[:n]
+    t = np.arange(0.0, 0.6 + 1e-9, 0.012)
+    hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, n)), np.zeros((t.size, n)))
+    x0 = np.concatenate([q0, np.zeros(n), q0, np.zeros(n)])  # undeflected: the links start off equilibrium
+    log = simulate(plant, CascadeController(numeric), hold, initial_state=x0)
+    theta, q = log.theta_l[-1], log.q[-1]
     assert np.max(np.abs(theta - q0)) < 2e-5  # the integral action removes the static motor error
     stiffness = np.array(model.robot.drives.stiffness)
     expected = (numeric.gravity(q) + numeric.extra_torques(q)) / stiffness
     # joint 1 carries no gravity load; its lightly damped mode (zeta ~ 0.02) still rings at ~1e-6 rad
     np.testing.assert_allclose(theta - q, expected, rtol=1e-3, atol=2e-6)
-    assert np.max(np.abs(x[n : 2 * n])) < 1e-3
+    assert np.max(np.abs(log.qd[-1])) < 1e-3
+
+
+def test_controller_periods_must_nest(models):
+    with pytest.raises(FswgenError, match="whole multiple"):
+        CascadeController(NumericModel(models["kr500_2mt"]), position_period=0.0021)

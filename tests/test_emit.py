@@ -145,6 +145,23 @@ def test_numba_module_equals_c(robots, emitted, name):
             np.testing.assert_allclose(batch[p].ravel(), c, rtol=0, atol=1e-12 * scale)
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_emitted_joint_torques(robots, emitted, name):
+    """C and numba Textra equal the robot file's joint_torques (sympy, lambdified) and vanish without."""
+    robot = robots[name]
+    _, result, lib, module = emitted[name]
+    numeric = NumericModel(result.simplified)
+    Q = random_states(robot, 50, seed=7)
+    for q in Q:
+        expected = numeric.extra_torques(q)
+        np.testing.assert_allclose(_call(lib, name, "Textra", q, size=robot.n), expected, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(module.Textra(q), expected, rtol=1e-12, atol=1e-9)
+    if not robot.joint_torques:
+        assert not np.any([module.Textra(q) for q in Q])
+    else:
+        assert np.abs(numeric.extra_torques(Q)).max() > 1e3  # the KR500's compensator: kN·m
+
+
 def test_generated_c_is_self_contained(emitted):
     folder, _, _, _ = emitted["kr500_2mt"]
     source = (folder / "kr500_2mt_model.c").read_text()

@@ -7,18 +7,15 @@ import pytest
 
 from fswgen.evaluate import NumericModel
 from fswgen.kinematics import frame_transform
-from fswgen.observer import observe
+from fswgen.observer import DeflectionObserver, EmittedObserver, observe
 from fswgen.paths import linear_seam
 from fswgen.sim.controller import CascadeController
+from fswgen.sim.metrics import observer_figures, rms_norm, tool_path_error
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimSettings, simulate
-from fswgen.simplify.box import box_from_limits
-from fswgen.simplify.steps import Settings, simplify
 from fswgen.trajectory import Trajectory
 
-# realistic sensors: a 20-bit encoder per motor turn seen through the gear, 20 mA current noise,
-# 30 N force-sensor noise
-NOISE = SimSettings(encoder_resolution=2 * np.pi / 2**20 / 150, current_noise=0.02, force_noise=30.0, seed=1)
+NOISE = SimSettings.realistic(seed=1)
 
 
 def _seam(robot) -> Trajectory:
@@ -31,32 +28,50 @@ def _pressing(t: float) -> np.ndarray:
 
 
 @pytest.fixture(scope="module")
-def seam_run(models, kr500_exact_numba):
+def seam_run(models, kr500_cell, kr500_simplified_cell):
+    """The seam with the emitted simplified observer running online, and the emitted exact observer
+    run over the same log (without compensation the observer does not act on the cell)."""
     model = models["kr500_2mt"]
-    module = kr500_exact_numba
     numeric = NumericModel(model)
-    plant = Plant(numeric, module.M, module.H, module.JtF)
-    log = simulate(plant, CascadeController(numeric), _seam(model.robot), _pressing, NOISE)
-    simplified = NumericModel(simplify(model, box_from_limits(model.robot), Settings()).simplified)
-    return (
-        model,
-        log,
-        observe(simplified, log.t, log.theta_l, log.current),
-        observe(numeric, log.t, log.theta_l, log.current),
-    )
+    traj = _seam(model.robot)
+    plant = Plant(numeric, kr500_cell)
+    observer = EmittedObserver(kr500_simplified_cell, model.robot, traj.q[0])
+    log = simulate(plant, CascadeController(numeric), traj, _pressing, NOISE, observer)
+    exact = observe(EmittedObserver(kr500_cell, model.robot, traj.q[0]), log.t, log.theta_l, log.current)
+    return model, log, log.estimate, exact
 
 
 def test_observer_estimates_the_tool_deflection_and_the_force(seam_run):
     model, log, estimate, _ = seam_run
-    settled = log.t >= 0.4  # 0.3 s after the step
-    rigid = frame_transform(model.robot, log.theta_l)[:, :3, 3]  # where the motor side puts the tool
-    deflection = np.sqrt(np.mean(np.sum((log.tool - rigid)[settled] ** 2, axis=1)))
-    position_error = np.sqrt(np.mean(np.sum((estimate.tool - log.tool)[settled] ** 2, axis=1)))
-    assert deflection > 1e-3  # the 9 kN push deflects the tool by millimetres
-    assert position_error <= 0.10 * deflection, (position_error, deflection)
-    fz_true = -log.wrench[settled, 2]  # on the tool
-    fz_error = np.sqrt(np.mean((estimate.wrench[settled, 2] - fz_true) ** 2))
-    assert fz_error <= 0.05 * 9000.0, fz_error
+    figures = observer_figures(model.robot, log, estimate, after=0.4)  # 0.3 s after the step
+    assert figures.deflection > 1e-3  # the 9 kN push deflects the tool by millimetres
+    # by hand, for the record: the deflection is the tool's distance from where the motors put it
+    rigid = frame_transform(model.robot, log.theta_l[-1])[:3, 3]
+    assert np.linalg.norm(log.tool[-1] - rigid) == pytest.approx(figures.deflection, rel=0.2)
+    assert figures.position_error <= 0.10 * figures.deflection, figures
+    assert figures.fz == pytest.approx(9000.0)
+    assert figures.fz_error <= 0.05 * 9000.0, figures
+
+
+def test_the_emitted_observer_is_the_python_one(seam_run, models, kr500_simplification):
+    """The emitted numba observer the simulator runs and fswgen.observer.DeflectionObserver (numpy on
+    the simplified IR) give the same estimates over the whole noisy log."""
+    _, log, estimate, _ = seam_run
+    python = observe(
+        DeflectionObserver(NumericModel(kr500_simplification.simplified), log.theta_l[0]),
+        log.t,
+        log.theta_l,
+        log.current,
+    )
+    print(
+        "max |q_hat gap|",
+        np.abs(estimate.q - python.q).max(),
+        "max |F_hat gap|",
+        np.abs(estimate.wrench - python.wrench).max(),
+    )
+    # rounding differences (1e-12 relative in Ms) grow through the high-gain loop to ~1e-8 rad
+    np.testing.assert_allclose(estimate.q, python.q, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(estimate.wrench, python.wrench, rtol=0, atol=0.1)  # N, N·m
 
 
 def test_simplified_and_exact_observers_agree(seam_run):
@@ -65,26 +80,19 @@ def test_simplified_and_exact_observers_agree(seam_run):
     settled = log.t >= 0.4
     fz_s, fz_e = simplified.wrench[settled, 2], exact.wrench[settled, 2]
     assert np.sqrt(np.mean((fz_s - fz_e) ** 2)) <= 0.01 * np.sqrt(np.mean(fz_e**2))
-    rigid = frame_transform(model.robot, log.theta_l)[:, :3, 3]
-    deflection = np.sqrt(np.mean(np.sum((log.tool - rigid)[settled] ** 2, axis=1)))
-    gap = np.sqrt(np.mean(np.sum((simplified.tool - exact.tool)[settled] ** 2, axis=1)))
+    deflection = observer_figures(model.robot, log, exact, after=0.4).deflection
+    gap = rms_norm((simplified.tool - exact.tool)[settled])
     assert gap <= 0.01 * deflection, (gap, deflection)
 
 
-def test_compensation_makes_the_tool_follow_the_seam(models, seam_run, kr500_exact_numba):
+def test_compensation_makes_the_tool_follow_the_seam(models, seam_run, kr500_cell, kr500_simplified_cell):
     """Observer-based deflection compensation (Fig. 3.23): tool-path RMS error ≥ 5× smaller."""
-    from fswgen.observer import DeflectionObserver
-
     model, log_plain, _, _ = seam_run
-    module = kr500_exact_numba
     numeric = NumericModel(model)
-    plant = Plant(numeric, module.M, module.H, module.JtF)
+    plant = Plant(numeric, kr500_cell)
     traj = _seam(model.robot)
-    simplified = NumericModel(simplify(model, box_from_limits(model.robot), Settings()).simplified)
-    observer = DeflectionObserver(simplified, traj.q[0])
-    log = simulate(plant, CascadeController(numeric), traj, _pressing, NOISE, compensation=observer)
-    settled = log.t >= 0.4
-    plain = np.sqrt(np.mean(np.sum((log_plain.tool - log_plain.tool_desired)[settled] ** 2, axis=1)))
-    compensated = np.sqrt(np.mean(np.sum((log.tool - log.tool_desired)[settled] ** 2, axis=1)))
+    observer = EmittedObserver(kr500_simplified_cell, model.robot, traj.q[0])
+    log = simulate(plant, CascadeController(numeric), traj, _pressing, NOISE, observer, compensate=True)
+    plain, compensated = tool_path_error(log_plain, after=0.4), tool_path_error(log, after=0.4)
     print(f"tool path RMS error: {1000 * plain:.3f} mm without, {1000 * compensated:.3f} mm with compensation")
     assert compensated * 5 <= plain, (compensated, plain)

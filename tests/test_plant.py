@@ -30,11 +30,11 @@ def _conservative(robot):
     )
 
 
-def test_energy_is_conserved_without_losses(models, kr500_exact_numba):
+def test_energy_is_conserved_without_losses(models, kr500_cell):
     model = models["kr500_2mt"]
     robot = _conservative(model.robot)
     numeric = NumericModel(dataclasses.replace(model, robot=robot))
-    plant = Plant(numeric, kr500_exact_numba.M, kr500_exact_numba.H)
+    plant = Plant(numeric, kr500_cell)
     n = robot.n
     q0 = np.radians([10, -80, 95, 20, 35, -40])
     x = np.concatenate([q0, 0.3 * np.ones(n), q0 + 1e-4, -0.2 * np.ones(n)])
@@ -50,7 +50,7 @@ def test_energy_is_conserved_without_losses(models, kr500_exact_numba):
     assert drift <= 1e-6 * scale, drift / scale
 
 
-def test_static_deflection_under_a_wrench(models, kr500_exact_numba):
+def test_static_deflection_under_a_wrench(models, kr500_cell):
     """Motors held, joint damping on: the link settles where Kr (θl − q) = G(q) + Jᵀ(q) Fe."""
     model = models["kr500_2mt"]
     d = model.robot.drives
@@ -62,7 +62,7 @@ def test_static_deflection_under_a_wrench(models, kr500_exact_numba):
     robot = dataclasses.replace(
         model.robot, friction=tuple(Friction() for _ in model.robot.friction), joint_torques={}, drives=drives
     )
-    plant = Plant(NumericModel(dataclasses.replace(model, robot=robot)), kr500_exact_numba.M, kr500_exact_numba.H)
+    plant = Plant(NumericModel(dataclasses.replace(model, robot=robot)), kr500_cell)
     n = robot.n
     wrench = np.array([0.0, 0.0, -9000.0, 0.0, 0.0, 0.0])  # the tool presses with 9 kN along −z7
     pmodel, ids = pinocchio_model(robot)  # the independent solution: Pinocchio's gravity and Jacobian

@@ -13,8 +13,8 @@ from fswgen.sim.simulator import SimSettings, hermite, simulate
 
 
 @pytest.fixture(scope="module")
-def cell(models, kr500_exact_numba):
-    return NumericModel(models["kr500_2mt"]), kr500_exact_numba
+def cell(models, kr500_cell):
+    return NumericModel(models["kr500_2mt"]), kr500_cell
 
 
 def test_hermite_interpolation_hits_the_samples_and_is_smooth(robots):
@@ -31,23 +31,24 @@ def test_hermite_interpolation_hits_the_samples_and_is_smooth(robots):
 def test_tracking_of_the_identification_trajectory(robots, cell):
     """Without force: joint tracking error of the motor side and of the link (documented bound)."""
     numeric, module = cell
-    traj = identification_trajectory(robots["kr500_2mt"], duration=15.0).until(0.6)
-    plant = Plant(numeric, module.M, module.H)
+    traj = identification_trajectory(robots["kr500_2mt"], duration=15.0)
+    plant = Plant(numeric, module)
     log = simulate(plant, CascadeController(numeric), traj, settings=SimSettings())
-    desired = np.array([hermite(traj, t)[0] for t in log.t])
+    desired = hermite(traj, log.t)[0]
     motor_error = np.max(np.abs(log.theta_l - desired))
     link_error = np.max(np.abs(log.q - desired))
-    assert motor_error < 2e-3, motor_error  # rad: the cascade with the model feed-forward
-    assert link_error < 3e-3, link_error  # adds the joint deflections under gravity and inertia
-    assert log.t.size == round(0.6 / 0.012) + 1
+    # measured on the 15 s trajectory: motor side 0.62 mrad (axis 6), link 1.5 mrad (axis 1)
+    assert motor_error < 1e-3, motor_error  # rad: the cascade with the model feed-forward
+    assert link_error < 2.5e-3, link_error  # adds the joint deflections under gravity and inertia
+    assert log.t.size == round(15.0 / 0.012) + 1
     tool_error = np.max(np.linalg.norm(log.tool - log.tool_desired, axis=1))
-    assert tool_error < 0.01  # m
+    assert tool_error < 0.006  # m (4.3 mm measured: the deflection the motor-side loop cannot see)
 
 
 def test_measurements_are_quantised_and_noisy(robots, cell):
     numeric, module = cell
     traj = identification_trajectory(robots["kr500_2mt"], duration=15.0).until(0.12)
-    plant = Plant(numeric, module.M, module.H)
+    plant = Plant(numeric, module)
     settings = SimSettings(encoder_resolution=1e-5, current_noise=0.05, force_noise=20.0, seed=3)
     log = simulate(plant, CascadeController(numeric), traj, lambda t: np.array([0, 0, -9000.0, 0, 0, 0]), settings)
     steps = log.theta_l / 1e-5
@@ -55,7 +56,8 @@ def test_measurements_are_quantised_and_noisy(robots, cell):
     assert np.std(log.fz_measured + 9000.0) == pytest.approx(20.0, rel=0.6)
 
 
-def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots):
+def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots, cell_dir, kr500_simplified_cell):
+    """The command on the session's compiled cell (``--model-dir``): same text, numba's cache reused."""
     import csv
 
     from fswgen.cli import main
@@ -66,13 +68,17 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots):
     short = linear_seam(robots["kr500_2mt"]).until(0.2)
     (tmp_path / "seam.csv").write_text(trajectory_csv(short))
     with pytest.raises(SystemExit) as exc:
-        main(["simulate", "--trajectory", "seam.csv", "--wrench", "Fz=9000@0.1", "--out", "log.csv", "--plots", "p"])
+        args = "simulate --trajectory seam.csv --wrench Fz=9000@0.1 --out log.csv --plots p --model-dir"
+        main([*args.split(), str(cell_dir)])
     assert exc.value.code == 0, capsys.readouterr().err
     rows = list(csv.DictReader((tmp_path / "log.csv").open()))
     assert len(rows) == short.t.size
     assert all((tmp_path / "p" / f).read_bytes().startswith(b"\x89PNG") for f in ("force.png", "tool_path.png"))
     header = list(rows[0])
     base = header.index("Pz")
+    assert [h for h in header if h.startswith(("thetal", "dthetal"))] == [f"thetal{j}" for j in range(1, 7)] + [
+        f"dthetal{j}" for j in range(1, 7)
+    ]
     assert header[:3] == ["t", "q1", "q2"] and header[base - 5 : base + 1] == ["Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
     assert header[base + 1 :] == (
         [f"qhat{j}" for j in range(1, 7)]

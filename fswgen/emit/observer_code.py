@@ -9,25 +9,12 @@ numba: ``observer_init(theta_l, bandwidth, period)`` → state array [z1, z2, z3
 
 from __future__ import annotations
 
-import sympy as sp
-
 from fswgen.emit.printers import literal
 from fswgen.model import SymbolicModel
 
 
 def _array(values) -> str:
     return "{" + ", ".join(literal(float(v)) for v in values) + "}"
-
-
-def _extra_code(model: SymbolicModel, lang: str) -> list[tuple[int, str]]:
-    """(joint index, expression) of the robot file's joint_torques in q1..qn, geometry folded."""
-    robot = model.robot
-    geometry = {sp.Symbol(k, real=True): sp.Float(v, 17) for k, v in robot.geometry.items()}
-    out = []
-    for j, expr in robot.joint_torques.items():
-        folded = expr.xreplace(geometry)
-        out.append((j - 1, sp.ccode(folded) if lang == "c" else sp.pycode(folded, fully_qualified_modules=True)))
-    return out
 
 
 def observer_c(model: SymbolicModel, prefix: str, simplified: bool) -> tuple[str, str]:
@@ -49,12 +36,6 @@ void {prefix}_observer_init({prefix}_observer *obs, const double theta_l[], doub
 /* One Euler step of obs->period with the measurements at its start (theta_l, dtheta_l, current). */
 void {prefix}_observer_step({prefix}_observer *obs, const double theta_l[], const double dtheta_l[],
                             const double current[]);"""
-    extra_lines = []
-    used: set[int] = set()
-    for j, code in _extra_code(model, "c"):
-        extra_lines.append(f"    extra[{j}] = {code};")
-        used |= {int(str(sym)[1:]) for sym in robot.joint_torques[j + 1].free_symbols if str(sym)[0] == "q"}
-    qs = "\n".join(f"    const double q{k} = obs->z1[{k - 1}];" for k in sorted(used))
     src = f"""void {prefix}_observer_init({prefix}_observer *obs, const double theta_l[], double bandwidth,
                             double period)
 {{
@@ -82,7 +63,6 @@ void {prefix}_observer_step({prefix}_observer *obs, const double theta_l[], cons
     const double fv[{n}] = {_array([f.Fv for f in robot.friction])};
     double M[{n * n}], H[{n}], gamma[{n}], motor[{n}], acc[{n}], e[{n}], extra[{n}];
     int i, j, k;
-{qs}
     for (i = 0; i < {n}; ++i) {{
         double rate = 0.0;
         for (j = 0; j < {n}; ++j) rate += gear[i * {n} + j] * dtheta_l[j];
@@ -92,9 +72,8 @@ void {prefix}_observer_step({prefix}_observer *obs, const double theta_l[], cons
         gamma[j] = 0.0;
         for (i = 0; i < {n}; ++i) gamma[j] += gear[i * {n} + j] * motor[i];
         e[j] = theta_l[j] - gamma[j] / stiffness[j] - obs->z1[j];
-        extra[j] = 0.0;
     }}
-{chr(10).join(extra_lines)}
+    {prefix}_Textra(obs->z1, extra);
     {m_fn}(obs->z1, M);
     {h_fn}(obs->z1, obs->z2, H);
     for (j = 0; j < {n}; ++j) {{
@@ -136,8 +115,6 @@ def observer_numba(model: SymbolicModel, simplified: bool) -> str:
     n = robot.n
     m_fn, h_fn = ("Ms", "Hs") if simplified else ("M", "H")
     N = d.ratio_matrix()
-    extra = "\n".join(f"    extra[{j}] = {code}" for j, code in _extra_code(model, "py"))
-    qs = "\n".join(f"    q{j + 1} = state[{j}]" for j in range(n)) if extra else ""
     return f'''OBS_GEAR = np.array({[float(x) for x in N.ravel()]}).reshape(({n}, {n}))
 OBS_STIFFNESS = np.array({[float(x) for x in d.stiffness]})
 OBS_KT = np.array({[float(x) for x in d.torque_constant]})
@@ -169,9 +146,7 @@ def observer_step(state, theta_l, dtheta_l, current):
     z2 = state[{n}:{2 * n}].copy()
     z3 = state[{2 * n}:{3 * n}].copy()
     e = theta_l - gamma / OBS_STIFFNESS - z1
-    extra = np.zeros({n})
-{qs}
-{extra}
+    extra = Textra(z1)
     rhs = gamma - {h_fn}(z1, z2) - (OBS_FC * np.sign(z2) + OBS_FV * z2) - extra
     acc = np.linalg.solve({m_fn}(z1), rhs)
     h = state[{3 * n + 3}]

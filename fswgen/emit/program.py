@@ -19,6 +19,7 @@ from string import Template
 from fswgen import __version__
 from fswgen.emit.builder import Builder, Function
 from fswgen.emit.harmonic_code import HarmonicBasis, component_values, direct_component_values
+from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
 from fswgen.emit.printers import c_function, c_prototype, numba_function
 from fswgen.emit.recursive import Chain, composite_inertia_matrix, newton_euler_torques, wrench_torques
 from fswgen.model import SymbolicModel, mij
@@ -233,6 +234,9 @@ def c_files(model: SymbolicModel, simplification: Simplification | None, emitted
     text_banner = banner(model, simplification, emitted, "c")
     protos = "\n\n".join(c_prototype(f, prefix, params) for f, params, _ in emitted.functions)
     bodies = "\n\n".join(c_function(f, prefix, params) for f, params, _ in emitted.functions)
+    proto, body = joint_torques_c(model, prefix)
+    protos += "\n\n" + proto
+    bodies += "\n\n" + body
     if model.robot.drives is not None:
         from fswgen.emit.observer_code import observer_c
 
@@ -263,6 +267,7 @@ def numba_file(model: SymbolicModel, simplification: Simplification | None, emit
             f"        out[p] = {f.name}({rows})\n"
             f"    return out"
         )
+    parts.append(joint_torques_numba(model))
     if model.robot.drives is not None:
         from fswgen.emit.observer_code import observer_numba
 

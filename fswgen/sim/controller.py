@@ -5,20 +5,21 @@ Per joint, on the motor-side measurements θl, θ̇l:
     εa = Kv (εv + q̇d − θ̇l) + Ki ∫ (εv + q̇d − θ̇l) dt    every 0.5 ms (eq. 5.77)
     Γm = kt Ic,  Ic = Is + Iref,  Is = Ka εa,  Ka = kt⁻¹ N⁻ᵀ Me(qd)       (eq. 5.66–5.74)
     kt Iref = Γref = N⁻ᵀ [Me(qd) q̈d + H(qd, q̇d) + Ffe(q̇d)]               (eq. 5.64–5.65)
-so that Γm = N⁻ᵀ [Me(qd)(q̈d + εa) + H(qd, q̇d) + Ffe(q̇d)] (eq. 5.84). With a rigid robot the
+so that Γm = N⁻ᵀ [Me(qd)(q̈d + εa) + H(qd, q̇d) + Ffe(q̇d)] (eq. 5.84), plus the robot file's
+joint_torques at qd (the KR500's compensator is part of its rigid model). With a rigid robot the
 error obeys s³ + Kv s² + (Ki + Kv Kp) s + Ki Kp = 0 (eq. 5.80): :func:`gains_from_poles` places
 its three roots.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.evaluate import NumericModel
-from fswgen.flexible import motor_current
+from fswgen.sim.cell import ControllerData
 
 DEFAULT_POLES = (-15.0, -50.0, -80.0)
 """rad/s: well below the KR500's lowest joint–motor mode (≈ 100 rad/s) and the 2 ms position loop."""
@@ -43,43 +44,34 @@ def gains_from_poles(poles: tuple[float, float, float]) -> tuple[float, float, f
     return float(kp), float(c2), float(c0 / kp)
 
 
-@dataclass
+@dataclass(frozen=True)
 class CascadeController:
-    """The discrete cascade of Fig. 5.18 for all joints, with its integrator state."""
+    """The discrete cascade of Fig. 5.18 for all joints: its poles, periods and gains. The loop
+    itself runs compiled in the cell kernel (:mod:`fswgen.sim.cell`, ``run_cycle``)."""
 
     model: NumericModel
     poles: tuple[float, float, float] = DEFAULT_POLES
     position_period: float = 0.002
     velocity_period: float = 0.0005
-    integral: np.ndarray = field(init=False)
-    velocity_command: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
-        drives = self.model.robot.drives
-        if drives is None:
+        if self.model.robot.drives is None:
             raise FswgenError(f"{self.model.robot.source}: drives: the controller needs the gear matrix and motors")
-        self.kp, self.kv, self.ki = gains_from_poles(self.poles)
-        self.N = drives.ratio_matrix()
-        self.kt = np.asarray(drives.torque_constant)
-        self.integral = np.zeros(self.model.n)
-        self.velocity_command = np.zeros(self.model.n)
+        ratio = self.position_period / self.velocity_period
+        if self.velocity_period <= 0 or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise FswgenError(
+                f"controller periods: the position period ({self.position_period} s) must be a whole multiple "
+                f"of the velocity period ({self.velocity_period} s)"
+            )
 
-    def position_step(self, qd: np.ndarray, theta_l: np.ndarray) -> None:
-        """εv = Kp (qd − θl), every 2 ms (eq. 5.76)."""
-        self.velocity_command = self.kp * (np.asarray(qd) - np.asarray(theta_l))
+    @property
+    def gains(self) -> tuple[float, float, float]:
+        """(Kp, Kv, Ki) of eq. 5.80 for the poles."""
+        return gains_from_poles(self.poles)
 
-    def velocity_step(self, q_d, qd_d, qdd_d, dtheta_l) -> tuple[np.ndarray, np.ndarray]:
-        """(motor currents Ic, motor torques Γm) every 0.5 ms (eq. 5.77, 5.66–5.74)."""
-        error = self.velocity_command + np.asarray(qd_d) - np.asarray(dtheta_l)
-        self.integral = self.integral + error * self.velocity_period
-        acceleration = self.kv * error + self.ki * self.integral
-        current = self.current(q_d, qd_d, qdd_d, acceleration)
-        return current, self.kt * current
-
-    def current(self, q_d, qd_d, qdd_d, acceleration) -> np.ndarray:
-        """Ic = Ka εa + Iref = kt⁻¹ N⁻ᵀ [Me(qd)(q̈d + εa) + H(qd, q̇d) + Ffe(q̇d)] (eq. 5.74, 5.84)."""
-        Me = self.model.equivalent_inertia(q_d)
-        torque = (
-            Me @ (np.asarray(qdd_d) + acceleration) + self.model.bias(q_d, qd_d) + self.model.equivalent_friction(qd_d)
+    def data(self) -> ControllerData:
+        return ControllerData(
+            np.array(self.gains),
+            np.asarray(self.model.robot.drives.torque_constant, dtype=float),
+            np.array([self.velocity_period, round(self.position_period / self.velocity_period)], dtype=float),
         )
-        return motor_current(self.model.robot.drives, np.linalg.solve(self.N.T, torque))

@@ -8,65 +8,57 @@ environment (tool frame):
     q̈   = M(q)⁻¹ (Γ − H(q, q̇) − Ffr(q̇) − T_extra(q) − Jᵀ(q) Fe)             (eq. 2.52)
     θ̈l  = N⁻¹ Ia⁻¹ (Γm − Ffm(N θ̇l) − N⁻ᵀ Γ)                                (eq. 2.53)
 
-M and H come from the emitted numba module of the exact model (the plant is the truth, not the
-simplified model). Integration: classical fixed-step RK4; :func:`stable_step` derives the step
-from the highest natural frequency of the linearised joint–motor system.
+The right-hand side and the RK4 step are the compiled kernel of the robot's cell module
+(:mod:`fswgen.sim.cell`), on the emitted numba code of the exact model (the plant is the truth, not
+the simplified model). Integration: classical fixed-step RK4; :func:`Plant.stable_step` derives
+the step from the highest natural frequency of the linearised joint–motor system.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import ModuleType
 
 import numpy as np
 from scipy.linalg import eigh
 
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel, external_wrench_torque
-from fswgen.flexible import joint_torque, motor_friction
+from fswgen.evaluate import NumericModel
+from fswgen.sim.cell import PlantData, plant_data
 
 
 @dataclass
 class Plant:
-    """Right-hand side of the flexible-joint robot; ``inertia`` and ``bias`` may be emitted code."""
+    """The flexible-joint robot of ``model`` (its robot file's drives and frictions) integrated by
+    the kernel of ``cell``, the robot's compiled cell module (:func:`fswgen.sim.cell.load_cell`)."""
 
     model: NumericModel
-    inertia: Callable[[np.ndarray], np.ndarray]
-    bias: Callable[[np.ndarray, np.ndarray], np.ndarray]
-    wrench_torque: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None  # Jᵀ(q) Fe, e.g. emitted JtF
+    cell: ModuleType
+    data: PlantData = field(init=False)
 
     def __post_init__(self) -> None:
         drives = self.model.robot.drives
         if drives is None:
             raise FswgenError(f"{self.model.robot.source}: drives: the simulator needs the flexible joints and motors")
         self.drives = drives
-        self.N = drives.ratio_matrix()
-        self.Ia = np.asarray(drives.rotor_inertia)
+        self.data = plant_data(self.model.robot)
+        self.N = self.data.gear
         self.n = self.model.n
 
-    @classmethod
-    def from_model(cls, model: NumericModel) -> Plant:
-        return cls(model, model.inertia_matrix, model.bias)
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        return self.cell.M(np.asarray(q, dtype=float))
+
+    def bias(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        return self.cell.H(np.asarray(q, dtype=float), np.asarray(qd, dtype=float))
 
     def derivative(
         self, x: np.ndarray, motor_torque: np.ndarray, wrench: np.ndarray | None = None, motors_held: bool = False
     ) -> np.ndarray:
         """ẋ; with ``motors_held`` the motor side is kinematically fixed (θ̇l = θ̈l = 0)."""
-        n = self.n
-        q, qd, th, thd = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        gamma = joint_torque(self.drives, th, q, thd, qd)
-        rhs = gamma - np.asarray(self.bias(q, qd)).ravel() - self.model.friction(qd) - self.model.extra_torques(q)
-        if wrench is not None:
-            if self.wrench_torque is not None:
-                rhs = rhs - np.asarray(self.wrench_torque(q, np.asarray(wrench, dtype=float))).ravel()
-            else:
-                rhs = rhs - external_wrench_torque(self.model.robot, q, wrench)
-        qdd = np.linalg.solve(np.asarray(self.inertia(q)).reshape(n, n), rhs)
-        if motors_held:
-            return np.concatenate([qd, qdd, np.zeros(2 * n)])
-        motor = motor_torque - motor_friction(self.drives, self.N @ thd) - np.linalg.solve(self.N.T, gamma)
-        thdd = np.linalg.solve(self.N, motor / self.Ia)
-        return np.concatenate([qd, qdd, thd, thdd])
+        fe = np.zeros(6) if wrench is None else np.asarray(wrench, dtype=float)
+        return self.cell.derivative(
+            self.data, np.asarray(x, dtype=float), np.asarray(motor_torque, float), fe, motors_held
+        )
 
     def step(
         self,
@@ -77,11 +69,9 @@ class Plant:
         motors_held: bool = False,
     ) -> np.ndarray:
         """One classical Runge–Kutta 4 step with the inputs held over the step."""
-        k1 = self.derivative(x, motor_torque, wrench, motors_held)
-        k2 = self.derivative(x + 0.5 * h * k1, motor_torque, wrench, motors_held)
-        k3 = self.derivative(x + 0.5 * h * k2, motor_torque, wrench, motors_held)
-        k4 = self.derivative(x + h * k3, motor_torque, wrench, motors_held)
-        return x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        fe = np.zeros(6) if wrench is None else np.asarray(wrench, dtype=float)
+        x = np.asarray(x, dtype=float)
+        return self.cell.rk4_step(self.data, x, float(h), np.asarray(motor_torque, float), fe, motors_held)
 
     def natural_frequencies(self, q: np.ndarray) -> np.ndarray:
         """Undamped frequencies (rad/s) of the joint–motor system linearised at q (gravity aside)."""
@@ -90,8 +80,8 @@ class Plant:
         stiffness = np.block([[K, -K], [-K, K]])
         inertia = np.block(
             [
-                [self.inertia(q).reshape(n, n), np.zeros((n, n))],
-                [np.zeros((n, n)), self.N.T @ np.diag(self.Ia) @ self.N],
+                [self.inertia(q), np.zeros((n, n))],
+                [np.zeros((n, n)), self.data.rotor_inertia],
             ]
         )
         values = eigh(stiffness, inertia, eigvals_only=True)
@@ -108,8 +98,8 @@ class Plant:
 
         n = self.n
         q, qd, th, thd = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]
-        kinetic = 0.5 * qd @ (self.inertia(q).reshape(n, n) @ qd)
-        rotor = 0.5 * thd @ (self.N.T @ np.diag(self.Ia) @ self.N @ thd)
+        kinetic = 0.5 * qd @ (self.inertia(q) @ qd)
+        rotor = 0.5 * thd @ (self.data.rotor_inertia @ thd)
         elastic = 0.5 * (th - q) @ (np.asarray(self.drives.stiffness) * (th - q))
         T = frame_transforms(self.model.robot, q)
         g = np.array(self.model.robot.gravity)

@@ -1,11 +1,12 @@
 """The robotic cell in closed loop (thesis §5.6, Fig. 5.16–5.21): interpolator, cascade, plant, sensors.
 
 Time base: the plant integrates with RK4 inside each 0.5 ms velocity period (a whole number of
-steps, each at most the plant's stable step); the position loop runs every 2 ms; the trajectory
-comes as 12 ms points, interpolated by cubic Hermite polynomials on (q, q̇) (q̈ linearly), as a
-KUKA interpolator would; measurements are logged every 12 ms as the robot gives them: θl
-(optionally quantised), θ̇l, motor currents (optionally with noise), the axial force Fz of a wrist
-sensor, and the true q, q̇, wrench and tool position for evaluation.
+steps, each at most the plant's stable step); the position loop runs every 2 ms (both compiled, in
+the cell kernel); the trajectory comes as 12 ms points, interpolated by cubic Hermite polynomials
+on (q, q̇) (q̈ linearly), as a KUKA interpolator would; measurements are logged every 12 ms as the
+robot gives them: θl (optionally quantised), θ̇l, motor currents (optionally with noise), the axial
+force Fz of a wrist sensor, and the true q, q̇, wrench and tool position for evaluation. The
+wrench is sampled at every 0.5 ms period and held over it.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fswgen.errors import FswgenError
 from fswgen.kinematics import frame_transform
+from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult, tool_jacobian
 from fswgen.sim.controller import DEFAULT_POLES, CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.trajectory import Trajectory
@@ -31,30 +34,40 @@ class SimSettings:
     poles: tuple[float, float, float] = DEFAULT_POLES
     seed: int = 0
 
+    @classmethod
+    def realistic(cls, seed: int = 1) -> SimSettings:
+        """Realistic sensors: a 20-bit encoder per motor turn seen through a ~150:1 gear, 20 mA
+        current noise, 30 N force-sensor noise (``fswgen simulate --noise``)."""
+        return cls(encoder_resolution=2 * np.pi / 2**20 / 150, current_noise=0.02, force_noise=30.0, seed=seed)
+
 
 @dataclass(frozen=True)
 class SimLog:
     t: np.ndarray
-    q: np.ndarray
-    qd: np.ndarray
-    theta_l: np.ndarray  # measured
+    q: np.ndarray  # true
+    qd: np.ndarray  # true
+    theta_l: np.ndarray  # measured (quantised)
+    dtheta_l: np.ndarray  # measured motor-side rate θ̇l (the drive's own, unquantised)
     current: np.ndarray  # measured
     fz_measured: np.ndarray
-    wrench: np.ndarray  # true, tool frame (P, 6)
+    wrench: np.ndarray  # true, the tool's wrench on the environment, tool frame (P, 6)
     tool_desired: np.ndarray  # (P, 3)
     tool: np.ndarray  # (P, 3)
+    estimate: ObserverResult | None = None  # the observer's, at the log instants
 
 
-def hermite(traj: Trajectory, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(q, q̇, q̈) at time t from the 12 ms points: cubic Hermite on q, q̇; q̈ linear."""
-    k = int(np.clip(np.searchsorted(traj.t, t, side="right") - 1, 0, len(traj.t) - 2))
+def hermite(traj: Trajectory, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, q̇, q̈) at time(s) t from the 12 ms points: cubic Hermite on q, q̇; q̈ linear."""
+    t = np.asarray(t, dtype=float)
+    k = np.clip(np.searchsorted(traj.t, t, side="right") - 1, 0, len(traj.t) - 2)
     t0, t1 = traj.t[k], traj.t[k + 1]
-    dt = t1 - t0
-    s = float(np.clip((t - t0) / dt, 0.0, 1.0))
+    dt = (t1 - t0)[..., None]
+    s = np.clip((t - t0)[..., None] / dt, 0.0, 1.0)
     h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
     d00, d10, d01, d11 = (6 * s**2 - 6 * s) / dt, 3 * s**2 - 4 * s + 1, (-6 * s**2 + 6 * s) / dt, 3 * s**2 - 2 * s
-    q = h00 * traj.q[k] + h10 * dt * traj.qd[k] + h01 * traj.q[k + 1] + h11 * dt * traj.qd[k + 1]
-    qd = d00 * traj.q[k] + d10 * traj.qd[k] + d01 * traj.q[k + 1] + d11 * traj.qd[k + 1]
+    q0, q1, v0, v1 = traj.q[k], traj.q[k + 1], traj.qd[k], traj.qd[k + 1]
+    q = h00 * q0 + h10 * dt * v0 + h01 * q1 + h11 * dt * v1
+    qd = d00 * q0 + d10 * v0 + d01 * q1 + d11 * v1
     qdd = (1 - s) * traj.qdd[k] + s * traj.qdd[k + 1]
     return q, qd, qdd
 
@@ -67,7 +80,7 @@ def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray |
     q = np.array(theta_l, dtype=float)
     zero = np.zeros_like(q)
     for _ in range(20):
-        load = np.asarray(plant.bias(q, zero)).ravel() + plant.model.extra_torques(q)
+        load = np.asarray(plant.bias(q, zero)).ravel() + plant.data.extra_scale * plant.model.extra_torques(q)
         if wrench is not None:
             load = load + external_wrench_torque(plant.model.robot, q, wrench)
         q = theta_l - load / K
@@ -80,57 +93,94 @@ def simulate(
     traj: Trajectory,
     wrench: Callable[[float], np.ndarray] | None = None,
     settings: SimSettings = SimSettings(),
-    compensation=None,
+    observer: DeflectionObserver | EmittedObserver | None = None,
+    compensate: bool = False,
+    initial_state: np.ndarray | None = None,
 ) -> SimLog:
     """Run the cell along ``traj`` (12 ms points); ``wrench(t)`` the tool's wrench on its environment.
 
-    ``compensation``, a :class:`~fswgen.observer.DeflectionObserver`, turns on the observer-based
-    deflection compensation of Fig. 3.23 / 4.9: every 12 ms the observer takes the new measurements
-    and the position command becomes q_d + (θl − q̂), so that the link, not the motor, follows q_d.
+    The 12 ms cycle is Python (sensors, log, observer); the 0.5 ms cascade and the RK4 substeps run
+    compiled in the cell kernel. ``observer`` (normally the emitted one) is fed every 12 ms with
+    the measurements; with ``compensate`` the observer-based deflection compensation of Fig. 3.23 /
+    4.9 is on: the position command becomes q_d + (θl − q̂), so that the link, not the motor, follows
+    q_d. The cell starts at rest on the static deflection under the initial wrench unless
+    ``initial_state`` (q, q̇, θl, θ̇l) is given.
     """
+    if compensate and observer is None:
+        raise FswgenError("deflection compensation needs an observer")
     n = plant.n
     rng = np.random.default_rng(settings.seed)
     vp = controller.velocity_period
     substeps = math.ceil(vp / plant.stable_step(traj.q[0]))
-    h = vp / substeps
-    per_position = round(controller.position_period / vp)
     per_log = round(settings.cycle / vp)
-    w0 = wrench(0.0) if wrench is not None else None
+    cycles = round((traj.t[-1] - traj.t[0]) / settings.cycle)
+    times = traj.t[0] + vp * np.arange(cycles * per_log)
+    desired = np.ascontiguousarray(np.hstack(hermite(traj, times)))
+    fe_all = np.zeros((times.size, 6))
+    if wrench is not None:
+        fe_all[:] = [wrench(float(t)) for t in times]
     theta0 = traj.q[0]
-    x = np.concatenate([static_link_position(plant, theta0, w0), traj.qd[0], theta0, traj.qd[0]])
-    steps = round((traj.t[-1] - traj.t[0]) / vp)
-    rows: dict[str, list] = {k: [] for k in SimLog.__dataclass_fields__}
-    current = np.zeros(n)
-    offset = np.zeros(n)
-    for k in range(steps + 1):
+    if initial_state is not None:
+        x = np.array(initial_state, dtype=float)
+    else:
+        q0 = static_link_position(plant, theta0, fe_all[0] if wrench is not None else None)
+        x = np.concatenate([q0, traj.qd[0], theta0, traj.qd[0]])
+    data, control = plant.data, controller.data()
+    integral, velocity_command, offset, current = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+    rows: dict[str, list] = {k: [] for k in ("t", "q", "qd", "theta_l", "dtheta_l", "current", "fz", "wrench")}
+    q_hat, qd_hat, z3 = [], [], []
+    for cycle in range(cycles + 1):
+        k = cycle * per_log
         t = traj.t[0] + k * vp
-        q_d, qd_d, qdd_d = hermite(traj, t)
-        fe = wrench(t) if wrench is not None else None
-        if k % per_log == 0:
-            theta_l = x[2 * n : 3 * n]
-            if settings.encoder_resolution > 0:
-                theta_l = np.round(theta_l / settings.encoder_resolution) * settings.encoder_resolution
-            noisy = current + (rng.normal(0.0, settings.current_noise, n) if settings.current_noise > 0 else 0.0)
-            fz = (fe[2] if fe is not None else 0.0) + (
-                rng.normal(0.0, settings.force_noise) if settings.force_noise > 0 else 0.0
-            )
-            rows["t"].append(t)
-            rows["q"].append(x[:n].copy())
-            rows["qd"].append(x[n : 2 * n].copy())
-            rows["theta_l"].append(theta_l)
-            rows["current"].append(noisy)
-            rows["fz_measured"].append(fz)
-            rows["wrench"].append(np.zeros(6) if fe is None else np.asarray(fe, dtype=float))
-            rows["tool_desired"].append(frame_transform(plant.model.robot, q_d)[:3, 3])
-            rows["tool"].append(frame_transform(plant.model.robot, x[:n])[:3, 3])
-            if compensation is not None:
-                compensation.update(t, theta_l, noisy)
-                offset = theta_l - compensation.z1
-        if k == steps:
+        fe = fe_all[k] if k < times.size else (np.asarray(wrench(t), float) if wrench is not None else np.zeros(6))
+        theta_l = x[2 * n : 3 * n].copy()
+        if settings.encoder_resolution > 0:
+            theta_l = np.round(theta_l / settings.encoder_resolution) * settings.encoder_resolution
+        noisy = current + (rng.normal(0.0, settings.current_noise, n) if settings.current_noise > 0 else 0.0)
+        fz = fe[2] + (rng.normal(0.0, settings.force_noise) if settings.force_noise > 0 else 0.0)
+        for key, value in zip(
+            rows,
+            (t, x[:n].copy(), x[n : 2 * n].copy(), theta_l, x[3 * n :].copy(), noisy, fz, fe.copy()),
+            strict=True,
+        ):
+            rows[key].append(value)
+        if observer is not None:
+            observer.update(t, theta_l, noisy)
+            q_hat.append(observer.z1.copy())
+            qd_hat.append(observer.z2.copy())
+            z3.append(observer.z3.copy())
+            if compensate:
+                offset = theta_l - observer.z1
+        if cycle == cycles:
             break
-        if k % per_position == 0:
-            controller.position_step(q_d + offset, x[2 * n : 3 * n])
-        current, torque = controller.velocity_step(q_d, qd_d, qdd_d, x[3 * n :])
-        for _ in range(substeps):
-            x = plant.step(x, h, torque, fe)
-    return SimLog(**{k: np.array(v) for k, v in rows.items()})
+        span = slice(k, k + per_log)
+        current = plant.cell.run_cycle(
+            data, control, x, integral, velocity_command, desired[span], fe_all[span], offset, k, substeps
+        )
+    log = {key: np.array(value) for key, value in rows.items()}
+    robot = plant.model.robot
+    estimate = None
+    if observer is not None:
+        q_hat_a = np.array(q_hat)
+        wrench_hat = np.array(
+            [
+                np.linalg.solve(tool_jacobian(robot, q).T, observer.inertia(q) @ w)
+                for q, w in zip(q_hat_a, z3, strict=True)
+            ]
+        )
+        estimate = ObserverResult(
+            log["t"], q_hat_a, np.array(qd_hat), wrench_hat, frame_transform(robot, q_hat_a)[:, :3, 3]
+        )
+    return SimLog(
+        t=log["t"],
+        q=log["q"],
+        qd=log["qd"],
+        theta_l=log["theta_l"],
+        dtheta_l=log["dtheta_l"],
+        current=log["current"],
+        fz_measured=log["fz"],
+        wrench=log["wrench"],
+        tool_desired=frame_transform(robot, hermite(traj, log["t"])[0])[:, :3, 3],
+        tool=frame_transform(robot, log["q"])[:, :3, 3],
+        estimate=estimate,
+    )

@@ -3610,6 +3610,14 @@ void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], doubl
     T[5] = v1057;
 }
 
+void kr500_2mt_Textra(const double q[], double Textra[])
+{
+    int j;
+    const double q2 = q[1];
+    for (j = 0; j < 6; ++j) Textra[j] = 0.0;
+    Textra[1] = 0.14999999999999999*(15000.0*sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997) + 16750.0)*cos(q2)/sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997);
+}
+
 void kr500_2mt_observer_init(kr500_2mt_observer *obs, const double theta_l[], double bandwidth,
                             double period)
 {
@@ -3637,7 +3645,6 @@ void kr500_2mt_observer_step(kr500_2mt_observer *obs, const double theta_l[], co
     const double fv[6] = {350.0, 400.0, 300.0, 60.0, 50.0, 25.0};
     double M[36], H[6], gamma[6], motor[6], acc[6], e[6], extra[6];
     int i, j, k;
-    const double q2 = obs->z1[1];
     for (i = 0; i < 6; ++i) {
         double rate = 0.0;
         for (j = 0; j < 6; ++j) rate += gear[i * 6 + j] * dtheta_l[j];
@@ -3647,9 +3654,8 @@ void kr500_2mt_observer_step(kr500_2mt_observer *obs, const double theta_l[], co
         gamma[j] = 0.0;
         for (i = 0; i < 6; ++i) gamma[j] += gear[i * 6 + j] * motor[i];
         e[j] = theta_l[j] - gamma[j] / stiffness[j] - obs->z1[j];
-        extra[j] = 0.0;
     }
-    extra[1] = 0.14999999999999999*(15000.0*sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997) + 16750.0)*cos(q2)/sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997);
+    kr500_2mt_Textra(obs->z1, extra);
     kr500_2mt_Ms(obs->z1, M);
     kr500_2mt_Hs(obs->z1, obs->z2, H);
     for (j = 0; j < 6; ++j) {

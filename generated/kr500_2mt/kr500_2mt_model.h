@@ -60,6 +60,9 @@ void kr500_2mt_Hs(const double q[], const double qd[], double H[]);
 /* simplified torque T = M qdd + H + Ffr */
 void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], double T[]);
 
+/* robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none */
+void kr500_2mt_Textra(const double q[], double Textra[]);
+
 /* Deflection/force observer state (fswgen/observer.py): z1 = q, z2 = qd, z3 = w. */
 typedef struct {
     double z1[6], z2[6], z3[6];

@@ -3712,6 +3712,15 @@ def Ts_batch(Q, QD, QDD):
     return out
 
 
+@njit(cache=True)
+def Textra(q):
+    """robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none"""
+    out = np.zeros(6)
+    q2 = q[1]
+    out[1] = 0.14999999999999999*(15000.0*math.sqrt(0.29999999999999999*math.sin(q2) + 0.42249999999999997) + 16750.0)*math.cos(q2)/math.sqrt(0.29999999999999999*math.sin(q2) + 0.42249999999999997)
+    return out
+
+
 OBS_GEAR = np.array([240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 220.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 150.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.6, 130.0, 0.0, 0.0, 0.0, 0.0, 1.9, 2.2, 90.0]).reshape((6, 6))
 OBS_STIFFNESS = np.array([2300000.0, 8600000.0, 2800000.0, 3000000.0, 200000.0, 900000.0])
 OBS_KT = np.array([2.6, 2.6, 2.4, 1.5, 1.4, 1.2])
@@ -3743,14 +3752,7 @@ def observer_step(state, theta_l, dtheta_l, current):
     z2 = state[6:12].copy()
     z3 = state[12:18].copy()
     e = theta_l - gamma / OBS_STIFFNESS - z1
-    extra = np.zeros(6)
-    q1 = state[0]
-    q2 = state[1]
-    q3 = state[2]
-    q4 = state[3]
-    q5 = state[4]
-    q6 = state[5]
-    extra[1] = 0.14999999999999999*(15000.0*math.sqrt(0.29999999999999999*math.sin(q2) + 0.42249999999999997) + 16750.0)*math.cos(q2)/math.sqrt(0.29999999999999999*math.sin(q2) + 0.42249999999999997)
+    extra = Textra(z1)
     rhs = gamma - Hs(z1, z2) - (OBS_FC * np.sign(z2) + OBS_FV * z2) - extra
     acc = np.linalg.solve(Ms(z1), rhs)
     h = state[21]

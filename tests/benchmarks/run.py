@@ -119,8 +119,10 @@ def bench_evaluation() -> None:
 
 def main() -> None:
     from emitted import bench_emitted
+    from simulation import bench_simulation
 
     bench_emitted()
+    bench_simulation()
     bench_derive()
     bench_simplify()
     bench_evaluation()
