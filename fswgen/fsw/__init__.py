@@ -1,0 +1,1 @@
+"""FSW process: axial-force models, plunge depth, filtering and identification (thesis chapter 4)."""

@@ -1,0 +1,224 @@
+"""Identification of the FSW force models by least squares (thesis §4.6–4.7, eq. 4.31–4.48).
+
+- :func:`least_squares`: γ̂ = (XᵀX)⁻¹Xᵀy (eq. 4.33, solved by QR, not by forming XᵀX), the
+  residual ε = y − Xγ̂ (4.36), the bias (XᵀX)⁻¹Xᵀε (4.37, zero up to rounding for exact least
+  squares: reported as a check), σ² = εᵀε/(N − Nγ) (4.38), Var(γ) = diag((XᵀX)⁻¹σ²) (4.39) and the
+  relative uncertainties √Var/|γ̂| (4.40);
+- :func:`force_errors`: RMS % error (eq. 4.35), max and mean error;
+- :func:`normality`: the Lilliefors test of the residuals — Kolmogorov–Smirnov against a normal law
+  whose mean and deviation are estimated from the residuals, its p-value by Monte Carlo
+  (scipy.stats.goodness_of_fit, which is the Lilliefors construction);
+- the linear model Fz = Ke dp + fe ḋp + C (eq. 4.30–4.32);
+- the nonlinear model Fz = A dp^α (1 + β ḋp) by the two-step method (eq. 4.46–4.48): for a fixed
+  β, ln(Fz/(1 + β ḋp)) = ln A + α ln dp is linear in (ln A, α); β is chosen by a bounded 1-D search
+  (Brent's method, scipy ``minimize_scalar``) minimising the RMS force error of the resulting
+  model, over the β for which every 1 + β ḋp > 0. The uncertainties of (A, α, β) then come from
+  the model linearised at the optimum (Jacobian J of Fz in A, α, β: Var = diag((JᵀJ)⁻¹σ²)),
+  since the two-step fit alone gives none for β;
+- the static power models by log-linear least squares (eq. 4.2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize, stats
+
+from fswgen.errors import FswgenError
+from fswgen.fsw.process import LinearAxialModel, NonlinearAxialModel, StaticPowerModel
+
+
+@dataclass(frozen=True)
+class LeastSquares:
+    names: tuple[str, ...]
+    values: np.ndarray
+    residual: np.ndarray
+    bias: np.ndarray
+    sigma2: float
+    variance: np.ndarray
+
+    @property
+    def std(self) -> np.ndarray:
+        return np.sqrt(self.variance)
+
+    @property
+    def relative_uncertainty(self) -> np.ndarray:
+        """√Var(γ)/|γ̂| (eq. 4.40)."""
+        return self.std / np.abs(self.values)
+
+
+def least_squares(X: np.ndarray, y: np.ndarray, names: tuple[str, ...]) -> LeastSquares:
+    """γ̂ of y = Xγ with its statistics (eq. 4.31–4.40)."""
+    X, y = np.asarray(X, dtype=float), np.asarray(y, dtype=float)
+    n, p = X.shape
+    if n <= p:
+        raise FswgenError(f"identification: {n} samples for {p} parameters")
+    Q, R = np.linalg.qr(X)
+    if np.min(np.abs(np.diag(R))) <= 1e-12 * np.max(np.abs(np.diag(R))):
+        raise FswgenError(f"identification: the regressor of ({', '.join(names)}) is rank-deficient (no excitation)")
+    gamma = np.linalg.solve(R, Q.T @ y)
+    eps = y - X @ gamma
+    Rinv = np.linalg.inv(R)
+    cov = Rinv @ Rinv.T  # (XᵀX)⁻¹
+    sigma2 = float(eps @ eps / (n - p))
+    return LeastSquares(names, gamma, eps, cov @ (X.T @ eps), sigma2, np.diag(cov) * sigma2)
+
+
+@dataclass(frozen=True)
+class ForceErrors:
+    rms_percent: float  # eq. 4.35
+    max: float  # N, max |error|
+    mean: float  # N
+    std: float  # N
+
+
+def force_errors(measured: np.ndarray, fitted: np.ndarray) -> ForceErrors:
+    """error = Fz_measured − Fz_fitted (eq. 4.34) and its RMS % (4.35), max |·|, mean, std."""
+    e = np.asarray(measured, dtype=float) - np.asarray(fitted, dtype=float)
+    return ForceErrors(
+        100.0 * float(np.sqrt(np.mean(e**2)) / np.sqrt(np.mean(np.asarray(measured, dtype=float) ** 2))),
+        float(np.max(np.abs(e))),
+        float(np.mean(e)),
+        float(np.std(e, ddof=1)),
+    )
+
+
+@dataclass(frozen=True)
+class Normality:
+    statistic: float
+    pvalue: float
+    normal: bool  # not rejected at the 5 % level
+
+
+def normality(residual: np.ndarray, samples: int = 2000, seed: int = 0) -> Normality:
+    """Lilliefors test (KS with estimated mean and deviation, Monte Carlo p-value)."""
+    result = stats.goodness_of_fit(
+        stats.norm, np.asarray(residual, dtype=float), statistic="ks", n_mc_samples=samples, rng=seed
+    )
+    return Normality(float(result.statistic), float(result.pvalue), bool(result.pvalue >= 0.05))
+
+
+@dataclass(frozen=True)
+class Identified:
+    """An identified force model: parameters, their deviations and relative uncertainties."""
+
+    kind: str
+    model: object
+    names: tuple[str, ...]
+    values: np.ndarray
+    std: np.ndarray
+    fitted: np.ndarray
+    errors: ForceErrors
+    normality: Normality
+    sigma2: float
+    bias: np.ndarray
+
+    @property
+    def relative_uncertainty(self) -> np.ndarray:
+        return self.std / np.abs(self.values)
+
+
+def _contact(dp, dp_rate, fz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    dp, dp_rate, fz = (np.asarray(a, dtype=float) for a in (dp, dp_rate, fz))
+    keep = (dp > 0) & (fz > 0)
+    if keep.sum() < 10:
+        raise FswgenError("identification: fewer than 10 samples in contact (dp > 0 and Fz > 0)")
+    return dp[keep], dp_rate[keep], fz[keep]
+
+
+def identify_linear(dp, dp_rate, fz) -> Identified:
+    """Fz = Ke dp + fe ḋp + C (eq. 4.30–4.33) on the samples in contact."""
+    dp, dp_rate, fz = _contact(dp, dp_rate, fz)
+    X = np.column_stack([dp, dp_rate, np.ones_like(dp)])
+    ls = least_squares(X, fz, ("Ke", "fe", "C"))
+    fitted = X @ ls.values
+    model = LinearAxialModel(*ls.values)
+    return Identified(
+        "linear",
+        model,
+        ls.names,
+        ls.values,
+        ls.std,
+        fitted,
+        force_errors(fz, fitted),
+        normality(ls.residual),
+        ls.sigma2,
+        ls.bias,
+    )
+
+
+def _nonlinear_step(beta: float, dp, dp_rate, fz) -> LeastSquares:
+    """Step 2 of eq. 4.47–4.48: ln(Fz / (1 + β ḋp)) = ln A + α ln dp."""
+    X = np.column_stack([np.ones_like(dp), np.log(dp)])
+    return least_squares(X, np.log(fz / (1.0 + beta * dp_rate)), ("lnA", "alpha"))
+
+
+def identify_nonlinear(dp, dp_rate, fz, beta_max: float = 5000.0) -> Identified:
+    """Fz = A dp^α (1 + β ḋp) by the two-step method with a 1-D search on β (eq. 4.45–4.48)."""
+    dp, dp_rate, fz = _contact(dp, dp_rate, fz)
+    negative = dp_rate < 0
+    upper = beta_max if not negative.any() else min(beta_max, 0.999 / float(np.max(-dp_rate[negative])))
+    lower = -beta_max if not (dp_rate > 0).any() else max(-beta_max, -0.999 / float(np.max(dp_rate[dp_rate > 0])))
+
+    def rms(beta: float) -> float:
+        ls = _nonlinear_step(beta, dp, dp_rate, fz)
+        model = NonlinearAxialModel(float(np.exp(ls.values[0])), float(ls.values[1]), beta)
+        return float(np.sqrt(np.mean((fz - model.force(dp, dp_rate)) ** 2)))
+
+    grid = np.linspace(lower, upper, 61)[1:-1]
+    start = grid[int(np.argmin([rms(b) for b in grid]))]
+    step = grid[1] - grid[0]
+    best = optimize.minimize_scalar(
+        rms, bounds=(max(lower, start - step), min(upper, start + step)), method="bounded", options={"xatol": 1e-6}
+    )
+    beta = float(best.x)
+    ls = _nonlinear_step(beta, dp, dp_rate, fz)
+    A, alpha = float(np.exp(ls.values[0])), float(ls.values[1])
+    model = NonlinearAxialModel(A, alpha, beta)
+    fitted = model.force(dp, dp_rate)
+    residual = fz - fitted
+    # uncertainties of (A, α, β) from the model linearised at the optimum
+    base = A * dp**alpha
+    J = np.column_stack([dp**alpha * (1 + beta * dp_rate), base * np.log(dp) * (1 + beta * dp_rate), base * dp_rate])
+    sigma2 = float(residual @ residual / (dp.size - 3))
+    cov = np.linalg.inv(J.T @ J)
+    values = np.array([A, alpha, beta])
+    return Identified(
+        "nonlinear",
+        model,
+        ("A", "alpha", "beta"),
+        values,
+        np.sqrt(np.diag(cov) * sigma2),
+        fitted,
+        force_errors(fz, fitted),
+        normality(residual),
+        sigma2,
+        cov @ (J.T @ residual),
+    )
+
+
+def identify_static(x, v, rpm, force, names: tuple[str, str] = ("dp", "F")) -> Identified:
+    """F = K x^α v^β Ω^λ by log-linear least squares (eq. 4.2), over tests at several (x, v, Ω)."""
+    x, v, rpm, force = (np.asarray(a, dtype=float) for a in (x, v, rpm, force))
+    if np.any(x <= 0) or np.any(v <= 0) or np.any(rpm <= 0) or np.any(force <= 0):
+        raise FswgenError(f"identification: the static model needs {names[0]}, v, rpm and {names[1]} > 0")
+    X = np.column_stack([np.ones_like(x), np.log(x), np.log(v), np.log(rpm)])
+    ls = least_squares(X, np.log(force), ("lnK", "alpha", "beta", "lambda"))
+    K = float(np.exp(ls.values[0]))
+    model = StaticPowerModel(K, *map(float, ls.values[1:]))
+    fitted = model.force(x, v, rpm)
+    std = ls.std.copy()
+    std[0] = K * std[0]  # delta method: σ_K = K σ_lnK
+    return Identified(
+        "static",
+        model,
+        ("K", "alpha", "beta", "lambda"),
+        np.array([K, *ls.values[1:]]),
+        std,
+        fitted,
+        force_errors(force, fitted),
+        normality(force - fitted),
+        ls.sigma2,
+        ls.bias,
+    )

@@ -1,0 +1,106 @@
+"""FSW process-force models (thesis §4.3, §4.6–4.7, §5.7). SI units throughout: forces in N,
+plunge depth dp in m, its rate in m/s, travel speed v in m/s, spindle speed Ω in rpm.
+
+- static power models (eq. 4.1): F = K dp^α v^β Ω^λ, for Fz, Fx, Fy;
+- the modified static models in terms of Fz (eq. 4.5): F = K Fz^α v^β Ω^λ for Fx, Fy, and
+  Cz = K Fz^α Ω^λ (β = 0);
+- the linear dynamic model of the axial force (eq. 4.29–4.30): Fz = Ke dp + fe ḋp + C, whose
+  transfer function from dp to Fz (eq. 4.44's role) is fe s + Ke (C is an offset, not dynamics);
+- the nonlinear dynamic model (eq. 4.45): Fz = A dp^α (1 + β ḋp). The thesis' identified values
+  (eq. 4.52) A = 1.781e6, α = 0.870, β = 423.1 are SI (N/m^α, s/m): they give Fz ≈ 9 kN at
+  dp ≈ 2.3 mm. The units printed next to them (N/mm^α, s/mm) cannot be right: with dp in mm the
+  force would be 3.6 MN;
+- the spindle-frequency oscillation (§5.7): Fz = Fz0 + Az sin(ωr t + φz), ωr = 2πΩ/60.
+
+No contact, no force: the dynamic models give 0 for dp ≤ 0 (the tool is above the surface).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class StaticPowerModel:
+    """F = K x^α v^β Ω^λ (eq. 4.1 with x = dp; eq. 4.5 with x = Fz)."""
+
+    K: float
+    alpha: float
+    beta: float
+    lam: float
+
+    def force(self, x, v, omega):
+        x, v, omega = (np.asarray(a, dtype=float) for a in (x, v, omega))
+        return self.K * x**self.alpha * v**self.beta * omega**self.lam
+
+
+@dataclass(frozen=True)
+class LinearAxialModel:
+    """Fz = Ke dp + fe ḋp + C (eq. 4.30)."""
+
+    Ke: float  # N/m, environment stiffness
+    fe: float  # N s/m, environment damping
+    C: float = 0.0  # N, offset
+
+    def force(self, dp, dp_rate):
+        dp, dp_rate = np.asarray(dp, dtype=float), np.asarray(dp_rate, dtype=float)
+        return np.where(dp > 0, self.Ke * dp + self.fe * dp_rate + self.C, 0.0)
+
+    def transfer_function(self) -> tuple[list[float], list[float]]:
+        """(numerator, denominator) of Fz(s)/dp(s) = fe s + Ke, highest power first."""
+        return [self.fe, self.Ke], [1.0]
+
+    def stiffness(self, dp: float) -> float:
+        return self.Ke
+
+    def damping(self, dp: float) -> float:
+        return self.fe
+
+
+@dataclass(frozen=True)
+class NonlinearAxialModel:
+    """Fz = A dp^α (1 + β ḋp) (eq. 4.45)."""
+
+    A: float  # N / m^α
+    alpha: float
+    beta: float  # s/m
+
+    def force(self, dp, dp_rate):
+        dp, dp_rate = np.asarray(dp, dtype=float), np.asarray(dp_rate, dtype=float)
+        depth = np.clip(dp, 0.0, None)
+        return np.where(dp > 0, self.A * depth**self.alpha * (1.0 + self.beta * dp_rate), 0.0)
+
+    def depth_for(self, force: float) -> float:
+        """dp with A dp^α = force (ḋp = 0)."""
+        return (force / self.A) ** (1.0 / self.alpha)
+
+    def stiffness(self, dp: float) -> float:
+        """∂Fz/∂dp at rest: α A dp^(α−1)."""
+        return self.alpha * self.A * dp ** (self.alpha - 1.0)
+
+    def damping(self, dp: float) -> float:
+        """∂Fz/∂ḋp: A dp^α β."""
+        return self.A * dp**self.alpha * self.beta
+
+
+THESIS_NONLINEAR = NonlinearAxialModel(1.781e6, 0.870, 423.1)
+"""Eq. 4.52, in SI units."""
+
+
+@dataclass(frozen=True)
+class SpindleOscillation:
+    """Az sin(ωr t + φz), ωr = 2πΩ/60 (§5.7)."""
+
+    amplitude: float  # N
+    rpm: float
+    phase: float = 0.0  # rad
+
+    @property
+    def omega(self) -> float:
+        return 2.0 * math.pi * self.rpm / 60.0
+
+    def force(self, t):
+        return self.amplitude * np.sin(self.omega * np.asarray(t, dtype=float) + self.phase)
