@@ -696,7 +696,7 @@ def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, point
 
 
 @cli.command()
-@click.argument("kind", type=click.Choice(["identification", "linear", "circular"]))
+@click.argument("kind", type=click.Choice(["identification", "linear", "circular", "plunge"]))
 @_robot_option
 @click.option(
     "--out",
@@ -724,8 +724,18 @@ def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, point
     help="Linear seam speed (mm/min).",
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="Identification trajectory seed.")
-def trajectory(kind, robot_path, out_path, duration, start_text, centre_text, radius, speed, seed) -> None:
-    """The thesis' test trajectories at the 12 ms cycle: identification, linear or circular seam."""
+@click.option(
+    "--process",
+    "process_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="plunge: the force model that plans the depths (a --process file of fswgen simulate).",
+)
+def trajectory(
+    kind, robot_path, out_path, duration, start_text, centre_text, radius, speed, seed, process_path
+) -> None:
+    """The thesis' test trajectories at the 12 ms cycle: identification, linear or circular seam, and the
+    plunge-depth excitation of §4.5 (4000 -> 9000 N, a 16.7 mm/s z pulse at 4.1 s) for force identification."""
     from fswgen.paths import SeamSettings, circular_seam, identification_trajectory, linear_seam
     from fswgen.trajectory import trajectory_csv
 
@@ -739,7 +749,15 @@ def trajectory(kind, robot_path, out_path, duration, start_text, centre_text, ra
         duration=duration,
         near=defaults.near if robot.n == 6 else tuple(0.5 * (lo + hi) for lo, hi in robot.limits.q),
     )
-    if kind == "identification":
+    if kind == "plunge":
+        from fswgen.fsw.environment import load_process
+        from fswgen.fsw.excitation import ExcitationSettings, identification_seam
+
+        if process_path is None:
+            raise FswgenError("trajectory plunge: --process FILE is needed (the model that plans the depths)")
+        excitation = ExcitationSettings(duration=duration or 7.0)
+        traj = identification_seam(robot, load_process(process_path).model, settings, excitation)
+    elif kind == "identification":
         traj = identification_trajectory(robot, duration or 15.0, seed=seed)
     elif kind == "linear":
         traj = linear_seam(robot, settings)
@@ -885,6 +903,13 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     "or the exact model.",
 )
 @click.option(
+    "--process",
+    "process_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Workpiece contact with an FSW force model (YAML, see README); adds column dp to the log.",
+)
+@click.option(
     "--compensate",
     is_flag=True,
     help="Observer-based deflection compensation (Fig. 3.23): the tool, not the motor side, follows.",
@@ -908,6 +933,7 @@ def simulate(
     log_path,
     model_dir,
     observer,
+    process_path,
     compensate,
     plots_dir,
 ) -> None:
@@ -926,6 +952,11 @@ def simulate(
     robot = _load(robot_path)
     traj = read_trajectory(trajectory_path, robot.n)
     on_tool = parse_wrench(wrench_spec) if wrench_spec else None
+    process = None
+    if process_path is not None:
+        from fswgen.fsw.environment import load_process
+
+        process = load_process(process_path)
     if compensate and observer == "none":
         raise FswgenError("--compensate needs an observer (--observer simplified or full)")
     model = model_for(robot, model_dir)[0]
@@ -948,7 +979,8 @@ def simulate(
             settings = dataclasses.replace(settings, **{field_name: value})
     fe = (lambda t: -on_tool(t)) if on_tool is not None else None
     estimator = EmittedObserver(cell, robot, traj.q[0]) if observer != "none" else None
-    log = run(Plant(numeric, cell), CascadeController(numeric), traj, fe, settings, estimator, compensate)
+    plant = Plant(numeric, cell)
+    log = run(plant, CascadeController(numeric), traj, fe, settings, estimator, compensate, process=process)
     n = robot.n
     names = (
         ["t"]
@@ -967,11 +999,14 @@ def simulate(
         log.theta_l,
         log.dtheta_l,
         log.current,
-        -log.fz_measured,
+        log.fz_measured,
         -log.wrench,
         log.tool_desired,
         log.tool,
     ]
+    if log.plunge is not None:
+        names.append("dp")
+        columns.append(log.plunge)
     estimate = log.estimate
     if estimate is not None:
         names += (
@@ -993,6 +1028,133 @@ def simulate(
     click.echo(
         f"simulated {log.t[-1] - log.t[0]:.3f} s: {len(log.t)} log rows -> {log_path}; tool path error "
         f"RMS {1000 * np.sqrt(np.mean(error**2)):.3f} mm, max {1000 * error.max():.3f} mm"
+    )
+
+
+def _filter_options(function):
+    for option in reversed(
+        [
+            click.option("--rpm", type=float, default=1100.0, show_default=True, help="Spindle speed Ω (band-stops)."),
+            click.option("--median", type=int, default=5, show_default=True, help="Median window (samples, odd)."),
+            click.option("--average", type=int, default=5, show_default=True, help="Moving average (samples, odd)."),
+            click.option("--lowpass", type=float, default=8.3, show_default=True, help="Butterworth cut-off (Hz)."),
+        ]
+    ):
+        function = option(function)
+    return function
+
+
+def _filters(rpm, median, average, lowpass):
+    from fswgen.fsw.filters import FilterSettings
+
+    settings = FilterSettings(median=median, average=average, spindle_rpm=rpm, lowpass=lowpass)
+    settings.check()
+    return settings
+
+
+@cli.command(name="filter")
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--columns", default=None, help="Comma-separated columns to filter (default: all but t).")
+@_filter_options
+def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -> None:
+    """Zero-phase filtering of a log (§4.5): band-stops at Ω/60 and 2Ω/60, median, average, low-pass."""
+    from fswgen.fsw.filters import filter_signal
+    from fswgen.fsw.robot_log import read_table
+
+    settings = _filters(rpm, median, average, lowpass)
+    header, table = read_table(log_path)
+    if "t" not in header:
+        raise FswgenError(f"{log_path}: line 1: missing column t")
+    t = table[:, header.index("t")]
+    steps = np.diff(t)
+    if t.size < 2 or np.any(steps <= 0) or np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
+        raise FswgenError(f"{log_path}: column t: the log must be uniformly sampled and increasing")
+    chosen = (
+        [c for c in header if c != "t"] if columns is None else [c.strip() for c in columns.split(",") if c.strip()]
+    )
+    for c in chosen:
+        if c not in header or c == "t":
+            raise FswgenError(f"--columns: '{c}' is not a column of {log_path} (other than t)")
+    index = [header.index(c) for c in chosen]
+    out = table.copy()
+    out[:, index] = filter_signal(table[:, index], float(steps.mean()), settings)
+    lines = [",".join(header)] + [",".join(f"{v:.12g}" for v in row) for row in out]
+    atomic_write_text(out_path, "\n".join(lines) + "\n")
+    click.echo(f"filtered {len(chosen)} columns of {t.size} rows -> {out_path}")
+
+
+@cli.command()
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--model", "kind", type=click.Choice(["linear", "nonlinear", "static"]), required=True)
+@click.option(
+    "--plunge",
+    "method",
+    type=click.Choice(["observer", "flexibility", "currents"]),
+    default="observer",
+    show_default=True,
+    help="Plunge-depth method (§4.5); dynamic models only.",
+)
+@_robot_option
+@click.option("--contact-row", type=int, default=0, show_default=True, help="Row where the pin touches the surface.")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+@click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+@_filter_options
+def identify(
+    log_path, kind, method, robot_path, contact_row, json_path, plots_dir, model_dir, rpm, median, average, lowpass
+) -> None:
+    """Identify an FSW force model (§4.6–4.7): a robot log for linear/nonlinear, a test table for static."""
+    from fswgen.fsw.analysis import dynamic_report, identify_dynamic, identify_static_table, result_dict
+
+    if kind == "static":
+        results = identify_static_table(log_path)
+        report = {
+            "format": "fswgen-identification/1",
+            "table": str(log_path),
+            "models": {k: result_dict(v) for k, v in results.items()},
+        }
+        figures = {}
+        for name, r in results.items():
+            click.echo(_identified_line(f"{name} static", r))
+    else:
+        from fswgen.evaluate import NumericModel
+        from fswgen.fsw.robot_log import read_robot_log
+        from fswgen.simplify.box import box_from_limits
+        from fswgen.simplify.steps import Settings, simplify
+
+        robot = _load(robot_path)
+        if robot.drives is None:
+            raise FswgenError(f"{robot.source}: drives: identification from a robot log needs the drives section")
+        log = read_robot_log(log_path, robot.n)
+        model = model_for(robot, model_dir)[0]
+        numeric = NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
+        run = identify_dynamic(log, kind, method, numeric, _filters(rpm, median, average, lowpass), contact_row)
+        report = dynamic_report(run)
+        click.echo(_identified_line(f"{kind} (plunge depth: {method})", run.result))
+        from fswgen import plots
+
+        keep = (run.dp > 0) & (run.fz > 0)
+        figures = plots.identification_figures(
+            log.t[keep], run.fz[keep], run.result.fitted, f"{kind} model, plunge depth by the {method} method"
+        )
+    if json_path is not None:
+        atomic_write_text(json_path, json.dumps(report, indent=2, sort_keys=True) + "\n")
+    if plots_dir is not None:
+        from fswgen.files import atomic_write_bytes
+
+        for name, data in figures.items():
+            atomic_write_bytes(plots_dir / name, data)
+
+
+def _identified_line(label: str, r) -> str:
+    parts = ", ".join(
+        f"{n} = {v:.6g} ± {s:.2g} ({100 * s / abs(v):.2f} %)" for n, v, s in zip(r.names, r.values, r.std, strict=True)
+    )
+    verdict = "normal" if r.normality.normal else "not normal"
+    return (
+        f"{label}: {parts}; RMS error {r.errors.rms_percent:.2f} %, max {r.errors.max:.1f}, mean {r.errors.mean:.2f}; "
+        f"residuals {verdict} (Lilliefors p = {r.normality.pvalue:.3f})"
     )
 
 

@@ -99,7 +99,7 @@ def simulation_figures(log, estimate) -> dict[str, bytes]:
     out = {}
     fig, ax = plt.subplots(figsize=(7.0, 3.4))
     ax.plot(log.t, -log.wrench[:, 2], color="#222222", linewidth=1.2, label="Fz true")
-    ax.plot(log.t, -log.fz_measured, color="#999999", linewidth=0.8, label="Fz measured")
+    ax.plot(log.t, log.fz_measured, color="#999999", linewidth=0.8, label="Fz measured")
     if estimate is not None:
         ax.plot(log.t, estimate.wrench[:, 2], color="#cc3311", linestyle="--", linewidth=1.0, label="Fz estimated")
     ax.set_xlabel("time [s]")
@@ -122,4 +122,38 @@ def simulation_figures(log, estimate) -> dict[str, bytes]:
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     out["tool_path.png"] = _png(fig)
+    return out
+
+
+def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarray, title: str) -> dict[str, bytes]:
+    """Fig. 4.17–4.19, 4.23 style (filtered vs fitted Fz with the error below) and Fig. 4.20–4.24
+    style (error histogram with the Gaussian of the same mean and deviation)."""
+    from scipy import stats
+
+    error = measured - fitted
+    out = {}
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True)
+    top.plot(t, measured, color="#222222", linewidth=1.0, label="filtered Fz")
+    top.plot(t, fitted, color="#cc3311", linestyle="--", linewidth=1.0, label="fitted Fz")
+    top.set_ylabel("axial force [N]")
+    top.set_title(title, fontsize=9)
+    top.legend(fontsize=8)
+    top.grid(alpha=0.3)
+    bottom.plot(t, error, color="#4477aa", linewidth=0.8)
+    bottom.set_ylabel("error of Fz [N]")
+    bottom.set_xlabel("time [s]")
+    bottom.grid(alpha=0.3)
+    fig.tight_layout()
+    out["fit.png"] = _png(fig)
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    _, edges, _ = ax.hist(error, bins=30, color="#88aacc", edgecolor="#4477aa", label="error histogram")
+    grid = np.linspace(edges[0], edges[-1], 200)
+    width = edges[1] - edges[0]
+    mean, std = float(np.mean(error)), float(np.std(error, ddof=1))
+    ax.plot(grid, error.size * width * stats.norm.pdf(grid, mean, std), color="#cc3311", label="estimated Gaussian")
+    ax.set_xlabel("error of axial force [N]")
+    ax.set_ylabel("population")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out["histogram.png"] = _png(fig)
     return out

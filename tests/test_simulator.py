@@ -53,7 +53,7 @@ def test_measurements_are_quantised_and_noisy(robots, cell):
     log = simulate(plant, CascadeController(numeric), traj, lambda t: np.array([0, 0, -9000.0, 0, 0, 0]), settings)
     steps = log.theta_l / 1e-5
     np.testing.assert_allclose(steps, np.round(steps), atol=1e-6)
-    assert np.std(log.fz_measured + 9000.0) == pytest.approx(20.0, rel=0.6)
+    assert np.std(log.fz_measured - 9000.0) == pytest.approx(20.0, rel=0.6)
 
 
 def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots, cell_dir, kr500_simplified_cell):

@@ -44,12 +44,15 @@ class FilterSettings:
             raise FswgenError("filter: spindle_rpm and lowpass must be >= 0, bandstop_width and order > 0")
 
 
+DEFAULT_FILTERS = FilterSettings()
+
+
 def spindle_frequency(rpm: float) -> float:
     """fr = Ω/60 in Hz (eq. 4.28)."""
     return rpm / 60.0
 
 
-def filter_signal(values: np.ndarray, period: float, settings: FilterSettings = FilterSettings()) -> np.ndarray:
+def filter_signal(values: np.ndarray, period: float, settings: FilterSettings = DEFAULT_FILTERS) -> np.ndarray:
     """The zero-phase filter chain on a uniformly sampled signal (or the columns of a 2-D array)."""
     settings.check()
     x = np.asarray(values, dtype=float)

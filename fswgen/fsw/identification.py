@@ -10,11 +10,15 @@
   (scipy.stats.goodness_of_fit, which is the Lilliefors construction);
 - the linear model Fz = Ke dp + fe ḋp + C (eq. 4.30–4.32);
 - the nonlinear model Fz = A dp^α (1 + β ḋp) by the two-step method (eq. 4.46–4.48): for a fixed
-  β, ln(Fz/(1 + β ḋp)) = ln A + α ln dp is linear in (ln A, α); β is chosen by a bounded 1-D search
-  (Brent's method, scipy ``minimize_scalar``) minimising the RMS force error of the resulting
-  model, over the β for which every 1 + β ḋp > 0. The uncertainties of (A, α, β) then come from
-  the model linearised at the optimum (Jacobian J of Fz in A, α, β: Var = diag((JᵀJ)⁻¹σ²)),
-  since the two-step fit alone gives none for β;
+  β, ln(Fz/(1 + β ḋp)) = ln A + α ln dp is linear in (ln A, α); β is chosen by a 1-D search
+  minimising the RMS force error of the resulting model, over the β for which every 1 + β ḋp > 0
+  (a 59-point grid, then Brent's bounded method, scipy ``minimize_scalar``, around the best
+  point). The two-step estimate is biased: its (ln A, α) minimise log-domain residuals, which
+  weight the low forces most (with the exact dp of a simulation it is 11 % off in A and 3 % in β).
+  So it is refined by Levenberg–Marquardt on the force residual itself (scipy
+  ``least_squares``), which brings that case within 0.4 %; both estimates are reported. The
+  uncertainties of (A, α, β) come from the model linearised at the optimum (Jacobian J of Fz in
+  A, α, β: Var = diag((JᵀJ)⁻¹σ²));
 - the static power models by log-linear least squares (eq. 4.2).
 """
 
@@ -113,6 +117,7 @@ class Identified:
     normality: Normality
     sigma2: float
     bias: np.ndarray
+    two_step: np.ndarray | None = None  # nonlinear: the thesis' two-step estimate before refinement
 
     @property
     def relative_uncertainty(self) -> np.ndarray:
@@ -174,7 +179,15 @@ def identify_nonlinear(dp, dp_rate, fz, beta_max: float = 5000.0) -> Identified:
     )
     beta = float(best.x)
     ls = _nonlinear_step(beta, dp, dp_rate, fz)
-    A, alpha = float(np.exp(ls.values[0])), float(ls.values[1])
+    two_step = np.array([float(np.exp(ls.values[0])), float(ls.values[1]), beta])
+    # refinement: least squares on the force itself (Levenberg–Marquardt), from the two-step values
+    refined = optimize.least_squares(
+        lambda p: np.exp(p[0]) * dp ** p[1] * (1.0 + p[2] * dp_rate) - fz,
+        np.array([np.log(two_step[0]), two_step[1], two_step[2]]),
+        method="lm",
+        x_scale=np.array([1.0, 0.1, max(abs(beta), 1.0)]),
+    )
+    A, alpha, beta = float(np.exp(refined.x[0])), float(refined.x[1]), float(refined.x[2])
     model = NonlinearAxialModel(A, alpha, beta)
     fitted = model.force(dp, dp_rate)
     residual = fz - fitted
@@ -195,25 +208,30 @@ def identify_nonlinear(dp, dp_rate, fz, beta_max: float = 5000.0) -> Identified:
         normality(residual),
         sigma2,
         cov @ (J.T @ residual),
+        two_step,
     )
 
 
 def identify_static(x, v, rpm, force, names: tuple[str, str] = ("dp", "F")) -> Identified:
-    """F = K x^α v^β Ω^λ by log-linear least squares (eq. 4.2), over tests at several (x, v, Ω)."""
-    x, v, rpm, force = (np.asarray(a, dtype=float) for a in (x, v, rpm, force))
-    if np.any(x <= 0) or np.any(v <= 0) or np.any(rpm <= 0) or np.any(force <= 0):
+    """F = K x^α v^β Ω^λ by log-linear least squares (eq. 4.2), over tests at several (x, v, Ω);
+    ``v`` None for Cz = K Fz^α Ω^λ (eq. 4.5, no speed term: β = 0)."""
+    x, rpm, force = (np.asarray(a, dtype=float) for a in (x, rpm, force))
+    speed = np.ones_like(x) if v is None else np.asarray(v, dtype=float)
+    if np.any(x <= 0) or np.any(speed <= 0) or np.any(rpm <= 0) or np.any(force <= 0):
         raise FswgenError(f"identification: the static model needs {names[0]}, v, rpm and {names[1]} > 0")
-    X = np.column_stack([np.ones_like(x), np.log(x), np.log(v), np.log(rpm)])
-    ls = least_squares(X, np.log(force), ("lnK", "alpha", "beta", "lambda"))
+    columns = [np.ones_like(x), np.log(x)] + ([] if v is None else [np.log(speed)]) + [np.log(rpm)]
+    labels = ("lnK", "alpha") + (() if v is None else ("beta",)) + ("lambda",)
+    ls = least_squares(np.column_stack(columns), np.log(force), labels)
     K = float(np.exp(ls.values[0]))
-    model = StaticPowerModel(K, *map(float, ls.values[1:]))
-    fitted = model.force(x, v, rpm)
+    beta = 0.0 if v is None else float(ls.values[2])
+    model = StaticPowerModel(K, float(ls.values[1]), beta, float(ls.values[-1]))
+    fitted = model.force(x, speed, rpm)
     std = ls.std.copy()
     std[0] = K * std[0]  # delta method: σ_K = K σ_lnK
     return Identified(
         "static",
         model,
-        ("K", "alpha", "beta", "lambda"),
+        ("K", *labels[1:]),
         np.array([K, *ls.values[1:]]),
         std,
         fitted,

@@ -59,6 +59,36 @@ class PlantData(NamedTuple):
     extra_scale: float  # 1: the robot file's joint_torques act; 0: they do not
 
 
+class ContactData(NamedTuple):
+    """The workpiece contact (fswgen.fsw.environment): ``kind`` 0 none, 1 linear (Ke, fe, C),
+    2 nonlinear (A, α, β); ``surface`` (Z0, dΦ, ωΦ) for Z0(t) = Z0 + dΦ sin(ωΦ t); ``spindle``
+    (Az, ωr, φz); ``chain`` the MDH rows of the base-to-tool chain for the tool pose."""
+
+    kind: float
+    params: np.ndarray
+    surface: np.ndarray
+    spindle: np.ndarray
+    chain: np.ndarray
+
+
+def tool_chain(robot: Robot) -> np.ndarray:
+    """Rows [gamma, b, alpha, d, theta, r, kind, joint index, slope] from the base to the tool frame,
+    kind 0 revolute, 1 prismatic, 2 fixed; theta, r at q = 0 (the joint slot is offset + slope q)."""
+    from fswgen.kinematics import chain
+
+    rows = []
+    for f in chain(robot, robot.tool_frame):
+        kind = (1 if f.sigma == 1 else 0) if f.is_joint else 2
+        rows.append(
+            [f.gamma_value, f.b_value, f.alpha_value, f.d_value, f.theta_value, f.r_value, kind, f.j - 1, f.slope]
+        )
+    return np.array(rows, dtype=float)
+
+
+def no_contact(robot: Robot) -> ContactData:
+    return ContactData(0.0, np.zeros(3), np.zeros(3), np.zeros(3), tool_chain(robot))
+
+
 class ControllerData(NamedTuple):
     gains: np.ndarray  # (Kp, Kv, Ki)
     torque_constant: np.ndarray  # kt (n,)

@@ -24,7 +24,7 @@ from scipy.linalg import eigh
 
 from fswgen.errors import FswgenError
 from fswgen.evaluate import NumericModel
-from fswgen.sim.cell import PlantData, plant_data
+from fswgen.sim.cell import ContactData, PlantData, no_contact, plant_data
 
 
 @dataclass
@@ -35,6 +35,7 @@ class Plant:
     model: NumericModel
     cell: ModuleType
     data: PlantData = field(init=False)
+    contact: ContactData = field(init=False)
 
     def __post_init__(self) -> None:
         drives = self.model.robot.drives
@@ -42,6 +43,7 @@ class Plant:
             raise FswgenError(f"{self.model.robot.source}: drives: the simulator needs the flexible joints and motors")
         self.drives = drives
         self.data = plant_data(self.model.robot)
+        self.contact = no_contact(self.model.robot)
         self.N = self.data.gear
         self.n = self.model.n
 
@@ -71,7 +73,8 @@ class Plant:
         """One classical Runge–Kutta 4 step with the inputs held over the step."""
         fe = np.zeros(6) if wrench is None else np.asarray(wrench, dtype=float)
         x = np.asarray(x, dtype=float)
-        return self.cell.rk4_step(self.data, x, float(h), np.asarray(motor_torque, float), fe, motors_held)
+        torque = np.asarray(motor_torque, float)
+        return self.cell.rk4_step(self.data, self.contact, x, 0.0, float(h), torque, fe, motors_held)
 
     def natural_frequencies(self, q: np.ndarray) -> np.ndarray:
         """Undamped frequencies (rad/s) of the joint–motor system linearised at q (gravity aside)."""
@@ -90,6 +93,24 @@ class Plant:
     def stable_step(self, q: np.ndarray, fraction: float = 0.05) -> float:
         """h = fraction × the shortest natural period: RK4 is then accurate to ≪ 1e-6 per period."""
         return fraction * 2 * np.pi / float(self.natural_frequencies(q).max())
+
+    def contact_step(self, q: np.ndarray, stiffness: float, damping: float, fraction: float = 0.05) -> float:
+        """The RK4 step a vertical contact of this stiffness and damping needs at the tool: with
+        m the link-side mass the tool's z sees (1 / (aᵀ M⁻¹ a), a = J_tᵀ Rᵀ z0), the smaller of
+        ``fraction`` of the period of √(k/m) and 1/λ for the damping pole λ = c/m."""
+        from fswgen.kinematics import frame_transform
+        from fswgen.observer import tool_jacobian
+
+        robot = self.model.robot
+        R = frame_transform(robot, q)[:3, :3]
+        a = np.concatenate([R[2], np.zeros(3)]) @ tool_jacobian(robot, q)
+        mass = 1.0 / float(a @ np.linalg.solve(self.inertia(q), a))
+        steps = [np.inf]
+        if stiffness > 0:
+            steps.append(fraction * 2 * np.pi / np.sqrt(stiffness / mass))
+        if damping > 0:
+            steps.append(mass / damping)
+        return float(min(steps))
 
     def energy(self, x: np.ndarray) -> float:
         """Kinetic (links and rotors) + elastic + gravitational energy, from the robot file's standard

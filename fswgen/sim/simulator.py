@@ -18,8 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from fswgen.errors import FswgenError
+from fswgen.fsw.environment import ProcessEnvironment
 from fswgen.kinematics import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult, tool_jacobian
+from fswgen.sim.cell import ContactData, no_contact
 from fswgen.sim.controller import DEFAULT_POLES, CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.trajectory import Trajectory
@@ -49,11 +51,12 @@ class SimLog:
     theta_l: np.ndarray  # measured (quantised)
     dtheta_l: np.ndarray  # measured motor-side rate θ̇l (the drive's own, unquantised)
     current: np.ndarray  # measured
-    fz_measured: np.ndarray
+    fz_measured: np.ndarray  # the wrist sensor's axial force on the tool (+z of the tool frame), N
     wrench: np.ndarray  # true, the tool's wrench on the environment, tool frame (P, 6)
     tool_desired: np.ndarray  # (P, 3)
     tool: np.ndarray  # (P, 3)
     estimate: ObserverResult | None = None  # the observer's, at the log instants
+    plunge: np.ndarray | None = None  # true plunge depth dp = Z0(t) − Z with a process, m
 
 
 def hermite(traj: Trajectory, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -96,6 +99,7 @@ def simulate(
     observer: DeflectionObserver | EmittedObserver | None = None,
     compensate: bool = False,
     initial_state: np.ndarray | None = None,
+    process: ProcessEnvironment | None = None,
 ) -> SimLog:
     """Run the cell along ``traj`` (12 ms points); ``wrench(t)`` the tool's wrench on its environment.
 
@@ -104,14 +108,19 @@ def simulate(
     the measurements; with ``compensate`` the observer-based deflection compensation of Fig. 3.23 /
     4.9 is on: the position command becomes q_d + (θl − q̂), so that the link, not the motor, follows
     q_d. The cell starts at rest on the static deflection under the initial wrench unless
-    ``initial_state`` (q, q̇, θl, θ̇l) is given.
+    ``initial_state`` (q, q̇, θl, θ̇l) is given. ``process`` puts the tool in contact with a
+    workpiece (:mod:`fswgen.fsw.environment`); its reaction adds to ``wrench`` inside every RK4
+    stage, and the step shrinks to what the contact's stiffness and damping need.
     """
     if compensate and observer is None:
         raise FswgenError("deflection compensation needs an observer")
     n = plant.n
     rng = np.random.default_rng(settings.seed)
     vp = controller.velocity_period
-    substeps = math.ceil(vp / plant.stable_step(traj.q[0]))
+    step = plant.stable_step(traj.q[0])
+    if process is not None:
+        step = min(step, plant.contact_step(traj.q[0], *process.contact_rates()))
+    substeps = math.ceil(vp / step)
     per_log = round(settings.cycle / vp)
     cycles = round((traj.t[-1] - traj.t[0]) / settings.cycle)
     times = traj.t[0] + vp * np.arange(cycles * per_log)
@@ -125,22 +134,37 @@ def simulate(
     else:
         q0 = static_link_position(plant, theta0, fe_all[0] if wrench is not None else None)
         x = np.concatenate([q0, traj.qd[0], theta0, traj.qd[0]])
+    contact = no_contact(plant.model.robot)
+    if process is not None:
+        z0 = process.z0 if process.z0 is not None else float(frame_transform(plant.model.robot, x[:n])[2, 3])
+        contact = ContactData(
+            process.kind(),
+            process.params(),
+            np.array([z0, process.amplitude, process.omega]),
+            np.array([process.spindle.amplitude, process.spindle.omega, process.spindle.phase]),
+            contact.chain,
+        )
     data, control = plant.data, controller.data()
-    integral, velocity_command, offset, current = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-    rows: dict[str, list] = {k: [] for k in ("t", "q", "qd", "theta_l", "dtheta_l", "current", "fz", "wrench")}
+    integral, velocity_command, offset = np.zeros(n), np.zeros(n), np.zeros(n)
+    # the currents of the first row: the feed-forward that holds the cell at the start
+    current = plant.cell.reference_current(data, control.torque_constant, *np.split(desired[0], 3), np.zeros(n))
+    keys = ("t", "q", "qd", "theta_l", "dtheta_l", "current", "fz", "wrench", "dp")
+    rows: dict[str, list] = {k: [] for k in keys}
     q_hat, qd_hat, z3 = [], [], []
     for cycle in range(cycles + 1):
         k = cycle * per_log
         t = traj.t[0] + k * vp
         fe = fe_all[k] if k < times.size else (np.asarray(wrench(t), float) if wrench is not None else np.zeros(6))
+        reaction, dp, _ = plant.cell.contact(contact, x[:n].copy(), x[n : 2 * n].copy(), t)
+        fe = fe + reaction
         theta_l = x[2 * n : 3 * n].copy()
         if settings.encoder_resolution > 0:
             theta_l = np.round(theta_l / settings.encoder_resolution) * settings.encoder_resolution
         noisy = current + (rng.normal(0.0, settings.current_noise, n) if settings.current_noise > 0 else 0.0)
-        fz = fe[2] + (rng.normal(0.0, settings.force_noise) if settings.force_noise > 0 else 0.0)
+        fz = -fe[2] + (rng.normal(0.0, settings.force_noise) if settings.force_noise > 0 else 0.0)
         for key, value in zip(
             rows,
-            (t, x[:n].copy(), x[n : 2 * n].copy(), theta_l, x[3 * n :].copy(), noisy, fz, fe.copy()),
+            (t, x[:n].copy(), x[n : 2 * n].copy(), theta_l, x[3 * n :].copy(), noisy, fz, fe.copy(), dp),
             strict=True,
         ):
             rows[key].append(value)
@@ -155,7 +179,7 @@ def simulate(
             break
         span = slice(k, k + per_log)
         current = plant.cell.run_cycle(
-            data, control, x, integral, velocity_command, desired[span], fe_all[span], offset, k, substeps
+            data, control, contact, x, integral, velocity_command, desired[span], fe_all[span], offset, k, t, substeps
         )
     log = {key: np.array(value) for key, value in rows.items()}
     robot = plant.model.robot
@@ -183,4 +207,5 @@ def simulate(
         tool_desired=frame_transform(robot, hermite(traj, log["t"])[0])[:, :3, 3],
         tool=frame_transform(robot, log["q"])[:, :3, 3],
         estimate=estimate,
+        plunge=log["dp"] if process is not None else None,
     )

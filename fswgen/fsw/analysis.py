@@ -1,0 +1,128 @@
+"""The identification pipeline of ``fswgen identify`` (thesis §4.5–4.7, Fig. 4.9–4.24): plunge depth
+from a robot log, zero-phase filtering of Fzm, dp and ḋp, least squares, and the report.
+
+Dynamic models (``linear``, ``nonlinear``) come from a robot log (:mod:`fswgen.fsw.robot_log`).
+Static models (``static``, eq. 4.1–4.5) come from a table of welding tests, one row per test,
+columns ``dp, v, rpm`` (m, m/s, rpm) and any of ``Fz, Fx, Fy, Cz`` (N, N·m): Fz is fitted as
+K dp^α v^β Ω^λ (eq. 4.1), Fx and Fy as K Fz^α v^β Ω^λ and Cz as K Fz^α Ω^λ (eq. 4.5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fswgen.errors import FswgenError
+from fswgen.evaluate import NumericModel
+from fswgen.fsw.filters import DEFAULT_FILTERS, FilterSettings, filter_signal
+from fswgen.fsw.identification import Identified, identify_linear, identify_nonlinear, identify_static
+from fswgen.fsw.plunge import PlungeDepth, plunge_depth
+from fswgen.fsw.robot_log import RobotLog, read_table
+
+
+@dataclass(frozen=True)
+class DynamicIdentification:
+    log: RobotLog
+    plunge: PlungeDepth
+    fz: np.ndarray  # filtered
+    dp: np.ndarray  # filtered
+    dp_rate: np.ndarray  # filtered
+    result: Identified
+    filters: FilterSettings
+
+
+def identify_dynamic(
+    log: RobotLog,
+    kind: str,
+    method: str,
+    model: NumericModel,
+    filters: FilterSettings = DEFAULT_FILTERS,
+    contact: int = 0,
+) -> DynamicIdentification:
+    """dp by ``method``, then the filters on Fzm, dp and ḋp (as in §4.5), then the ``kind`` fit."""
+    depth = plunge_depth(method, log, model, contact)
+    fz, dp, rate = (filter_signal(x, log.period, filters) for x in (log.fz, depth.dp, depth.dp_rate))
+    if kind == "linear":
+        result = identify_linear(dp, rate, fz)
+    elif kind == "nonlinear":
+        result = identify_nonlinear(dp, rate, fz)
+    else:
+        raise FswgenError(f"--model: '{kind}' is not linear, nonlinear or static")
+    return DynamicIdentification(log, depth, fz, dp, rate, result, filters)
+
+
+STATIC_FORMS = {
+    "Fz": ("dp", True),  # eq. 4.1: x = dp, with v
+    "Fx": ("Fz", True),  # eq. 4.5: x = Fz
+    "Fy": ("Fz", True),
+    "Cz": ("Fz", False),  # eq. 4.5: Cz = K Fz^α Ω^λ
+}
+
+
+def identify_static_table(path: str | Path) -> dict[str, Identified]:
+    """Every force column of a table of welding tests, by log-linear least squares (eq. 4.2)."""
+    header, table = read_table(path)
+    columns = {name: table[:, k] for k, name in enumerate(header)}
+    for needed in ("dp", "v", "rpm"):
+        if needed not in columns:
+            raise FswgenError(f"{path}: line 1: missing column {needed} (a static table needs dp, v, rpm and Fz, ...)")
+    out = {}
+    for name, (x_name, with_v) in STATIC_FORMS.items():
+        if name not in columns:
+            continue
+        if x_name not in columns:
+            raise FswgenError(f"{path}: line 1: column {name} needs column {x_name} (eq. 4.5)")
+        v = columns["v"] if with_v else None
+        out[name] = identify_static(columns[x_name], v, columns["rpm"], columns[name], (x_name, name))
+    if not out:
+        raise FswgenError(f"{path}: no force column (Fz, Fx, Fy or Cz)")
+    return out
+
+
+def result_dict(result: Identified) -> dict[str, Any]:
+    """The JSON form of an identified model: parameters, deviations, relative uncertainties (eq. 4.40)."""
+    return {
+        "kind": result.kind,
+        "parameters": {
+            name: {"value": float(v), "std": float(s), "relative_uncertainty": float(s / abs(v)) if v else None}
+            for name, v, s in zip(result.names, result.values, result.std, strict=True)
+        },
+        "errors": {
+            "rms_percent": result.errors.rms_percent,
+            "max": result.errors.max,
+            "mean": result.errors.mean,
+            "std": result.errors.std,
+        },
+        "sigma2": result.sigma2,
+        "bias": [float(b) for b in result.bias],
+        "normality": {
+            "test": "Lilliefors (KS with estimated mean and deviation, Monte Carlo p-value)",
+            "statistic": result.normality.statistic,
+            "pvalue": result.normality.pvalue,
+            "normal_at_5_percent": result.normality.normal,
+        },
+    }
+
+
+def dynamic_report(run: DynamicIdentification) -> dict[str, Any]:
+    f = run.filters
+    return {
+        "format": "fswgen-identification/1",
+        "log": run.log.path,
+        "samples": int(run.log.t.size),
+        "period": run.log.period,
+        "plunge_method": run.plunge.method,
+        "filters": {
+            "median": f.median,
+            "average": f.average,
+            "spindle_rpm": f.spindle_rpm,
+            "harmonics": f.harmonics,
+            "bandstop_width": f.bandstop_width,
+            "lowpass": f.lowpass,
+            "order": f.order,
+        },
+        "model": result_dict(run.result),
+    }

@@ -1,0 +1,86 @@
+"""Plunge depth from robot measurements (thesis §4.5, eq. 4.6–4.26).
+
+dp = ΔZ = Z0 − Z (eq. 4.6): the tool's base-frame z below its height Z0 at the contact instant.
+The three methods estimate the true tool position P from a robot log (θl, I, Fzm):
+
+- ``observer`` (eq. 4.9–4.10): P̂ = DGM(q̂), q̂ from the deflection observer run over the log;
+- ``flexibility`` (eq. 4.12–4.20): the joint torque from the rigid model with the measured axial
+  force, Γ = J_tᵀ(θl) Fe + H(θl, θ̇l) + Ffr(θ̇l) + M(θl) θ̈l + T_extra(θl) with Fe = −[0 0 Fzm 0 0 0]
+  (the tool's wrench on the workpiece, eq. 4.19), the deflection q̃ = Kr⁻¹Γ (eq. 2.56);
+- ``currents`` (eq. 4.21–4.25): Γ = Nᵀ(kt I − Ffm(N θ̇l)), q̃ = Kr⁻¹Γ.
+
+For the last two the thesis writes P ≈ DGM(θl) − J(θl − q̃) q̃ (a first-order step); we use the
+exact P = DGM(θl − q̃). Z0 is each method's own estimate at the contact row (eq. 4.10's form;
+eq. 4.11 would take DGM(θl0), which ignores the deflection under gravity already present at
+contact). θ̇l and θ̈l come from central differences of θl; ḋp from central differences of dp
+(eq. 4.26).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fswgen.errors import FswgenError
+from fswgen.evaluate import NumericModel, external_wrench_torque
+from fswgen.flexible import motor_friction
+from fswgen.fsw.filters import central_difference
+from fswgen.fsw.robot_log import RobotLog
+from fswgen.kinematics import frame_transform
+from fswgen.observer import DeflectionObserver, observe
+
+METHODS = ("observer", "flexibility", "currents")
+
+
+@dataclass(frozen=True)
+class PlungeDepth:
+    method: str
+    t: np.ndarray
+    dp: np.ndarray  # m
+    dp_rate: np.ndarray  # m/s
+    tool: np.ndarray  # (P, 3) the estimated tool positions
+
+
+def _depth(method: str, log: RobotLog, tool_z: np.ndarray, tool: np.ndarray, contact: int) -> PlungeDepth:
+    dp = tool_z[contact] - tool_z
+    return PlungeDepth(method, log.t, dp, central_difference(dp, log.period), tool)
+
+
+def plunge_depth(method: str, log: RobotLog, model: NumericModel, contact: int = 0) -> PlungeDepth:
+    """dp and ḋp by one of :data:`METHODS`; ``contact`` the row where the pin touches the surface."""
+    if method not in METHODS:
+        raise FswgenError(f"--plunge: '{method}' is not one of {', '.join(METHODS)}")
+    if not 0 <= contact < log.t.size:
+        raise FswgenError(f"--contact-row: {contact} is outside the log's rows 0..{log.t.size - 1}")
+    robot = model.robot
+    if method == "observer":
+        # start the observer on the static deflection of the first row (y0), not on θl0: else
+        # its Z0 would be off by the sag under gravity until it converges
+        start = DeflectionObserver(model, log.theta_l[0])
+        y0, _ = start.measurement(log.theta_l[0], np.zeros(robot.n), log.current[0])
+        estimate = observe(DeflectionObserver(model, y0), log.t, log.theta_l, log.current)
+        return _depth(method, log, estimate.tool[:, 2], estimate.tool, contact)
+    drives = robot.drives
+    theta = log.theta_l
+    rate = central_difference(theta, log.period)
+    K = np.asarray(drives.stiffness)
+    if method == "flexibility":
+        accel = central_difference(rate, log.period)
+        M = model.inertia_matrix(theta)
+        gamma = (
+            np.einsum("pij,pj->pi", M, accel)
+            + model.bias(theta, rate)
+            + model.friction(rate)
+            + model.extra_torques(theta)
+        )
+        for k in range(theta.shape[0]):
+            gamma[k] += external_wrench_torque(robot, theta[k], np.array([0.0, 0.0, -log.fz[k], 0.0, 0.0, 0.0]))
+    else:
+        N = drives.ratio_matrix()
+        kt = np.asarray(drives.torque_constant)
+        motor = kt * log.current - motor_friction(drives, rate @ N.T)
+        gamma = motor @ N  # Nᵀ (kt I − Ffm), row by row
+    q = theta - gamma / K
+    tool = frame_transform(robot, q)[:, :3, 3]
+    return _depth(method, log, tool[:, 2], tool, contact)

@@ -1,0 +1,96 @@
+"""Robot logs for identification (thesis §4.4–4.5, Fig. 4.9): CSV with a header row, one row per
+12 ms controller cycle, SI units; columns looked up by name, in any order, others ignored:
+
+    t                       s, uniformly sampled, increasing
+    thetal1 .. thetaln      rad, motor positions seen through the gears (θl = N⁻¹θ)
+    I1 .. In                A, motor currents
+    Fzm                     N, axial force on the tool measured by the wrist sensor (tool +z)
+
+``fswgen simulate`` writes these columns (and more); a KUKA RSI / trace log converts to it by
+renaming its columns and scaling to SI (degrees → rad, motor side → link side through the gear
+ratios, per-mill currents → A).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fswgen.errors import FswgenError
+
+
+@dataclass(frozen=True)
+class RobotLog:
+    path: str
+    t: np.ndarray
+    theta_l: np.ndarray  # (P, n)
+    current: np.ndarray  # (P, n)
+    fz: np.ndarray  # (P,)
+    columns: dict[str, np.ndarray]  # every column, by name
+
+    @property
+    def period(self) -> float:
+        return float(self.t[1] - self.t[0])
+
+
+def read_table(path: str | Path) -> tuple[list[str], np.ndarray]:
+    """(header, rows) of a numeric CSV; one-line errors naming the file, the line and the column."""
+    path = Path(path)
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            rows = list(csv.reader(handle))
+    except FileNotFoundError:
+        raise FswgenError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise FswgenError(f"{path}: cannot read: {exc}") from None
+    if not rows:
+        raise FswgenError(f"{path}: empty file")
+    header = [h.strip() for h in rows[0]]
+    if len(set(header)) != len(header):
+        raise FswgenError(f"{path}: line 1: duplicate column names")
+    data = []
+    for i, row in enumerate(rows[1:], start=2):
+        if not row:
+            continue
+        if len(row) != len(header):
+            raise FswgenError(f"{path}: line {i}: expected {len(header)} values, got {len(row)}")
+        values = []
+        for name, cell in zip(header, row, strict=True):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise FswgenError(f"{path}: line {i}: column {name}: '{cell.strip()}' is not a number") from None
+            if not math.isfinite(value):
+                raise FswgenError(f"{path}: line {i}: column {name}: non-finite value")
+            values.append(value)
+        data.append(values)
+    return header, np.array(data, dtype=float).reshape(len(data), len(header))
+
+
+def read_robot_log(path: str | Path, n: int) -> RobotLog:
+    header, table = read_table(path)
+    needed = ["t"] + [f"thetal{j}" for j in range(1, n + 1)] + [f"I{j}" for j in range(1, n + 1)] + ["Fzm"]
+    missing = [c for c in needed if c not in header]
+    if missing:
+        raise FswgenError(f"{path}: line 1: missing column {missing[0]} (a robot log needs {', '.join(needed)})")
+    if table.shape[0] < 20:
+        raise FswgenError(f"{path}: {table.shape[0]} rows; identification needs at least 20")
+    columns = {name: table[:, k] for k, name in enumerate(header)}
+    t = columns["t"]
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        raise FswgenError(f"{path}: line {int(np.argmax(steps <= 0)) + 3}: column t: time must increase")
+    if np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
+        raise FswgenError(f"{path}: column t: the log must be uniformly sampled (steps {steps.min()}..{steps.max()} s)")
+    return RobotLog(
+        str(path),
+        t,
+        np.column_stack([columns[f"thetal{j}"] for j in range(1, n + 1)]),
+        np.column_stack([columns[f"I{j}"] for j in range(1, n + 1)]),
+        columns["Fzm"],
+        columns,
+    )
