@@ -1096,7 +1096,12 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     help="Plunge-depth method (§4.5); dynamic models only.",
 )
 @_robot_option
-@click.option("--contact-row", type=int, default=0, show_default=True, help="Row where the pin touches the surface.")
+@click.option(
+    "--contact-row",
+    type=int,
+    default=None,
+    help="Row where the pin touches the surface (default: the last row before Fzm rises above 1 % of its maximum).",
+)
 @click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
 @click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
@@ -1148,8 +1153,10 @@ def identify(
 
 
 def _identified_line(label: str, r) -> str:
+    widen = float(np.sqrt(r.correlation_time))
     parts = ", ".join(
-        f"{n} = {v:.6g} ± {s:.2g} ({100 * s / abs(v):.2f} %)" for n, v, s in zip(r.names, r.values, r.std, strict=True)
+        f"{n} = {v:.6g} ± {s:.2g} ({100 * s / abs(v):.2f} %; ± {s * widen:.2g} for correlated residuals)"
+        for n, v, s in zip(r.names, r.values, r.std, strict=True)
     )
     verdict = "normal" if r.normality.normal else "not normal"
     return (

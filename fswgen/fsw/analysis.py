@@ -34,15 +34,28 @@ class DynamicIdentification:
     filters: FilterSettings
 
 
+def contact_row(fz: np.ndarray, period: float, filters: FilterSettings = DEFAULT_FILTERS) -> int:
+    """The last row before the filtered axial force first exceeds 1 % of its maximum: the
+    contact instant, where dp = 0."""
+    smooth = filter_signal(np.asarray(fz, dtype=float), period, filters)
+    above = np.nonzero(smooth > 0.01 * smooth.max())[0]
+    if above.size == 0 or smooth.max() <= 0:
+        raise FswgenError("identification: no contact in the log (Fzm never rises)")
+    return max(int(above[0]) - 1, 0)
+
+
 def identify_dynamic(
     log: RobotLog,
     kind: str,
     method: str,
     model: NumericModel,
     filters: FilterSettings = DEFAULT_FILTERS,
-    contact: int = 0,
+    contact: int | None = None,
 ) -> DynamicIdentification:
-    """dp by ``method``, then the filters on Fzm, dp and ḋp (as in §4.5), then the ``kind`` fit."""
+    """dp by ``method`` from the contact row (default :func:`contact_row`), then the filters on
+    Fzm, dp and ḋp (as in §4.5), then the ``kind`` fit."""
+    if contact is None:
+        contact = contact_row(log.fz, log.period, filters)
     depth = plunge_depth(method, log, model, contact)
     fz, dp, rate = (filter_signal(x, log.period, filters) for x in (log.fz, depth.dp, depth.dp_rate))
     if kind == "linear":
@@ -83,13 +96,21 @@ def identify_static_table(path: str | Path) -> dict[str, Identified]:
 
 
 def result_dict(result: Identified) -> dict[str, Any]:
-    """The JSON form of an identified model: parameters, deviations, relative uncertainties (eq. 4.40)."""
-    return {
+    """The JSON form of an identified model: parameters, deviations (eq. 4.39 and widened for
+    correlated residuals), relative uncertainties (eq. 4.40), errors, normality."""
+    tau = result.correlation_time
+    out: dict[str, Any] = {
         "kind": result.kind,
         "parameters": {
-            name: {"value": float(v), "std": float(s), "relative_uncertainty": float(s / abs(v)) if v else None}
+            name: {
+                "value": float(v),
+                "std": float(s),
+                "relative_uncertainty": float(s / abs(v)) if v else None,
+                "std_correlated": float(s * np.sqrt(tau)),
+            }
             for name, v, s in zip(result.names, result.values, result.std, strict=True)
         },
+        "residual_correlation_time": tau,
         "errors": {
             "rms_percent": result.errors.rms_percent,
             "max": result.errors.max,
@@ -105,6 +126,9 @@ def result_dict(result: Identified) -> dict[str, Any]:
             "normal_at_5_percent": result.normality.normal,
         },
     }
+    if result.two_step is not None:
+        out["two_step"] = dict(zip(result.names, map(float, result.two_step), strict=True))
+    return out
 
 
 def dynamic_report(run: DynamicIdentification) -> dict[str, Any]:

@@ -7,8 +7,9 @@ control is designed later (chapter 5), so here the same excitation is produced b
 commands: the commanded tool depth below the contact height is δ(t) = dp(F(t)) + c_z F(t), the
 static plunge depth of the planning model at the force reference F(t) plus the robot's static
 z compliance c_z = Σ a_j² / Kr_j (a = the z row of the Jacobian) times that force, and the pulse
-adds 16.7 mm/s × 72 ms = 1.2 mm. F(t) rises smoothly 0 → 4000 N in 0.5 s, holds to 1.5 s, rises to
-9000 N by 2.5 s and holds. The trajectory starts at the contact point (dp = 0).
+adds 16.7 mm/s × 72 ms = 1.2 mm. The tool first slides 0.3 s on the surface (dp = 0, no force:
+the cell settles, and the plunge-depth methods get a clean contact height), then F(t) rises
+smoothly 0 → 4000 N by 0.8 s, holds to 1.5 s, rises to 9000 N by 2.5 s and holds.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from fswgen.trajectory import Trajectory
 class ExcitationSettings:
     low: float = 4000.0  # N
     high: float = 9000.0  # N
-    rise: tuple[float, float] = (0.0, 0.5)  # s, 0 → low
+    rise: tuple[float, float] = (0.3, 0.8)  # s, 0 → low (before it the tool slides on the surface)
     step: tuple[float, float] = (1.5, 2.5)  # s, low → high
     pulse_start: float = 4.1  # s
     pulse_speed: float = 16.7e-3  # m/s, into the workpiece

@@ -112,6 +112,7 @@ class Identified:
     names: tuple[str, ...]
     values: np.ndarray
     std: np.ndarray
+    measured: np.ndarray
     fitted: np.ndarray
     errors: ForceErrors
     normality: Normality
@@ -121,7 +122,42 @@ class Identified:
 
     @property
     def relative_uncertainty(self) -> np.ndarray:
+        """√Var/|γ̂| of eq. 4.40 (independent errors)."""
         return self.std / np.abs(self.values)
+
+    @property
+    def correlation_time(self) -> float:
+        """τ of the residual (:func:`correlation_time`)."""
+        return correlation_time(self.fz_residual)
+
+    @property
+    def fz_residual(self) -> np.ndarray:
+        return self.measured - self.fitted
+
+    @property
+    def std_correlated(self) -> np.ndarray:
+        """The deviations widened for correlated residuals: std · √τ."""
+        return self.std * np.sqrt(self.correlation_time)
+
+
+def correlation_time(residual: np.ndarray) -> float:
+    """τ = 1 + 2 Σ ρ_k, the integrated autocorrelation of the residual, summed while ρ_k > 0.05.
+
+    Eq. 4.38–4.40 assume independent errors; the residuals of filtered 12 ms data are correlated
+    over several samples (the 8.3 Hz low-pass alone spans ~5), so N samples carry about N/τ
+    independent ones and the deviations are √τ wider than eq. 4.39 says. τ = 1 for white residuals.
+    """
+    e = np.asarray(residual, dtype=float) - np.mean(residual)
+    var = float(e @ e)
+    if var == 0.0:
+        return 1.0
+    tau = 1.0
+    for k in range(1, e.size // 4):
+        rho = float(e[:-k] @ e[k:]) / var
+        if rho <= 0.05:
+            break
+        tau += 2.0 * rho
+    return tau
 
 
 def _contact(dp, dp_rate, fz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -145,6 +181,7 @@ def identify_linear(dp, dp_rate, fz) -> Identified:
         ls.names,
         ls.values,
         ls.std,
+        fz,
         fitted,
         force_errors(fz, fitted),
         normality(ls.residual),
@@ -203,6 +240,7 @@ def identify_nonlinear(dp, dp_rate, fz, beta_max: float = 5000.0) -> Identified:
         ("A", "alpha", "beta"),
         values,
         np.sqrt(np.diag(cov) * sigma2),
+        fz,
         fitted,
         force_errors(fz, fitted),
         normality(residual),
@@ -234,6 +272,7 @@ def identify_static(x, v, rpm, force, names: tuple[str, str] = ("dp", "F")) -> I
         ("K", *labels[1:]),
         np.array([K, *ls.values[1:]]),
         std,
+        force,
         fitted,
         force_errors(force, fitted),
         normality(force - fitted),
