@@ -1105,9 +1105,27 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
 @click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
 @click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+@click.option(
+    "--rate-lowpass",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Low-pass cut-off (Hz) for the plunge rate alone (default: --lowpass, as the thesis).",
+)
 @_filter_options
 def identify(
-    log_path, kind, method, robot_path, contact_row, json_path, plots_dir, model_dir, rpm, median, average, lowpass
+    log_path,
+    kind,
+    method,
+    robot_path,
+    contact_row,
+    json_path,
+    plots_dir,
+    model_dir,
+    rate_lowpass,
+    rpm,
+    median,
+    average,
+    lowpass,
 ) -> None:
     """Identify an FSW force model (§4.6–4.7): a robot log for linear/nonlinear, a test table for static."""
     from fswgen.fsw.analysis import dynamic_report, identify_dynamic, identify_static_table, result_dict
@@ -1134,7 +1152,8 @@ def identify(
         log = read_robot_log(log_path, robot.n)
         model = model_for(robot, model_dir)[0]
         numeric = NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
-        run = identify_dynamic(log, kind, method, numeric, _filters(rpm, median, average, lowpass), contact_row)
+        filters = _filters(rpm, median, average, lowpass)
+        run = identify_dynamic(log, kind, method, numeric, filters, contact_row, rate_lowpass)
         report = dynamic_report(run)
         click.echo(_identified_line(f"{kind} (plunge depth: {method})", run.result))
         from fswgen import plots

@@ -130,18 +130,31 @@ def test_plunge_depth_methods_against_the_truth(logs, simplified):
 
 
 def test_identification_from_the_estimated_plunge_depth(logs, simplified):
-    """End to end from the log (observer method): the fitted force within 3.5 % RMS; the parameters
-    within the bounds measured on these runs (the dp estimate's ~7 µm noise biases the regression,
-    errors in the variables: Ke, fe, α within 5 %; A, β within 12 %; the offset C within 25 %)."""
-    bounds = {"nonlinear": np.array([0.12, 0.05, 0.12]), "linear": np.array([0.05, 0.05, 0.25])}
+    """End to end from the log (observer method). With the thesis' 8.3 Hz on every signal the noise
+    that differentiation brings into ḋp biases the regression (errors in the variables): β 8 % low
+    on the nonlinear run. With ḋp low-passed at 4 Hz (the excitation is slower) every parameter is
+    within 5 % but the offset C (21 %, 250 N: it absorbs a few µm of contact-height error), and
+    every one within 3 widened deviations."""
+    bounds = {"nonlinear": np.array([0.05, 0.05, 0.05]), "linear": np.array([0.05, 0.05, 0.25])}
     for kind in ("nonlinear", "linear"):
         log_path, process = logs[kind]
-        run = identify_dynamic(read_robot_log(log_path, 6), kind, "observer", simplified)
+        log = read_robot_log(log_path, 6)
         true = process.params()
+        thesis = identify_dynamic(log, kind, "observer", simplified)
+        run = identify_dynamic(log, kind, "observer", simplified, rate_lowpass=4.0)
         relative = np.abs(run.result.values - true) / np.abs(true)
-        print(kind, "observer method", dict(zip(run.result.names, relative, strict=True)))
-        assert run.result.errors.rms_percent < 3.5
+        print(
+            kind,
+            "observer method, relative errors at 8.3 Hz",
+            np.abs(thesis.result.values - true) / np.abs(true),
+            "with 4 Hz on the rate",
+            relative,
+            "in widened sigmas",
+            np.abs(run.result.values - true) / run.result.std_correlated,
+        )
+        assert thesis.result.errors.rms_percent < 3.5 and run.result.errors.rms_percent < 3.5
         assert np.all(relative <= bounds[kind]), relative
+        assert np.all(np.abs(run.result.values - true) <= 3 * run.result.std_correlated)
 
 
 def test_filters_remove_the_spindle_frequency_of_the_simulated_force(logs):

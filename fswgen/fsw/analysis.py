@@ -9,6 +9,7 @@ K dp^α v^β Ω^λ (eq. 4.1), Fx and Fy as K Fz^α v^β Ω^λ and Cz as K Fz^α 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -32,6 +33,7 @@ class DynamicIdentification:
     dp_rate: np.ndarray  # filtered
     result: Identified
     filters: FilterSettings
+    rate_lowpass: float
 
 
 def contact_row(fz: np.ndarray, period: float, filters: FilterSettings = DEFAULT_FILTERS) -> int:
@@ -51,20 +53,29 @@ def identify_dynamic(
     model: NumericModel,
     filters: FilterSettings = DEFAULT_FILTERS,
     contact: int | None = None,
+    rate_lowpass: float | None = None,
 ) -> DynamicIdentification:
     """dp by ``method`` from the contact row (default :func:`contact_row`), then the filters on
-    Fzm, dp and ḋp (as in §4.5), then the ``kind`` fit."""
+    Fzm, dp and ḋp (as in §4.5), then the ``kind`` fit.
+
+    ``rate_lowpass`` (Hz) gives ḋp its own low-pass cut-off; by default it shares the others'
+    (8.3 Hz, the thesis'). The derivative of an estimated dp carries noise that grows with
+    frequency, and noise in a regressor biases least squares towards zero: on the simulated §4.5
+    run (observer method) β comes out 8 % low at 8.3 Hz and 4 % low at 4 Hz, while the exact dp
+    gives the same parameters (to 0.05 %) at either cut-off, the excitation being slower than 4 Hz."""
     if contact is None:
         contact = contact_row(log.fz, log.period, filters)
     depth = plunge_depth(method, log, model, contact)
-    fz, dp, rate = (filter_signal(x, log.period, filters) for x in (log.fz, depth.dp, depth.dp_rate))
+    fz, dp = (filter_signal(x, log.period, filters) for x in (log.fz, depth.dp))
+    rate_filters = filters if rate_lowpass is None else dataclasses.replace(filters, lowpass=rate_lowpass)
+    rate = filter_signal(depth.dp_rate, log.period, rate_filters)
     if kind == "linear":
         result = identify_linear(dp, rate, fz)
     elif kind == "nonlinear":
         result = identify_nonlinear(dp, rate, fz)
     else:
         raise FswgenError(f"--model: '{kind}' is not linear, nonlinear or static")
-    return DynamicIdentification(log, depth, fz, dp, rate, result, filters)
+    return DynamicIdentification(log, depth, fz, dp, rate, result, filters, rate_filters.lowpass)
 
 
 STATIC_FORMS = {
@@ -147,6 +158,7 @@ def dynamic_report(run: DynamicIdentification) -> dict[str, Any]:
             "bandstop_width": f.bandstop_width,
             "lowpass": f.lowpass,
             "order": f.order,
+            "rate_lowpass": run.rate_lowpass,
         },
         "model": result_dict(run.result),
     }
