@@ -1157,8 +1157,9 @@ def identify(
         report = dynamic_report(run)
         click.echo(_identified_line(f"{kind} (plunge depth: {method})", run.result))
         from fswgen import plots
+        from fswgen.fsw.identification import contact_mask
 
-        keep = (run.dp > 0) & (run.fz > 0)
+        keep = contact_mask(run.dp, run.fz)
         figures = plots.identification_figures(
             log.t[keep], run.fz[keep], run.result.fitted, f"{kind} model, plunge depth by the {method} method"
         )

@@ -133,9 +133,8 @@ def test_identification_from_the_estimated_plunge_depth(logs, simplified):
     """End to end from the log (observer method). With the thesis' 8.3 Hz on every signal the noise
     that differentiation brings into ḋp biases the regression (errors in the variables): β 8 % low
     on the nonlinear run. With ḋp low-passed at 4 Hz (the excitation is slower) every parameter is
-    within 5 % but the offset C (21 %, 250 N: it absorbs a few µm of contact-height error), and
-    every one within 3 widened deviations."""
-    bounds = {"nonlinear": np.array([0.05, 0.05, 0.05]), "linear": np.array([0.05, 0.05, 0.25])}
+    within 5 % and within 3 widened deviations."""
+    bounds = {"nonlinear": np.array([0.05, 0.05, 0.05]), "linear": np.array([0.05, 0.05, 0.05])}
     for kind in ("nonlinear", "linear"):
         log_path, process = logs[kind]
         log = read_robot_log(log_path, 6)

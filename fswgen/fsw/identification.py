@@ -160,16 +160,29 @@ def correlation_time(residual: np.ndarray) -> float:
     return tau
 
 
+CONTACT_FRACTION = 0.05
+"""Samples enter the fits only in established contact: dp and Fz above this fraction of their
+maxima. At the first touch the tool chatters on the surface (0 ↔ C for the linear model's
+offset) and the filters smear those spikes over the neighbouring samples; on the simulated
+linear run they alone put C 21 % off."""
+
+
+def contact_mask(dp, fz, fraction: float = CONTACT_FRACTION) -> np.ndarray:
+    """The samples of established contact (see :data:`CONTACT_FRACTION`)."""
+    dp, fz = np.asarray(dp, dtype=float), np.asarray(fz, dtype=float)
+    return (dp > max(fraction * dp.max(), 0.0)) & (fz > max(fraction * fz.max(), 0.0))
+
+
 def _contact(dp, dp_rate, fz) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     dp, dp_rate, fz = (np.asarray(a, dtype=float) for a in (dp, dp_rate, fz))
-    keep = (dp > 0) & (fz > 0)
+    keep = contact_mask(dp, fz)
     if keep.sum() < 10:
         raise FswgenError("identification: fewer than 10 samples in contact (dp > 0 and Fz > 0)")
     return dp[keep], dp_rate[keep], fz[keep]
 
 
 def identify_linear(dp, dp_rate, fz) -> Identified:
-    """Fz = Ke dp + fe ḋp + C (eq. 4.30–4.33) on the samples in contact."""
+    """Fz = Ke dp + fe ḋp + C (eq. 4.30–4.33) on the samples in established contact."""
     dp, dp_rate, fz = _contact(dp, dp_rate, fz)
     X = np.column_stack([dp, dp_rate, np.ones_like(dp)])
     ls = least_squares(X, fz, ("Ke", "fe", "C"))
