@@ -910,6 +910,16 @@ def _simplification_from_file(path: Path, model: SymbolicModel):
     help="Workpiece contact with an FSW force model (YAML, see README); adds column dp to the log.",
 )
 @click.option(
+    "--force-control",
+    "force_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Axial-force control in base z with this design (fswgen design-force --json); needs --process.",
+)
+@click.option("--fz", type=float, default=9000.0, show_default=True, help="Desired axial force (N).")
+@click.option("--fz-initial", type=float, default=2000.0, show_default=True, help="Force at the start (N).")
+@click.option("--fz-step", type=float, default=0.2, show_default=True, help="When the desired force steps (s).")
+@click.option(
     "--compensate",
     is_flag=True,
     help="Observer-based deflection compensation (Fig. 3.23): the tool, not the motor side, follows.",
@@ -934,6 +944,10 @@ def simulate(
     model_dir,
     observer,
     process_path,
+    force_path,
+    fz,
+    fz_initial,
+    fz_step,
     compensate,
     plots_dir,
 ) -> None:
@@ -980,7 +994,27 @@ def simulate(
     fe = (lambda t: -on_tool(t)) if on_tool is not None else None
     estimator = EmittedObserver(cell, robot, traj.q[0]) if observer != "none" else None
     plant = Plant(numeric, cell)
-    log = run(plant, CascadeController(numeric), traj, fe, settings, estimator, compensate, process=process)
+    force_loop, initial = None, None
+    if force_path is not None:
+        from fswgen.force.loop import load_controller, loop_from_file
+
+        if process is None:
+            raise FswgenError("--force-control needs --process (the workpiece to press on)")
+        force_loop = loop_from_file(load_controller(force_path), lambda t: fz if t >= fz_step else fz_initial)
+        force_loop.start(fz_initial)
+        initial = fz_initial
+    log = run(
+        plant,
+        CascadeController(numeric),
+        traj,
+        fe,
+        settings,
+        estimator,
+        compensate,
+        process=process,
+        correction=force_loop,
+        initial_force=initial,
+    )
     n = robot.n
     names = (
         ["t"]
@@ -1183,6 +1217,100 @@ def _identified_line(label: str, r) -> str:
         f"{label}: {parts}; RMS error {r.errors.rms_percent:.2f} %, max {r.errors.max:.1f}, mean {r.errors.mean:.2f}; "
         f"residuals {verdict} (Lilliefors p = {r.normality.pvalue:.3f})"
     )
+
+
+def _environment_rates(process, fz: float) -> tuple[float, float]:
+    """(Ke, fe) of a process file, the nonlinear model linearised at the force fz."""
+    from fswgen.fsw.process import NonlinearAxialModel
+
+    model = process.model
+    if isinstance(model, NonlinearAxialModel):
+        dp = model.depth_for(fz)
+        return model.stiffness(dp), model.damping(dp)
+    return model.Ke, model.fe
+
+
+@cli.command(name="design-force")
+@_robot_option
+@click.option("--performance", type=click.Choice(["slow", "medium", "fast"]), default="medium", show_default=True)
+@click.option("--surface", type=click.Choice(["soft", "medium", "stiff"]), default="soft", show_default=True)
+@click.option(
+    "--process",
+    "process_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="The identified process model giving Ke, fe (default: the bundled Al6082 nonlinear model).",
+)
+@click.option(
+    "--fz", type=float, default=9000.0, show_default=True, help="Force at which a nonlinear model is linearised."
+)
+@click.option("--filter-time", type=click.FloatRange(min=0, min_open=True), default=0.01, show_default=True)
+@click.option("--delay", type=click.FloatRange(min=0), default=0.006, show_default=True, help="Digital delay (s).")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+@click.option(
+    "--emit", "emit_dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Write C/numba here."
+)
+@click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+def design_force(
+    robot_path, performance, surface, process_path, fz, filter_time, delay, json_path, plots_dir, emit_dir, model_dir
+) -> None:
+    """Design the axial-force controller by frequency response (§5.3–5.5) and check its margins."""
+    from fswgen.evaluate import NumericModel
+    from fswgen.files import output_dir
+    from fswgen.force.design import DesignSettings, check_margins, controller_json, design, loops
+    from fswgen.force.plant import displacement_steps, fit_displacement, lumped_z
+    from fswgen.fsw.environment import load_process
+    from fswgen.paths import SeamSettings
+    from fswgen.robot import bundled_robot_path as bundled
+    from fswgen.sim.cell import load_cell
+    from fswgen.sim.controller import CascadeController
+    from fswgen.sim.plant import Plant
+
+    robot = _load(robot_path)
+    if robot.drives is None:
+        raise FswgenError(f"{robot.source}: drives: the force-loop design needs the flexible joints")
+    process_file = process_path or bundled("kr500_2mt").parent / "processes" / "al6082_nonlinear.yaml"
+    Ke, fe = _environment_rates(load_process(process_file), fz)
+    model = model_for(robot, model_dir)[0]
+    numeric = NumericModel(model)
+    seam = SeamSettings()
+    from fswgen.paths import linear_seam
+
+    q0 = linear_seam(robot, dataclasses.replace(seam, duration=0.012)).q[0]  # the seam's start pose
+    plant_z = lumped_z(robot, numeric, q0, Ke, fe)
+    cell = load_cell(model, None, output_dir(robot, model_dir), f"{robot.name}_cell")
+    steps = displacement_steps(Plant(numeric, cell), CascadeController(numeric), seam.start, seam.near)
+    displacement = {name: fit_displacement(name, *data) for name, data in steps.items()}
+    settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
+    ctrl = design(plant_z, displacement["z"], settings)
+    margins = check_margins(ctrl, plant_z, displacement["z"])
+    data = controller_json(ctrl, plant_z, displacement, margins, {"robot": robot.source, "process": str(process_file)})
+    z = displacement["z"]
+    click.echo(
+        f"displacement model z: Kdis {z.Kdis:.4f}, TR {z.TR:.4f} s, xi {z.xi:.3f} (fit {z.fit_percent:.1f} %); "
+        f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
+        f"Ke {Ke:.4g} N/m, fe {fe:.4g} N s/m"
+    )
+    click.echo(
+        f"{performance}/{surface}: rise time {ctrl.rise_time:.3f} s, crossover {ctrl.crossover:.2f} rad/s, "
+        f"{ctrl.structure} controller; phase margin {margins[0].phase_margin:.2f} deg (continuous, delay "
+        f"{delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); required {ctrl.phase_margin:g} deg"
+    )
+    if json_path is not None:
+        atomic_write_text(json_path, json.dumps(data, indent=2, sort_keys=True) + "\n")
+    if plots_dir is not None:
+        from fswgen import plots
+        from fswgen.files import atomic_write_bytes
+
+        loop = loops(ctrl, plant_z, z)[0]
+        for name, png in plots.force_design_figures(ctrl.continuous, loop, delay).items():
+            atomic_write_bytes(plots_dir / name, png)
+    if emit_dir is not None:
+        from fswgen.emit.force_code import force_files
+
+        for name, text in force_files(robot.name, data).items():
+            atomic_write_text(Path(emit_dir) / name, text)
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -157,3 +157,36 @@ def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarr
     fig.tight_layout()
     out["histogram.png"] = _png(fig)
     return out
+
+
+def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
+    """Bode diagrams of the force controller and of the open loop (Fig. 5.14–5.15) and the open
+    loop's Nichols plot (Fig. 5.13), the delay included in the loop's phase."""
+    w = np.logspace(-2, 3, 600)
+    out = {}
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.4), sharex=True)
+    for system, label, extra in ((controller, "controller G_FC", 0.0), (loop, "open loop", delay)):
+        h = np.array([complex(system(1j * x)) for x in w])
+        axes[0].semilogx(w, 20 * np.log10(np.abs(h)), label=label)
+        axes[1].semilogx(w, np.degrees(np.unwrap(np.angle(h)) - w * extra), label=label)
+    axes[0].set_ylabel("magnitude [dB]")
+    axes[1].set_ylabel("phase [deg]")
+    axes[1].set_xlabel("frequency [rad/s]")
+    for ax in axes:
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    out["bode.png"] = _png(fig)
+    h = np.array([complex(loop(1j * x)) for x in w])
+    phase = np.degrees(np.unwrap(np.angle(h)) - w * delay)
+    fig, ax = plt.subplots(figsize=(6.0, 4.6))
+    ax.plot(phase, 20 * np.log10(np.abs(h)), color="#4477aa")
+    ax.axhline(0.0, color="#999999", linewidth=0.8)
+    ax.axvline(-180.0, color="#999999", linewidth=0.8)
+    ax.set_xlabel("open-loop phase [deg]")
+    ax.set_ylabel("open-loop gain [dB]")
+    ax.set_title("Nichols chart of the force loop", fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    out["nichols.png"] = _png(fig)
+    return out

@@ -19,7 +19,7 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.fsw.environment import ProcessEnvironment
-from fswgen.kinematics import frame_transform
+from fswgen.kinematics import frame_transform, jacobian
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult, tool_jacobian
 from fswgen.sim.cell import ContactData, no_contact
 from fswgen.sim.controller import DEFAULT_POLES, CascadeController
@@ -90,6 +90,13 @@ def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray |
     return q
 
 
+def _depth_at(process: ProcessEnvironment, force: float) -> float:
+    """Static plunge depth of the process model under the force."""
+    from fswgen.fsw.excitation import planned_depth
+
+    return float(planned_depth(process.model, force))
+
+
 def simulate(
     plant: Plant,
     controller: CascadeController,
@@ -100,6 +107,8 @@ def simulate(
     compensate: bool = False,
     initial_state: np.ndarray | None = None,
     process: ProcessEnvironment | None = None,
+    correction: Callable[[float, np.ndarray, float], np.ndarray] | None = None,
+    initial_force: float | None = None,
 ) -> SimLog:
     """Run the cell along ``traj`` (12 ms points); ``wrench(t)`` the tool's wrench on its environment.
 
@@ -111,6 +120,12 @@ def simulate(
     ``initial_state`` (q, q̇, θl, θ̇l) is given. ``process`` puts the tool in contact with a
     workpiece (:mod:`fswgen.fsw.environment`); its reaction adds to ``wrench`` inside every RK4
     stage, and the step shrinks to what the contact's stiffness and damping need.
+    ``correction(t, θl, Fzm)``, called every 12 ms with the new measurements, returns a correction
+    of the tool position (base frame, m) that holds over the next cycle, as an external computer
+    sends it to the cabinet (KUKA RSI); it enters the position loop as the joint offset
+    J(q_d)⁻¹ [Δp; 0] (first order: corrections are millimetres). ``initial_force`` (with a
+    process) starts the cell in static equilibrium pressing with that axial force: the surface is
+    placed where the process model gives it at the deflected tool position.
     """
     if compensate and observer is None:
         raise FswgenError("deflection compensation needs an observer")
@@ -135,8 +150,16 @@ def simulate(
         q0 = static_link_position(plant, theta0, fe_all[0] if wrench is not None else None)
         x = np.concatenate([q0, traj.qd[0], theta0, traj.qd[0]])
     contact = no_contact(plant.model.robot)
+    if initial_force is not None:
+        if process is None or initial_state is not None:
+            raise FswgenError("an initial force needs a process and no initial state")
+        R = frame_transform(plant.model.robot, theta0)[:3, :3]
+        pressing = np.concatenate([-initial_force * R[2], np.zeros(3)]) + (fe_all[0] if wrench is not None else 0.0)
+        x[:n] = static_link_position(plant, theta0, pressing)
     if process is not None:
         z0 = process.z0 if process.z0 is not None else float(frame_transform(plant.model.robot, x[:n])[2, 3])
+        if initial_force is not None:
+            z0 = float(frame_transform(plant.model.robot, x[:n])[2, 3]) + _depth_at(process, initial_force)
         contact = ContactData(
             process.kind(),
             process.params(),
@@ -175,6 +198,11 @@ def simulate(
             z3.append(observer.z3.copy())
             if compensate:
                 offset = theta_l - observer.z1
+        if correction is not None and cycle < cycles:
+            shift = np.asarray(correction(t, theta_l, fz), dtype=float)
+            q_next = desired[min(k, times.size - 1), :n]
+            joint = np.linalg.solve(jacobian(plant.model.robot, q_next), np.concatenate([shift, np.zeros(3)]))
+            offset = (theta_l - observer.z1 if compensate else 0.0) + joint
         if cycle == cycles:
             break
         span = slice(k, k + per_log)

@@ -1,0 +1,1 @@
+"""Axial-force control of the robotic FSW cell (thesis chapter 5)."""

@@ -1,0 +1,269 @@
+"""Design of the axial-force controller by frequency response (thesis §5.5, eq. 5.27–5.57, Table 5.4).
+
+The loop: force error → G_FC(s) → Zd → G_R(s) → Zc → G_Pc(s) → Fz → G_filter(s) back, plus the
+delay τd of the digital implementation (e^{−s τd}; half a 12 ms cycle for the zero-order hold by
+default). The procedure, as the thesis follows it:
+
+1. an integral action, G_FC(s) = K_FC G*(s)/s, K_FC = ωg / (K_P Kdis) (the integrator alone would
+   cross over at ωg on the static plant gain);
+2. the crossover ωg from the required rise time: tr = 7 TR (slow), 5 TR (medium), 3 TR (fast)
+   (Table 5.4) and ωg = 2.2 / tr (the 10–90 % rise time of the first-order closed loop that a
+   55–65° margin approaches); the phase margin from the surface: 55° soft, 60° medium stiff, 65°
+   stiff. A force loop at least as fast as the position loop (ωg ≥ 1/TR) is refused, as is a
+   crossover beyond a quarter of the Nyquist frequency of the 12 ms cycle;
+3. the gain and phase shifts G* must give at ωg (eq. 5.34–5.36): Δgn = 1 / |L0(jωg)|,
+   Δφ = −180° + mφ − ∠L0(jωg), with L0 the loop with G* = 1;
+4. G*: a phase-lag stage (Δg < 0, Δφ < 0) or a phase-lead stage (Δg > 0, Δφ > 0),
+   (1 + s T1)/(1 + s T2), T2 = x/ωg, T1 = a T2 with x = (Δgn cos Δφ − 1)/(Δgn sin Δφ) and
+   a = (Δgn sin Δφ + x Δgn cos Δφ)/x (eq. 5.43–5.48, Appendix C, solved in complex form), or, when
+   the signs differ, a lag stage for (Δg − Og, −Oφ) followed by a lead stage for (Og, Δφ + Oφ)
+   (eq. 5.49–5.54), the offsets making both single stages feasible: by default Oφ = 5° beyond
+   what cancels a negative Δφ and Og 1 dB above the least gain a lead of Δφ + Oφ needs
+   (1/cos(Δφ + Oφ)); a lead that needs 89° or more is refused;
+5. discretisation for the 12 ms cycle (Tustin, prewarped at ωg) and the check of the margins on
+   the continuous loop (with the delay) and on the discrete loop (the plant by zero-order hold)
+   with python-control.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import numpy as np
+
+from fswgen.errors import FswgenError
+from fswgen.force.plant import DisplacementModel, LumpedZ
+
+RISE_FACTORS = {"slow": 7.0, "medium": 5.0, "fast": 3.0}
+PHASE_MARGINS = {"soft": 55.0, "medium": 60.0, "stiff": 65.0}
+CYCLE = 0.012
+
+
+@dataclass(frozen=True)
+class DesignSettings:
+    performance: str = "medium"
+    surface: str = "soft"
+    filter_time: float = 0.01  # s, TF of the force filter 1/(1 + TF s) (16 Hz)
+    delay: float = CYCLE / 2  # s, the digital implementation (zero-order hold)
+    gain_offset: float | None = None  # dB, Og of the lead-lag design (default: automatic)
+    phase_offset: float | None = None  # deg, Oφ
+    period: float = CYCLE
+
+
+@dataclass(frozen=True)
+class ForceController:
+    settings: DesignSettings
+    rise_time: float
+    crossover: float  # rad/s
+    phase_margin: float  # deg, required
+    structure: str  # "lag", "lead", "lead-lag", "integral"
+    gain: float  # K_FC
+    stages: tuple[tuple[float, float], ...]  # (T1, T2) per stage
+    shifts: tuple[float, float]  # (Δg dB, Δφ deg)
+    continuous: control.TransferFunction
+    discrete: control.TransferFunction
+    filter: control.TransferFunction
+    filter_discrete: control.TransferFunction
+
+
+def _stage(gain: float, phase_deg: float) -> tuple[float, float]:
+    """(x, a) of (1 + j a x)/(1 + j x) = gain e^{j phase} (eq. 5.43–5.46)."""
+    phi = math.radians(phase_deg)
+    if abs(phase_deg) >= 89.0:
+        raise FswgenError(f"force controller: one stage cannot shift the phase by {phase_deg:.1f}° (limit ±89°)")
+    if abs(math.sin(phi)) < 1e-9:
+        raise FswgenError("force controller: no phase shift needed: use the integral action alone")
+    x = (gain * math.cos(phi) - 1.0) / (gain * math.sin(phi))
+    a = (gain * math.sin(phi) + x * gain * math.cos(phi)) / x if x != 0 else -1.0
+    if x <= 0 or a <= 0:
+        raise FswgenError(
+            f"force controller: a single stage cannot give {20 * math.log10(gain):+.1f} dB with {phase_deg:+.1f}° "
+            "(x or a not positive in eq. 5.45-5.46)"
+        )
+    return x, a
+
+
+def open_loop_parts(plant: LumpedZ, robot: DisplacementModel, settings: DesignSettings) -> control.TransferFunction:
+    """G_R G_Pc G_filter (without the controller and the delay)."""
+    return robot.transfer_function() * plant.gpc() * control.tf([1.0], [settings.filter_time, 1.0])
+
+
+def _response(system: control.TransferFunction, omega: float) -> complex:
+    return complex(system(1j * omega))
+
+
+def design(plant: LumpedZ, robot: DisplacementModel, settings: DesignSettings = DesignSettings()) -> ForceController:
+    """The §5.5 procedure; refuses requests the plant cannot meet."""
+    if settings.performance not in RISE_FACTORS:
+        raise FswgenError(f"--performance: '{settings.performance}' is not slow, medium or fast")
+    if settings.surface not in PHASE_MARGINS:
+        raise FswgenError(f"--surface: '{settings.surface}' is not soft, medium or stiff")
+    rise = RISE_FACTORS[settings.performance] * robot.TR
+    wg = 2.2 / rise
+    pm = PHASE_MARGINS[settings.surface]
+    if wg >= 1.0 / robot.TR:
+        raise FswgenError(
+            f"force controller: crossover {wg:.1f} rad/s is not below the position loop's 1/TR = "
+            f"{1 / robot.TR:.1f} rad/s (a force loop faster than the position loop is unstable)"
+        )
+    nyquist = math.pi / settings.period
+    if wg > nyquist / 4:
+        raise FswgenError(
+            f"force controller: crossover {wg:.1f} rad/s is above a quarter of the {settings.period * 1000:.0f} ms "
+            f"cycle's Nyquist frequency ({nyquist:.0f} rad/s)"
+        )
+    parts = open_loop_parts(plant, robot, settings)
+    static = plant.standard_form()["KP"] * robot.Kdis
+    gain = wg / static
+    L0 = gain / (1j * wg) * _response(parts, wg) * np.exp(-1j * wg * settings.delay)
+    dgn = 1.0 / abs(L0)
+    dphi = (-180.0 + pm) - math.degrees(np.angle(L0))
+    dphi = (dphi + 180.0) % 360.0 - 180.0
+    dg = 20 * math.log10(dgn)
+    s = control.tf("s")
+    if abs(dphi) < 0.5:
+        structure, stages = "integral", ()
+        gain *= dgn
+    elif (dg <= 0 and dphi < 0) or (dg >= 0 and dphi > 0 and dgn * math.cos(math.radians(dphi)) > 1.0):
+        structure = "lag" if dphi < 0 else "lead"
+        x, a = _stage(dgn, dphi)
+        stages = ((a * x / wg, x / wg),)
+    else:
+        ophi = settings.phase_offset if settings.phase_offset is not None else max(-dphi, 0.0) + 5.0
+        # the smallest lead gain that can give its phase (|G| > 1/cos φ), 1 dB above, and above Δg
+        lead_floor = -20 * math.log10(math.cos(math.radians(min(dphi + ophi, 89.0))))
+        og = settings.gain_offset if settings.gain_offset is not None else max(dg, lead_floor) + 1.0
+        if not (dg - og < 0 and ophi > 0 and og > 0 and dphi + ophi > 0):
+            raise FswgenError(
+                f"force controller: offsets Og = {og} dB, Ophi = {ophi} deg do not make the lag stage (< 0, < 0) "
+                f"and the lead stage (> 0, > 0) feasible for shifts {dg:+.1f} dB, {dphi:+.1f} deg (eq. 5.50-5.54)"
+            )
+        x1, a1 = _stage(10 ** ((dg - og) / 20), -ophi)
+        x2, a2 = _stage(10 ** (og / 20), dphi + ophi)
+        structure = "lead-lag"
+        stages = ((a1 * x1 / wg, x1 / wg), (a2 * x2 / wg, x2 / wg))
+    controller = gain / s
+    for T1, T2 in stages:
+        controller = controller * (1 + T1 * s) / (1 + T2 * s)
+    controller = control.minreal(controller, verbose=False)
+    filt = control.tf([1.0], [settings.filter_time, 1.0])
+    discrete = control.sample_system(controller, settings.period, method="tustin", prewarp_frequency=wg)
+    filt_d = control.sample_system(filt, settings.period, method="tustin")
+    return ForceController(
+        settings, rise, wg, pm, structure, gain, tuple(stages), (dg, dphi), controller, discrete, filt, filt_d
+    )
+
+
+@dataclass(frozen=True)
+class Margins:
+    crossover: float  # rad/s
+    phase_margin: float  # deg
+    gain_margin_db: float | None
+
+
+def continuous_margins(loop: control.TransferFunction, delay: float) -> Margins:
+    """Gain crossover and phase margin of loop(s) e^{−s delay}, on a dense logarithmic grid refined
+    by bisection (python-control's margin() has no delay)."""
+    w = np.logspace(-3, 4, 20000)
+    mag = np.abs(loop(1j * w))
+    crossing = np.nonzero((mag[:-1] >= 1) & (mag[1:] < 1))[0]
+    if crossing.size == 0:
+        raise FswgenError("force controller: the open loop has no gain crossover")
+    lo, hi = w[crossing[0]], w[crossing[0] + 1]
+    for _ in range(60):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if abs(loop(1j * mid)) >= 1 else (lo, mid)
+    wc = math.sqrt(lo * hi)
+    phase = math.degrees(np.angle(complex(loop(1j * wc))) - wc * delay)
+    pm = (phase + 180.0) % 360.0
+    return Margins(wc, pm, None)
+
+
+def loops(controller: ForceController, plant: LumpedZ, robot: DisplacementModel):
+    """(continuous open loop without the delay, discrete open loop with the held plant)."""
+    parts = open_loop_parts(plant, robot, controller.settings)
+    continuous = controller.continuous * parts
+    held = control.sample_system(robot.transfer_function() * plant.gpc(), controller.settings.period, method="zoh")
+    discrete = controller.discrete * held * controller.filter_discrete
+    return continuous, discrete
+
+
+def check_margins(controller: ForceController, plant: LumpedZ, robot: DisplacementModel) -> tuple[Margins, Margins]:
+    """Phase margins at the crossover of the continuous loop (with the delay) and the discrete loop."""
+    continuous, discrete = loops(controller, plant, robot)
+    c = continuous_margins(continuous, controller.settings.delay)
+    gm, pm, _, wc = control.margin(discrete)
+    return c, Margins(float(wc), float(pm), float(20 * np.log10(gm)) if np.isfinite(gm) else None)
+
+
+def difference_equation(tf: control.TransferFunction) -> tuple[list[float], list[float]]:
+    """(b, a) of y[k] = Σ b_i u[k−i] − Σ_{i≥1} a_i y[k−i], a_0 = 1, from a discrete transfer function."""
+    num, den = (np.atleast_1d(np.squeeze(v)) for v in control.tfdata(tf))
+    num = np.concatenate([np.zeros(len(den) - len(num)), num])
+    return [float(v / den[0]) for v in num], [float(v / den[0]) for v in den]
+
+
+def controller_json(
+    controller: ForceController,
+    plant: LumpedZ,
+    robots: dict[str, DisplacementModel],
+    margins: tuple[Margins, Margins],
+    source: dict[str, Any],
+) -> dict[str, Any]:
+    """The ``fswgen-force-controller/1`` document (``fswgen design-force --json``)."""
+    s = controller.settings
+    num, den = (np.atleast_1d(np.squeeze(v)).tolist() for v in control.tfdata(controller.continuous))
+    b, a = difference_equation(controller.discrete)
+    bf, af = difference_equation(controller.filter_discrete)
+    cont, disc = margins
+    return {
+        "format": "fswgen-force-controller/1",
+        "source": source,
+        "settings": {
+            "performance": s.performance,
+            "surface": s.surface,
+            "filter_time": s.filter_time,
+            "delay": s.delay,
+            "period": s.period,
+        },
+        "plant": {
+            "lumped_z": {"KRz": plant.KRz, "fRz": plant.fRz, "MRz": plant.MRz, "Ke": plant.Ke, "fe": plant.fe},
+            "standard_form": {k: float(v) for k, v in plant.standard_form().items()},
+            "displacement": {
+                d: {
+                    "Kdis": m.Kdis,
+                    "TR": m.TR,
+                    "xi_R": m.xi,
+                    "fit_percent": m.fit_percent,
+                    "rms": m.rms,
+                    "third_order": {"num": m.third_order[0], "den": m.third_order[1]},
+                    "third_order_fit_percent": m.third_fit_percent,
+                    "third_order_rms": m.third_rms,
+                }
+                for d, m in robots.items()
+            },
+        },
+        "design": {
+            "rise_time": controller.rise_time,
+            "crossover": controller.crossover,
+            "phase_margin": controller.phase_margin,
+            "gain_shift_db": controller.shifts[0],
+            "phase_shift_deg": controller.shifts[1],
+            "structure": controller.structure,
+            "K_FC": controller.gain,
+            "stages": [{"T1": t1, "T2": t2} for t1, t2 in controller.stages],
+        },
+        "continuous": {"num": [float(v) for v in num], "den": [float(v) for v in den]},
+        "discrete": {"controller": {"b": b, "a": a}, "filter": {"b": bf, "a": af}},
+        "margins": {
+            "continuous": {"crossover": cont.crossover, "phase_margin": cont.phase_margin},
+            "discrete": {
+                "crossover": disc.crossover,
+                "phase_margin": disc.phase_margin,
+                "gain_margin_db": disc.gain_margin_db,
+            },
+        },
+    }

@@ -1,0 +1,174 @@
+"""The axial-force controller: plant models, the §5.5 design, its emitted code, the closed loop."""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import subprocess
+from pathlib import Path
+
+import control
+import numpy as np
+import pytest
+from conftest import import_file
+
+from fswgen.cli import main
+from fswgen.errors import FswgenError
+from fswgen.evaluate import NumericModel
+from fswgen.force.design import DesignSettings, check_margins, design, difference_equation
+from fswgen.force.loop import DifferenceEquation
+from fswgen.force.plant import DisplacementModel, fit_displacement, lumped_z
+from fswgen.paths import linear_seam
+
+PROCESS = Path(__file__).resolve().parents[1] / "robots" / "processes" / "al6082_nonlinear.yaml"
+
+
+@pytest.fixture(scope="module")
+def plant(models):
+    model = models["kr500_2mt"]
+    q0 = linear_seam(model.robot).q[0]
+    dp = 2.3e-3  # the bundled nonlinear model linearised near 9 kN
+    return lumped_z(model.robot, NumericModel(model), q0, 0.87 * 9000 / dp, 9000 * 423.1)
+
+
+ROBOT_Z = DisplacementModel("z", 0.998, 0.0234, 1.18, 96.0, 0.0, ([1.0], [1.0]), 96.0, 0.0)
+
+
+def test_lumped_model_transfer_functions(plant):
+    """GPc and GP0 (eq. 5.6–5.7) against the lumped mass equations solved directly (eq. 5.1–5.2)."""
+    for w in (0.5, 5.0, 50.0, 500.0):
+        s = 1j * w
+        # M s² Z + (fR + fe) s Z + (KR + Ke) Z = (KR + fR s) Zc + (Ke + fe s) Z0; F = (Ke + fe s)(Z0 − Z)·(−1)
+        z_per_zc = (plant.KRz + plant.fRz * s) / (plant.MRz * s * s + (plant.fRz + plant.fe) * s + plant.KRz + plant.Ke)
+        force_per_zc = (plant.Ke + plant.fe * s) * z_per_zc  # the force as the tool goes into the work
+        assert complex(plant.gpc()(s)) == pytest.approx(force_per_zc, rel=1e-12)
+        z_per_z0 = (plant.Ke + plant.fe * s) / (plant.MRz * s * s + (plant.fRz + plant.fe) * s + plant.KRz + plant.Ke)
+        assert complex(plant.gp0()(s)) == pytest.approx((plant.Ke + plant.fe * s) * (1 - z_per_z0), rel=1e-12)
+    sf = plant.standard_form()
+    assert sf["KP"] == pytest.approx(plant.Ke * plant.KRz / (plant.Ke + plant.KRz))
+    assert complex(plant.gpc()(0)) == pytest.approx(sf["KP"])
+
+
+def test_displacement_model_fit_recovers_a_known_system():
+    t = np.arange(0, 1, 0.012)
+    u = 2e-3 * (t >= 0.1)
+    from scipy import signal
+
+    y = signal.lsim(([0.99], [0.095**2, 2 * 0.68 * 0.095, 1.0]), u, t)[1]  # the thesis' z model (Table 5.2)
+    m = fit_displacement("z", t, u, y)
+    assert (m.Kdis, m.TR, m.xi) == pytest.approx((0.99, 0.095, 0.68), rel=1e-4)
+    assert m.fit_percent > 99.9 and m.third_fit_percent > 99.9
+
+
+@pytest.mark.parametrize("performance", ["slow", "medium", "fast"])
+@pytest.mark.parametrize("surface", ["soft", "medium", "stiff"])
+def test_designed_loops_meet_their_phase_margin(plant, performance, surface):
+    """Within 1° at the designed crossover, on the continuous loop (with the delay) and the 12 ms one."""
+    c = design(plant, ROBOT_Z, DesignSettings(performance=performance, surface=surface))
+    continuous, discrete = check_margins(c, plant, ROBOT_Z)
+    assert continuous.crossover == pytest.approx(c.crossover, rel=1e-6)
+    assert abs(continuous.phase_margin - c.phase_margin) < 1.0
+    assert abs(discrete.phase_margin - c.phase_margin) < 1.0
+    assert discrete.crossover == pytest.approx(c.crossover, rel=0.02)
+    assert c.rise_time == pytest.approx({"slow": 7, "medium": 5, "fast": 3}[performance] * ROBOT_Z.TR)
+
+
+def test_designs_stay_stable_with_the_stiffnesses_halved_and_doubled(plant):
+    for performance in ("slow", "medium", "fast"):
+        c = design(plant, ROBOT_Z, DesignSettings(performance=performance))
+        for env in (0.5, 2.0):
+            for rob in (0.5, 2.0):
+                scaled = plant.scaled(environment=env, robot=rob)
+                discrete = check_margins(c, scaled, ROBOT_Z)[1]
+                closed = control.feedback(
+                    c.discrete * control.sample_system(ROBOT_Z.transfer_function() * scaled.gpc(), 0.012, "zoh"),
+                    c.filter_discrete,
+                )
+                assert np.all(np.abs(control.poles(closed)) < 1.0), (performance, env, rob)
+                # the margin shrinks most with a stiffer robot (GPc ≈ KRz at crossover): 15.7° for fast
+                assert not np.isfinite(discrete.phase_margin) or discrete.phase_margin > 10.0
+
+
+def test_requests_the_plant_cannot_meet_are_refused(plant):
+    slow_robot = DisplacementModel("z", 1.0, 0.5, 0.7, 90.0, 0.0, ([1.0], [1.0]), 90.0, 0.0)
+    with pytest.raises(FswgenError, match=r"position loop|Nyquist"):
+        design(plant, DisplacementModel("z", 1.0, 0.002, 0.7, 90, 0, ([1.0], [1.0]), 90, 0), DesignSettings("fast"))
+    with pytest.raises(FswgenError, match="not slow, medium or fast"):
+        design(plant, slow_robot, DesignSettings(performance="rapid"))
+
+
+def test_difference_equation_equals_python_control(plant):
+    c = design(plant, ROBOT_Z, DesignSettings(performance="medium"))
+    b, a = difference_equation(c.discrete)
+    rng = np.random.default_rng(0)
+    u = rng.normal(size=200)
+    eq = DifferenceEquation(b, a)
+    ours = np.array([eq.step(x) for x in u])
+    ref = control.forced_response(c.discrete, T=np.arange(200) * 0.012, U=u).outputs
+    np.testing.assert_allclose(ours, ref, rtol=1e-9, atol=1e-12 * np.abs(ref).max())
+
+
+def test_design_command_and_emitted_controller(tmp_path, cell_dir, kr500_cell):
+    """`fswgen design-force` end to end; the emitted C and numba steps equal the difference equations."""
+    out = tmp_path / "fast.json"
+    with pytest.raises(SystemExit) as exc:
+        args = f"design-force --performance fast --surface soft --json {out} --emit {tmp_path} --plots {tmp_path}"
+        main([*args.split(), "--model-dir", str(cell_dir)])
+    assert exc.value.code == 0
+    data = json.loads(out.read_text())
+    assert abs(data["margins"]["discrete"]["phase_margin"] - 55.0) < 1.0
+    assert data["plant"]["displacement"]["z"]["fit_percent"] > 90.0
+    assert set(data["plant"]["displacement"]) == {"x", "y", "z"}
+    assert all((tmp_path / f).read_bytes().startswith(b"\x89PNG") for f in ("bode.png", "nichols.png"))
+    lib = tmp_path / "libforce.so"
+    flags = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-fPIC", "-shared"]
+    subprocess.run(["gcc", *flags, "-o", str(lib), str(tmp_path / "kr500_2mt_force.c")], check=True)
+    c_lib = ctypes.CDLL(str(lib))
+    c_lib.kr500_2mt_force_step.restype = ctypes.c_double
+    state = (ctypes.c_double * 16)()
+    c_lib.kr500_2mt_force_init(state, ctypes.c_double(2000.0))
+    module = import_file(tmp_path / "kr500_2mt_force.py", "kr500_2mt_force")
+    nb_state = module.force_init(2000.0)
+    d = data["discrete"]
+    controller = DifferenceEquation(d["controller"]["b"], d["controller"]["a"])
+    filt = DifferenceEquation(d["filter"]["b"], d["filter"]["a"])
+    filt.reset(2000.0, 2000.0)
+    rng = np.random.default_rng(1)
+    for fz in 2000 + 3000 * rng.random(60):
+        expected = controller.step(9000.0 - filt.step(fz))
+        assert c_lib.kr500_2mt_force_step(state, ctypes.c_double(9000.0), ctypes.c_double(fz)) == pytest.approx(
+            expected, rel=1e-12, abs=1e-15
+        )
+        assert module.force_step(nb_state, 9000.0, fz) == pytest.approx(expected, rel=1e-12, abs=1e-15)
+
+
+def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant):
+    """Closed loop on the nonlinear process (eq. 4.52), 2000 → 9000 N: slow and medium within 25 % of
+    their design rise time, slow slower than medium; the force settles on 9 kN."""
+    seam = tmp_path / "seam.csv"
+    with pytest.raises(SystemExit):
+        main(["trajectory", "linear", "--duration", "1.5", "--out", str(seam)])
+    rises = {}
+    for performance in ("slow", "medium"):
+        spec = tmp_path / f"{performance}.json"
+        c = design(plant, ROBOT_Z, DesignSettings(performance=performance))
+        from fswgen.force.design import controller_json
+
+        margins = check_margins(c, plant, ROBOT_Z)
+        spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, margins, {})))
+        log = tmp_path / f"{performance}.csv"
+        with pytest.raises(SystemExit) as exc:
+            args = (
+                f"simulate --trajectory {seam} --process {PROCESS} --force-control {spec} --observer none --out {log}"
+            )
+            main([*args.split(), "--model-dir", str(cell_dir)])
+        assert exc.value.code == 0
+        table = np.genfromtxt(log, delimiter=",", names=True)
+        t, fz = table["t"], table["Fz"]
+        after = t >= 0.2
+        t10 = t[after][np.argmax(fz[after] >= 2700.0)]
+        t90 = t[after][np.argmax(fz[after] >= 8300.0)]
+        rises[performance] = t90 - t10
+        assert rises[performance] == pytest.approx(c.rise_time, rel=0.25), (performance, rises, c.rise_time)
+        assert np.mean(fz[t >= 1.2]) == pytest.approx(9000.0, rel=0.01)
+    assert rises["slow"] > rises["medium"]
