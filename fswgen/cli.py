@@ -1313,6 +1313,44 @@ def design_force(
             atomic_write_text(Path(emit_dir) / name, text)
 
 
+@cli.command()
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--column", default="Fzm", show_default=True, help="The column to analyse.")
+@click.option("--from", "t_from", type=float, default=0.0, show_default=True, help="Skip the rows before (s).")
+@click.option("--peaks", type=click.IntRange(min=1), default=5, show_default=True)
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
+    """Amplitude spectrum of a log column and its peaks (Fig. 5.28)."""
+    from fswgen.fsw.robot_log import read_table
+    from fswgen.fsw.spectrum import amplitude_spectrum
+
+    header, table = read_table(log_path)
+    for name in ("t", column):
+        if name not in header:
+            raise FswgenError(f"{log_path}: line 1: missing column {name}")
+    t, x = table[:, header.index("t")], table[:, header.index(column)]
+    keep = t >= t_from
+    steps = np.diff(t[keep])
+    if steps.size < 2 or np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
+        raise FswgenError(f"{log_path}: column t: the log must be uniformly sampled")
+    result = amplitude_spectrum(x[keep], float(steps.mean()), peaks)
+    for f, a in result.peaks:
+        click.echo(f"peak {f:9.3f} Hz  amplitude {a:.6g}")
+    if plots_dir is not None:
+        import matplotlib.pyplot as plt
+
+        from fswgen.files import atomic_write_bytes
+        from fswgen.plots import _png
+
+        fig, ax = plt.subplots(figsize=(7.0, 3.4))
+        ax.plot(result.frequency, result.amplitude, color="#4477aa", linewidth=1.0)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"amplitude of {column}")
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        atomic_write_bytes(Path(plots_dir) / "spectrum.png", _png(fig))
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: click's usage errors and fswgen errors become one line and exit code 2."""
     try:

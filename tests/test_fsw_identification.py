@@ -161,3 +161,20 @@ def test_the_median_stage_removes_spikes():
         filter_signal(spiky, PERIOD, FilterSettings(median=1)) - filter_signal(clean, PERIOD, FilterSettings(median=1))
     ).max()
     assert gap < 0.05 * 2000 and gap < 0.5 * without_median, (gap, without_median)
+
+
+def test_spectrum_command_finds_a_known_sinusoid(tmp_path, capsys):
+    from fswgen.cli import main
+
+    t = np.arange(0, 10, PERIOD)
+    fz = 9000 + 1300 * np.sin(2 * np.pi * spindle_frequency(1100) * t) + 200 * np.sin(2 * np.pi * 3.0 * t)
+    path = tmp_path / "log.csv"
+    path.write_text("t,Fz\n" + "\n".join(f"{a!r},{b!r}" for a, b in zip(t.tolist(), fz.tolist(), strict=True)) + "\n")
+    with pytest.raises(SystemExit) as exc:
+        main(["spectrum", str(path), "--column", "Fz", "--peaks", "2", "--plots", str(tmp_path)])
+    assert exc.value.code == 0
+    lines = capsys.readouterr().out.splitlines()
+    first, second = (line.split() for line in lines)
+    assert float(first[1]) == pytest.approx(1100 / 60, abs=0.02) and float(first[4]) == pytest.approx(1300, rel=0.02)
+    assert float(second[1]) == pytest.approx(3.0, abs=0.02) and float(second[4]) == pytest.approx(200, rel=0.02)
+    assert (tmp_path / "spectrum.png").read_bytes().startswith(b"\x89PNG")
