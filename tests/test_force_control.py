@@ -172,3 +172,31 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant)
         assert rises[performance] == pytest.approx(c.rise_time, rel=0.25), (performance, rises, c.rise_time)
         assert np.mean(fz[t >= 1.2]) == pytest.approx(9000.0, rel=0.01)
     assert rises["slow"] > rises["medium"]
+
+
+def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simplified_cell, plant):
+    """Hybrid control (force in z, position in x, y) with the observer-based compensation on x, y:
+    the tool-path error in x, y shrinks ≥ 10× while the force stays as well controlled."""
+    from fswgen.force.design import controller_json
+
+    seam = tmp_path / "seam.csv"
+    with pytest.raises(SystemExit):
+        main(["trajectory", "linear", "--duration", "2.0", "--out", str(seam)])
+    c = design(plant, ROBOT_Z, DesignSettings(performance="medium"))
+    spec = tmp_path / "medium.json"
+    spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, check_margins(c, plant, ROBOT_Z), {})))
+    runs = {}
+    for flag in ([], ["--compensate"]):
+        log = tmp_path / f"log{len(flag)}.csv"
+        with pytest.raises(SystemExit) as exc:
+            args = f"simulate --trajectory {seam} --process {PROCESS} --force-control {spec} --noise --out {log}"
+            main([*args.split(), *flag, "--model-dir", str(cell_dir)])
+        assert exc.value.code == 0
+        table = np.genfromtxt(log, delimiter=",", names=True)
+        keep = table["t"] >= 1.0
+        xy = np.hypot(table["Px"] - table["Pxd"], table["Py"] - table["Pyd"])[keep]
+        runs[len(flag)] = (np.sqrt(np.mean(xy**2)), np.mean(table["Fz"][keep]), np.std(table["Fz"][keep]))
+    (plain, _, s0), (compensated, f1, s1) = runs[0], runs[1]
+    print(f"x-y tool path RMS {1000 * plain:.3f} mm without, {1000 * compensated:.3f} mm with compensation")
+    assert compensated * 10 <= plain
+    assert f1 == pytest.approx(9000.0, rel=0.01) and s1 <= 1.3 * s0 + 10.0

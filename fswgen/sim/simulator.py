@@ -123,7 +123,9 @@ def simulate(
     ``correction(t, θl, Fzm)``, called every 12 ms with the new measurements, returns a correction
     of the tool position (base frame, m) that holds over the next cycle, as an external computer
     sends it to the cabinet (KUKA RSI); it enters the position loop as the joint offset
-    J(q_d)⁻¹ [Δp; 0] (first order: corrections are millimetres). ``initial_force`` (with a
+    J(q_d)⁻¹ [Δp; 0] (first order: corrections are millimetres); with ``compensate`` too (hybrid
+    control) the compensation acts on x, y and the orientation only, z being the correction's.
+    ``initial_force`` (with a
     process) starts the cell in static equilibrium pressing with that axial force: the surface is
     placed where the process model gives it at the deflected tool position.
     """
@@ -201,8 +203,14 @@ def simulate(
         if correction is not None and cycle < cycles:
             shift = np.asarray(correction(t, theta_l, fz), dtype=float)
             q_next = desired[min(k, times.size - 1), :n]
-            joint = np.linalg.solve(jacobian(plant.model.robot, q_next), np.concatenate([shift, np.zeros(3)]))
-            offset = (theta_l - observer.z1 if compensate else 0.0) + joint
+            J = jacobian(plant.model.robot, q_next)
+            twist = np.concatenate([shift, np.zeros(3)])
+            if compensate:
+                # hybrid: the compensation keeps x, y, the orientation; z belongs to the force loop
+                deflection = J @ (theta_l - observer.z1)
+                deflection[2] = 0.0
+                twist = twist + deflection
+            offset = np.linalg.solve(J, twist)
         if cycle == cycles:
             break
         span = slice(k, k + per_log)
