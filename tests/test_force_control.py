@@ -18,7 +18,7 @@ from fswgen.evaluate import NumericModel
 from fswgen.force.design import DesignSettings, check_margins, design, difference_equation
 from fswgen.force.loop import DifferenceEquation
 from fswgen.force.plant import DisplacementModel, fit_displacement, lumped_z
-from fswgen.paths import linear_seam
+from fswgen.paths import SeamSettings, linear_seam
 
 PROCESS = Path(__file__).resolve().parents[1] / "robots" / "processes" / "al6082_nonlinear.yaml"
 
@@ -200,3 +200,61 @@ def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simp
     print(f"x-y tool path RMS {1000 * plain:.3f} mm without, {1000 * compensated:.3f} mm with compensation")
     assert compensated * 10 <= plain
     assert f1 == pytest.approx(9000.0, rel=0.01) and s1 <= 1.3 * s0 + 10.0
+
+
+def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cell, plant, tmp_path):
+    """The zero-force-position disturbance Z0 = Zcon + dΦ sin(ωΦ t), dΦ = 0.14 mm, ωΦ = 115.19 rad/s
+    (eq. 5.97–5.100) under force control: the force oscillation equals |S(jωΦ) GP0(jωΦ)| dΦ within
+    15 %, GP0 from the linearised cell (fswgen.force.linearized), S from the designed 12 ms loop;
+    its spectrum peak sits at Ω/60 = 18.33 Hz. Coulomb friction off: its stiction at the tiny joint
+    rates of the oscillation adds ~30 % that no linear model has (measured: 382 N vs 296 N)."""
+    import dataclasses
+
+    from fswgen.force.design import loops
+    from fswgen.force.linearized import surface_response
+    from fswgen.force.loop import ForceLoop
+    from fswgen.fsw.environment import load_process
+    from fswgen.fsw.spectrum import amplitude_spectrum
+    from fswgen.robot import Drives, Friction
+    from fswgen.sim.controller import CascadeController
+    from fswgen.sim.plant import Plant
+    from fswgen.sim.simulator import simulate
+
+    model = models["kr500_2mt"]
+    d = model.robot.drives
+    viscous = tuple(Friction(0.0, f.Fv) for f in d.friction)
+    drives = Drives(d.ratio, d.rotor_inertia, d.stiffness, d.damping, d.torque_constant, viscous)
+    robot = dataclasses.replace(
+        model.robot, friction=tuple(Friction(0.0, f.Fv) for f in model.robot.friction), drives=drives
+    )
+    numeric = NumericModel(dataclasses.replace(model, robot=robot))
+    cell = Plant(numeric, kr500_cell)
+    cascade = CascadeController(numeric)
+    process_file = tmp_path / "disturbed.yaml"
+    process_file.write_text(
+        PROCESS.read_text()
+        .replace("amplitude: 0.0    # m", "amplitude: 1.4e-4")
+        .replace("omega: 0.0        # rad/s", "omega: 115.19")
+        .replace("amplitude: 150.0  # N (estimate)", "amplitude: 0.0")
+    )
+    process = load_process(process_file)
+    assert process.amplitude == 1.4e-4 and process.spindle.amplitude == 0.0
+    c = design(plant, ROBOT_Z, DesignSettings(performance="medium"))
+    b, a = difference_equation(c.discrete)
+    bf, af = difference_equation(c.filter_discrete)
+    loop = ForceLoop(DifferenceEquation(b, a), DifferenceEquation(bf, af), lambda t: 9000.0)
+    loop.start(9000.0)
+    seam = linear_seam(robot, SeamSettings(duration=3.0))
+    log = simulate(cell, cascade, seam, process=process, correction=loop, initial_force=9000.0)
+    w = 115.19
+    keep = log.t >= 1.0
+    t, fz = log.t[keep], log.fz_measured[keep]
+    basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t), t])
+    amplitude = float(np.hypot(*np.linalg.lstsq(basis, fz, rcond=None)[0][:2]))
+    gp0 = surface_response(cell, cascade, seam.q[0], 9000.0, process, np.array([w]))[0]
+    sensitivity = 1.0 / (1.0 + complex(loops(c, plant, ROBOT_Z)[1](np.exp(1j * w * 0.012))))
+    predicted = abs(sensitivity * gp0) * 1.4e-4
+    print(f"force oscillation {amplitude:.0f} N, linear prediction {predicted:.0f} N (|S| = {abs(sensitivity):.3f})")
+    assert amplitude == pytest.approx(predicted, rel=0.15)
+    peak = amplitude_spectrum(fz, 0.012, 1).peaks[0][0]
+    assert peak == pytest.approx(1100 / 60, abs=0.1)
