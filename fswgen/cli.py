@@ -1252,13 +1252,33 @@ def _environment_rates(process, fz: float) -> tuple[float, float]:
     "--emit", "emit_dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Write C/numba here."
 )
 @click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+@click.option(
+    "--plant",
+    "plant_kind",
+    type=click.Choice(["lumped", "cell"]),
+    default="lumped",
+    show_default=True,
+    help="Design on the thesis' lumped G_R G_Pc, or on the linearised whole cell in contact.",
+)
 def design_force(
-    robot_path, performance, surface, process_path, fz, filter_time, delay, json_path, plots_dir, emit_dir, model_dir
+    robot_path,
+    performance,
+    surface,
+    process_path,
+    fz,
+    filter_time,
+    delay,
+    json_path,
+    plots_dir,
+    emit_dir,
+    model_dir,
+    plant_kind,
 ) -> None:
     """Design the axial-force controller by frequency response (§5.3–5.5) and check its margins."""
     from fswgen.evaluate import NumericModel
     from fswgen.files import output_dir
-    from fswgen.force.design import DesignSettings, check_margins, controller_json, design, loops
+    from fswgen.force.design import DesignSettings, check_margins, controller_json, design, loops, plant_system
+    from fswgen.force.linearized import linear_cell
     from fswgen.force.plant import displacement_steps, fit_displacement, lumped_z
     from fswgen.fsw.environment import load_process
     from fswgen.paths import SeamSettings
@@ -1281,12 +1301,20 @@ def design_force(
     plant_z = lumped_z(robot, numeric, q0, Ke, fe)
     cell = load_cell(model, None, output_dir(robot, model_dir), f"{robot.name}_cell")
     steps = displacement_steps(Plant(numeric, cell), CascadeController(numeric), seam.start, seam.near)
+    # the linearised cell presses with the process model, which must be the one it is designed for
     displacement = {name: fit_displacement(name, *data) for name, data in steps.items()}
     settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
-    ctrl = design(plant_z, displacement["z"], settings)
-    margins = check_margins(ctrl, plant_z, displacement["z"])
-    data = controller_json(ctrl, plant_z, displacement, margins, {"robot": robot.source, "process": str(process_file)})
     z = displacement["z"]
+    process = load_process(process_file)
+    cell_plant = Plant(numeric, cell)
+    if plant_kind == "cell":
+        system = linear_cell(cell_plant, CascadeController(numeric), q0, fz, process).command_system()
+    else:
+        system = plant_system(plant_z, z)
+    ctrl = design(system, z.TR, settings)
+    margins = check_margins(ctrl, system)
+    source = {"robot": robot.source, "process": str(process_file), "design_plant": plant_kind, "fz": fz}
+    data = controller_json(ctrl, plant_z, displacement, margins, source)
     click.echo(
         f"displacement model z: Kdis {z.Kdis:.4f}, TR {z.TR:.4f} s, xi {z.xi:.3f} (fit {z.fit_percent:.1f} %); "
         f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
@@ -1303,7 +1331,7 @@ def design_force(
         from fswgen import plots
         from fswgen.files import atomic_write_bytes
 
-        loop = loops(ctrl, plant_z, z)[0]
+        loop = loops(ctrl, system)[0]
         for name, png in plots.force_design_figures(ctrl.continuous, loop, delay).items():
             atomic_write_bytes(plots_dir / name, png)
     if emit_dir is not None:

@@ -166,7 +166,7 @@ def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
     out = {}
     fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.4), sharex=True)
     for system, label, extra in ((controller, "controller G_FC", 0.0), (loop, "open loop", delay)):
-        h = np.array([complex(system(1j * x)) for x in w])
+        h = np.array([complex(np.squeeze(system(1j * x))) for x in w])
         axes[0].semilogx(w, 20 * np.log10(np.abs(h)), label=label)
         axes[1].semilogx(w, np.degrees(np.unwrap(np.angle(h)) - w * extra), label=label)
     axes[0].set_ylabel("magnitude [dB]")
@@ -177,7 +177,7 @@ def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
     axes[0].legend(fontsize=8)
     fig.tight_layout()
     out["bode.png"] = _png(fig)
-    h = np.array([complex(loop(1j * x)) for x in w])
+    h = np.array([complex(np.squeeze(loop(1j * x))) for x in w])
     phase = np.degrees(np.unwrap(np.angle(h)) - w * delay)
     fig, ax = plt.subplots(figsize=(6.0, 4.6))
     ax.plot(phase, 20 * np.log10(np.abs(h)), color="#4477aa")

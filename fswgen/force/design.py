@@ -4,12 +4,13 @@ The loop: force error → G_FC(s) → Zd → G_R(s) → Zc → G_Pc(s) → Fz �
 delay τd of the digital implementation (e^{−s τd}; half a 12 ms cycle for the zero-order hold by
 default). The procedure, as the thesis follows it:
 
-1. an integral action, G_FC(s) = K_FC G*(s)/s, K_FC = ωg / (K_P Kdis) (the integrator alone would
-   cross over at ωg on the static plant gain);
+1. an integral action, G_FC(s) = K_FC G*(s)/s, K_FC = ωg / |P(0)| (the integrator alone would
+   cross over at ωg on the static plant gain; P = G_R G_Pc = K_P Kdis at DC);
 2. the crossover ωg from the required rise time: tr = 7 TR (slow), 5 TR (medium), 3 TR (fast)
-   (Table 5.4) and ωg = 2.2 / tr (the 10–90 % rise time of the first-order closed loop that a
-   55–65° margin approaches); the phase margin from the surface: 55° soft, 60° medium stiff, 65°
-   stiff. A force loop at least as fast as the position loop (ωg ≥ 1/TR) is refused, as is a
+   (Table 5.4), ωg first 2.2 / tr (the first-order closed loop's rule), then corrected until the
+   designed 12 ms closed loop rises in tr (:func:`design`); the phase margin from the surface:
+   55° soft, 60° medium stiff, 65° stiff. A force loop at least as fast as the position loop
+   (ωg ≥ 1/TR) is refused, as is a
    crossover beyond a quarter of the Nyquist frequency of the 12 ms cycle;
 3. the gain and phase shifts G* must give at ωg (eq. 5.34–5.36): Δgn = 1 / |L0(jωg)|,
    Δφ = −180° + mφ − ∠L0(jωg), with L0 the loop with G* = 1;
@@ -86,28 +87,66 @@ def _stage(gain: float, phase_deg: float) -> tuple[float, float]:
     return x, a
 
 
-def open_loop_parts(plant: LumpedZ, robot: DisplacementModel, settings: DesignSettings) -> control.TransferFunction:
-    """G_R G_Pc G_filter (without the controller and the delay)."""
-    return robot.transfer_function() * plant.gpc() * control.tf([1.0], [settings.filter_time, 1.0])
+def plant_system(plant: LumpedZ, robot: DisplacementModel) -> control.TransferFunction:
+    """The thesis' plant from the force controller's output to the force: G_R G_Pc (eq. 5.26, 5.6)."""
+    return robot.transfer_function() * plant.gpc()
 
 
-def _response(system: control.TransferFunction, omega: float) -> complex:
-    return complex(system(1j * omega))
+def _with_filter(system, settings: DesignSettings):
+    return system * control.tf([1.0], [settings.filter_time, 1.0])
 
 
-def design(plant: LumpedZ, robot: DisplacementModel, settings: DesignSettings = DesignSettings()) -> ForceController:
-    """The §5.5 procedure; refuses requests the plant cannot meet."""
+def _response(system, omega: float) -> complex:
+    return complex(np.squeeze(system(1j * omega)))
+
+
+def design(system, TR: float, settings: DesignSettings = DesignSettings()) -> ForceController:
+    """The §5.5 procedure on ``system`` (controller output Zd → force: :func:`plant_system`, or the
+    linearised cell of :mod:`fswgen.force.linearized`), TR the displacement model's; refuses
+    requests the plant cannot meet.
+
+    ωg starts at 2.2/tr and is then corrected until the designed loop's 12 ms closed-loop step
+    response (reference → force, linear plant) rises in tr (10–90 %): the first-order rule is
+    off by about 2× for these loops (a 55–65° margin with the lead–lag stages rises faster)."""
     if settings.performance not in RISE_FACTORS:
         raise FswgenError(f"--performance: '{settings.performance}' is not slow, medium or fast")
     if settings.surface not in PHASE_MARGINS:
         raise FswgenError(f"--surface: '{settings.surface}' is not soft, medium or stiff")
-    rise = RISE_FACTORS[settings.performance] * robot.TR
+    rise = RISE_FACTORS[settings.performance] * TR
     wg = 2.2 / rise
+    for _ in range(30):
+        controller = _design_at(system, TR, settings, rise, wg)
+        achieved = closed_loop_rise_time(controller, system)
+        if abs(achieved - rise) <= 0.005 * rise:
+            return controller
+        wg *= (achieved / rise) ** 0.8
+    raise FswgenError(f"force controller: no crossover gives the rise time {rise:.3f} s (last {achieved:.3f} s)")
+
+
+def closed_loop_rise_time(controller: ForceController, system) -> float:
+    """10–90 % rise time of the 12 ms closed loop, reference → force, interpolated between samples."""
+    held = control.sample_system(system, controller.settings.period, method="zoh")
+    closed = control.feedback(controller.discrete * held, controller.filter_discrete)
+    t = np.arange(0.0, max(2.0, 40 * controller.rise_time), controller.settings.period)
+    y = np.asarray(np.squeeze(control.step_response(closed, t).outputs), dtype=float)
+    final = y[-1]
+
+    def crossing(level: float) -> float:
+        k = int(np.argmax(y >= level * final))
+        if k == 0:
+            return 0.0
+        return float(t[k - 1] + (level * final - y[k - 1]) / (y[k] - y[k - 1]) * (t[k] - t[k - 1]))
+
+    return crossing(0.9) - crossing(0.1)
+
+
+def _design_at(system, TR: float, settings: DesignSettings, rise: float, wg: float) -> ForceController:
+    """Steps 1, 3–5 at a given crossover."""
     pm = PHASE_MARGINS[settings.surface]
-    if wg >= 1.0 / robot.TR:
+    if wg >= 1.0 / TR:
         raise FswgenError(
             f"force controller: crossover {wg:.1f} rad/s is not below the position loop's 1/TR = "
-            f"{1 / robot.TR:.1f} rad/s (a force loop faster than the position loop is unstable)"
+            f"{1 / TR:.1f} rad/s (a force loop faster than the position loop is unstable)"
         )
     nyquist = math.pi / settings.period
     if wg > nyquist / 4:
@@ -115,8 +154,8 @@ def design(plant: LumpedZ, robot: DisplacementModel, settings: DesignSettings = 
             f"force controller: crossover {wg:.1f} rad/s is above a quarter of the {settings.period * 1000:.0f} ms "
             f"cycle's Nyquist frequency ({nyquist:.0f} rad/s)"
         )
-    parts = open_loop_parts(plant, robot, settings)
-    static = plant.standard_form()["KP"] * robot.Kdis
+    parts = _with_filter(system, settings)
+    static = abs(_response(system, 0.0))
     gain = wg / static
     L0 = gain / (1j * wg) * _response(parts, wg) * np.exp(-1j * wg * settings.delay)
     dgn = 1.0 / abs(L0)
@@ -168,32 +207,31 @@ def continuous_margins(loop: control.TransferFunction, delay: float) -> Margins:
     """Gain crossover and phase margin of loop(s) e^{−s delay}, on a dense logarithmic grid refined
     by bisection (python-control's margin() has no delay)."""
     w = np.logspace(-3, 4, 20000)
-    mag = np.abs(loop(1j * w))
+    mag = np.abs(np.squeeze(loop(1j * w)))
     crossing = np.nonzero((mag[:-1] >= 1) & (mag[1:] < 1))[0]
     if crossing.size == 0:
         raise FswgenError("force controller: the open loop has no gain crossover")
     lo, hi = w[crossing[0]], w[crossing[0] + 1]
     for _ in range(60):
         mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if abs(loop(1j * mid)) >= 1 else (lo, mid)
+        lo, hi = (mid, hi) if abs(_response(loop, mid)) >= 1 else (lo, mid)
     wc = math.sqrt(lo * hi)
-    phase = math.degrees(np.angle(complex(loop(1j * wc))) - wc * delay)
+    phase = math.degrees(np.angle(_response(loop, wc)) - wc * delay)
     pm = (phase + 180.0) % 360.0
     return Margins(wc, pm, None)
 
 
-def loops(controller: ForceController, plant: LumpedZ, robot: DisplacementModel):
+def loops(controller: ForceController, system):
     """(continuous open loop without the delay, discrete open loop with the held plant)."""
-    parts = open_loop_parts(plant, robot, controller.settings)
-    continuous = controller.continuous * parts
-    held = control.sample_system(robot.transfer_function() * plant.gpc(), controller.settings.period, method="zoh")
+    continuous = controller.continuous * _with_filter(system, controller.settings)
+    held = control.sample_system(system, controller.settings.period, method="zoh")
     discrete = controller.discrete * held * controller.filter_discrete
     return continuous, discrete
 
 
-def check_margins(controller: ForceController, plant: LumpedZ, robot: DisplacementModel) -> tuple[Margins, Margins]:
+def check_margins(controller: ForceController, system) -> tuple[Margins, Margins]:
     """Phase margins at the crossover of the continuous loop (with the delay) and the discrete loop."""
-    continuous, discrete = loops(controller, plant, robot)
+    continuous, discrete = loops(controller, system)
     c = continuous_margins(continuous, controller.settings.delay)
     gm, pm, _, wc = control.margin(discrete)
     return c, Margins(float(wc), float(pm), float(20 * np.log10(gm)) if np.isfinite(gm) else None)

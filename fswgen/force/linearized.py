@@ -12,6 +12,9 @@ being fast against 115 rad/s), and the inputs are the surface height Z0 and its 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import control
 import numpy as np
 
 from fswgen.sim.cell import ContactData
@@ -24,9 +27,43 @@ def _contact_data(plant, process, z0: float) -> ContactData:
     return ContactData(process.kind(), process.params(), np.array([z0, 0.0, 1.0]), np.zeros(3), base.chain)
 
 
+@dataclass(frozen=True)
+class LinearCell:
+    """ẋ = A x + b_cmd Zd + b_z0 Z0 + b_rate Ż0, Fz = c x + d_z0 Z0 + d_rate Ż0; x the 4n plant
+    states and the n velocity-loop integrators; Zd the tool-position correction into the
+    workpiece (−z, as the force loop sends it)."""
+
+    A: np.ndarray
+    b_cmd: np.ndarray
+    b_z0: np.ndarray
+    b_rate: np.ndarray
+    c: np.ndarray
+    d_z0: float
+    d_rate: float
+
+    def command_system(self) -> control.StateSpace:
+        """Zd → Fz: the plant the force controller sees (what G_R G_Pc approximates)."""
+        return control.ss(self.A, self.b_cmd[:, None], self.c[None, :], np.zeros((1, 1)))
+
+    def surface_response(self, omegas) -> np.ndarray:
+        """Fz(jω)/Z0(jω) (N/m) with the force loop open: GP0 of the whole cell."""
+        identity = np.eye(self.A.shape[0])
+        out = []
+        for w in np.atleast_1d(omegas):
+            s = 1j * w
+            state = np.linalg.solve(s * identity - self.A, self.b_z0 + s * self.b_rate)
+            out.append(self.c @ state + self.d_z0 + s * self.d_rate)
+        return np.array(out)
+
+
 def surface_response(plant, controller, q_d: np.ndarray, force: float, process, omegas: np.ndarray) -> np.ndarray:
     """Fz(jω)/Z0(jω) of the cell pressing with ``force`` at the command q_d (N/m), ω in rad/s."""
-    from fswgen.kinematics import frame_transform
+    return linear_cell(plant, controller, q_d, force, process).surface_response(omegas)
+
+
+def linear_cell(plant, controller, q_d: np.ndarray, force: float, process) -> LinearCell:
+    """The cell pressing with ``force`` at the command q_d, linearised."""
+    from fswgen.kinematics import frame_transform, jacobian
     from fswgen.sim.simulator import _depth_at, static_link_position
 
     n = plant.n
@@ -88,14 +125,12 @@ def surface_response(plant, controller, q_d: np.ndarray, force: float, process, 
         up[j] += h
         down[j] -= h
         C[j] = (force_of(up, base_surface) - force_of(down, base_surface)) / (2 * h)
-    identity = np.eye(size + n)
-    out = []
-    for w in np.atleast_1d(omegas):
-        s = 1j * w
-        u = np.array([1.0, s])  # Z0 = 1, Ż0 = s
-        state = np.linalg.solve(s * identity - A, B @ u)
-        out.append(C @ state + D @ u)
-    return np.array(out)
+    # the command: a correction Zd into the workpiece is the joint offset J⁻¹ [0 0 −Zd 0 0 0]
+    joint = np.linalg.solve(jacobian(plant.model.robot, q_d), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]))
+    b_cmd = np.zeros(size + n)
+    b_cmd[:size] = Bm @ motor_gain @ (kv * kp * joint)
+    b_cmd[size:] = kp * joint
+    return LinearCell(A, b_cmd, B[:, 0], B[:, 1], C, float(D[0]), float(D[1]))
 
 
 def _holding_torque(cell, data, contact, x0) -> np.ndarray:

@@ -171,6 +171,14 @@ def simulate(
         )
     data, control = plant.data, controller.data()
     integral, velocity_command, offset = np.zeros(n), np.zeros(n), np.zeros(n)
+    if initial_state is None:
+        # a settled cabinet: the integrator holds what the rigid feed-forward at q_d does not, the
+        # joint torque Kr (θl − q) of the static deflection (gravity at the deflected pose, contact)
+        q_d0, qd_d0 = desired[0, :n], desired[0, n : 2 * n]
+        missing = plant.data.stiffness * (theta0 - x[:n]) - plant.bias(q_d0, qd_d0)
+        missing -= plant.data.extra_scale * plant.cell.Textra(q_d0)
+        me = plant.inertia(q_d0) + plant.data.rotor_inertia
+        integral = np.linalg.solve(me, missing) / controller.gains[2]
     # the currents of the first row: the feed-forward that holds the cell at the start
     current = plant.cell.reference_current(data, control.torque_constant, *np.split(desired[0], 3), np.zeros(n))
     keys = ("t", "q", "qd", "theta_l", "dtheta_l", "current", "fz", "wrench", "dp")
