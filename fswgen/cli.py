@@ -1134,7 +1134,7 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     "--contact-row",
     type=int,
     default=None,
-    help="Row where the pin touches the surface (default: the last row before Fzm rises above 1 % of its maximum).",
+    help="Row where the pin touches the surface (default: the last row before Fzm rises above 0.5 % of its maximum).",
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)

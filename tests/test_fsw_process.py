@@ -20,7 +20,7 @@ from fswgen.fsw.analysis import contact_row, identify_dynamic
 from fswgen.fsw.environment import load_process
 from fswgen.fsw.filters import central_difference, filter_signal, spindle_frequency
 from fswgen.fsw.identification import identify_linear, identify_nonlinear
-from fswgen.fsw.plunge import METHODS, plunge_depth
+from fswgen.fsw.plunge import CONTACT_ROWS, METHODS, plunge_depth
 from fswgen.fsw.robot_log import read_robot_log
 from fswgen.kinematics import frame_transform
 from fswgen.sim.cell import ContactData, tool_chain
@@ -119,7 +119,8 @@ def test_plunge_depth_methods_against_the_truth(logs, simplified):
         assert 20 <= c <= 32  # the force rises from 0.3 s (row 25)
         for method in METHODS:
             est = plunge_depth(method, log, simplified, c)
-            e = est.dp[c:] - (dp[c:] - dp[c])
+            reference = np.mean(dp[max(c - CONTACT_ROWS, 0) : c + 1])  # as the methods take Z0
+            e = est.dp[c:] - (dp[c:] - reference)
             errors[(kind, method)] = float(np.sqrt(np.mean(e**2)))
     print({k: f"{1e6 * v:.1f} um" for k, v in errors.items()})
     for kind in ("nonlinear", "linear"):

@@ -37,10 +37,10 @@ class DynamicIdentification:
 
 
 def contact_row(fz: np.ndarray, period: float, filters: FilterSettings = DEFAULT_FILTERS) -> int:
-    """The last row before the filtered axial force first exceeds 1 % of its maximum: the
+    """The last row before the filtered axial force first exceeds 0.5 % of its maximum: the
     contact instant, where dp = 0."""
     smooth = filter_signal(np.asarray(fz, dtype=float), period, filters)
-    above = np.nonzero(smooth > 0.01 * smooth.max())[0]
+    above = np.nonzero(smooth > 0.005 * smooth.max())[0]
     if above.size == 0 or smooth.max() <= 0:
         raise FswgenError("identification: no contact in the log (Fzm never rises)")
     return max(int(above[0]) - 1, 0)

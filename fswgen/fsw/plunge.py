@@ -11,7 +11,8 @@ The three methods estimate the true tool position P from a robot log (θl, I, Fz
 - ``currents`` (eq. 4.21–4.25): Γ = Nᵀ(kt I − Ffm(N θ̇l)), q̃ = Kr⁻¹Γ.
 
 For the last two the thesis writes P ≈ DGM(θl) − J(θl − q̃) q̃ (a first-order step); we use the
-exact P = DGM(θl − q̃). Z0 is each method's own estimate at the contact row (eq. 4.10's form;
+exact P = DGM(θl − q̃). Z0 is each method's own estimate at the contact row, averaged over the
+rows just before it (:data:`CONTACT_ROWS`) (eq. 4.10's form;
 eq. 4.11 would take DGM(θl0), which ignores the deflection under gravity already present at
 contact). θ̇l and θ̈l come from central differences of θl; ḋp from central differences of dp
 (eq. 4.26).
@@ -48,8 +49,14 @@ class PlungeDepth:
     tool: np.ndarray  # (P, 3) the estimated tool positions
 
 
+CONTACT_ROWS = 10
+"""Z0 is the mean of the estimated tool height over the contact row and up to this many rows
+before it (the tool at the surface, no force yet): one row's estimate carries ~7 µm of noise
+from the currents, and Z0's error shifts every dp."""
+
+
 def _depth(method: str, log: RobotLog, tool_z: np.ndarray, tool: np.ndarray, contact: int) -> PlungeDepth:
-    dp = tool_z[contact] - tool_z
+    dp = float(np.mean(tool_z[max(contact - CONTACT_ROWS, 0) : contact + 1])) - tool_z
     return PlungeDepth(method, log.t, dp, central_difference(dp, log.period), tool)
 
 
