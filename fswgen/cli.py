@@ -1094,7 +1094,7 @@ def _filters(rpm, median, average, lowpass):
 def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -> None:
     """Zero-phase filtering of a log (§4.5): band-stops at Ω/60 and 2Ω/60, median, average, low-pass."""
     from fswgen.fsw.filters import filter_signal
-    from fswgen.fsw.robot_log import read_table
+    from fswgen.table import read_table
 
     settings = _filters(rpm, median, average, lowpass)
     header, table = read_table(log_path)
@@ -1349,8 +1349,8 @@ def design_force(
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
 def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
     """Amplitude spectrum of a log column and its peaks (Fig. 5.28)."""
-    from fswgen.fsw.robot_log import read_table
     from fswgen.fsw.spectrum import amplitude_spectrum
+    from fswgen.table import read_table
 
     header, table = read_table(log_path)
     for name in ("t", column):

@@ -6,15 +6,13 @@ the file, the line and the column.
 
 from __future__ import annotations
 
-import csv
-import io
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from fswgen.errors import FswgenError
+from fswgen.table import read_table
 
 
 @dataclass(frozen=True)
@@ -37,34 +35,12 @@ def header(n: int) -> list[str]:
 
 def read_trajectory(path: str | Path, n: int) -> Trajectory:
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FswgenError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise FswgenError(f"{path}: cannot read: {exc}") from None
-    rows = list(csv.reader(io.StringIO(text)))
-    rows = [r for r in rows if r and any(c.strip() for c in r)]
-    if not rows:
-        raise FswgenError(f"{path}: empty trajectory file")
+    got, data = read_table(path)
     expected = header(n)
-    got = [c.strip() for c in rows[0]]
     if got != expected:
         missing = [c for c in expected if c not in got]
         what = f"missing column '{missing[0]}'" if missing else f"columns must be exactly {','.join(expected)}"
         raise FswgenError(f"{path}: line 1: bad header: {what}")
-    data = np.empty((len(rows) - 1, len(expected)))
-    for i, row in enumerate(rows[1:], start=2):
-        if len(row) != len(expected):
-            raise FswgenError(f"{path}: line {i}: expected {len(expected)} values, got {len(row)}")
-        for c, cell in enumerate(row):
-            try:
-                value = float(cell)
-            except ValueError:
-                raise FswgenError(f"{path}: line {i}: column {expected[c]}: '{cell.strip()}' is not a number") from None
-            if not math.isfinite(value):
-                raise FswgenError(f"{path}: line {i}: column {expected[c]}: non-finite value")
-            data[i - 2, c] = value
     if data.shape[0] < 2:
         raise FswgenError(f"{path}: a trajectory needs at least 2 samples")
     if np.any(np.diff(data[:, 0]) <= 0):

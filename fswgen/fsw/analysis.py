@@ -21,7 +21,8 @@ from fswgen.evaluate import NumericModel
 from fswgen.fsw.filters import DEFAULT_FILTERS, FilterSettings, filter_signal
 from fswgen.fsw.identification import Identified, identify_linear, identify_nonlinear, identify_static
 from fswgen.fsw.plunge import PlungeDepth, plunge_depth
-from fswgen.fsw.robot_log import RobotLog, read_table
+from fswgen.fsw.robot_log import RobotLog
+from fswgen.table import read_table
 
 
 @dataclass(frozen=True)

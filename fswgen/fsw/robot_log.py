@@ -13,14 +13,13 @@ ratios, per-mill currents → A).
 
 from __future__ import annotations
 
-import csv
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from fswgen.errors import FswgenError
+from fswgen.table import read_table
 
 
 @dataclass(frozen=True)
@@ -35,40 +34,6 @@ class RobotLog:
     @property
     def period(self) -> float:
         return float(self.t[1] - self.t[0])
-
-
-def read_table(path: str | Path) -> tuple[list[str], np.ndarray]:
-    """(header, rows) of a numeric CSV; one-line errors naming the file, the line and the column."""
-    path = Path(path)
-    try:
-        with path.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.reader(handle))
-    except FileNotFoundError:
-        raise FswgenError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise FswgenError(f"{path}: cannot read: {exc}") from None
-    if not rows:
-        raise FswgenError(f"{path}: empty file")
-    header = [h.strip() for h in rows[0]]
-    if len(set(header)) != len(header):
-        raise FswgenError(f"{path}: line 1: duplicate column names")
-    data = []
-    for i, row in enumerate(rows[1:], start=2):
-        if not row:
-            continue
-        if len(row) != len(header):
-            raise FswgenError(f"{path}: line {i}: expected {len(header)} values, got {len(row)}")
-        values = []
-        for name, cell in zip(header, row, strict=True):
-            try:
-                value = float(cell)
-            except ValueError:
-                raise FswgenError(f"{path}: line {i}: column {name}: '{cell.strip()}' is not a number") from None
-            if not math.isfinite(value):
-                raise FswgenError(f"{path}: line {i}: column {name}: non-finite value")
-            values.append(value)
-        data.append(values)
-    return header, np.array(data, dtype=float).reshape(len(data), len(header))
 
 
 def read_robot_log(path: str | Path, n: int) -> RobotLog:
