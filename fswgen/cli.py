@@ -1094,16 +1094,14 @@ def _filters(rpm, median, average, lowpass):
 def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -> None:
     """Zero-phase filtering of a log (§4.5): band-stops at Ω/60 and 2Ω/60, median, average, low-pass."""
     from fswgen.fsw.filters import filter_signal
-    from fswgen.table import read_table
+    from fswgen.table import read_table, sampling_period
 
     settings = _filters(rpm, median, average, lowpass)
     header, table = read_table(log_path)
     if "t" not in header:
         raise FswgenError(f"{log_path}: line 1: missing column t")
     t = table[:, header.index("t")]
-    steps = np.diff(t)
-    if t.size < 2 or np.any(steps <= 0) or np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
-        raise FswgenError(f"{log_path}: column t: the log must be uniformly sampled and increasing")
+    period = sampling_period(t, log_path)
     chosen = (
         [c for c in header if c != "t"] if columns is None else [c.strip() for c in columns.split(",") if c.strip()]
     )
@@ -1112,7 +1110,7 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
             raise FswgenError(f"--columns: '{c}' is not a column of {log_path} (other than t)")
     index = [header.index(c) for c in chosen]
     out = table.copy()
-    out[:, index] = filter_signal(table[:, index], float(steps.mean()), settings)
+    out[:, index] = filter_signal(table[:, index], period, settings)
     lines = [",".join(header)] + [",".join(f"{v:.12g}" for v in row) for row in out]
     atomic_write_text(out_path, "\n".join(lines) + "\n")
     click.echo(f"filtered {len(chosen)} columns of {t.size} rows -> {out_path}")
@@ -1350,7 +1348,7 @@ def design_force(
 def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
     """Amplitude spectrum of a log column and its peaks (Fig. 5.28)."""
     from fswgen.fsw.spectrum import amplitude_spectrum
-    from fswgen.table import read_table
+    from fswgen.table import read_table, sampling_period
 
     header, table = read_table(log_path)
     for name in ("t", column):
@@ -1358,10 +1356,7 @@ def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
             raise FswgenError(f"{log_path}: line 1: missing column {name}")
     t, x = table[:, header.index("t")], table[:, header.index(column)]
     keep = t >= t_from
-    steps = np.diff(t[keep])
-    if steps.size < 2 or np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
-        raise FswgenError(f"{log_path}: column t: the log must be uniformly sampled")
-    result = amplitude_spectrum(x[keep], float(steps.mean()), peaks)
+    result = amplitude_spectrum(x[keep], sampling_period(t[keep], log_path), peaks)
     for f, a in result.peaks:
         click.echo(f"peak {f:9.3f} Hz  amplitude {a:.6g}")
     if plots_dir is not None:

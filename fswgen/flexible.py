@@ -53,11 +53,6 @@ def motor_torque(drives: Drives, ddtheta_l, dtheta_l, gamma) -> np.ndarray:
     )
 
 
-def motor_current(drives: Drives, motor_torque_value) -> np.ndarray:
-    """I = Γm / kt."""
-    return np.asarray(motor_torque_value, dtype=float) / np.asarray(drives.torque_constant)
-
-
 def deflection(drives: Drives, theta, q) -> np.ndarray:
     """q̃ = N⁻¹ θ − q (eq. 2.58), θ the motor angles."""
     return np.linalg.solve(drives.ratio_matrix(), np.asarray(theta, dtype=float)) - np.asarray(q, dtype=float)

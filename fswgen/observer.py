@@ -67,8 +67,12 @@ class _InterpolatingObserver(ABC):
         """The observer's inertia matrix (Ms, or M with ``--observer full``)."""
 
     def wrench(self) -> np.ndarray:
+        """F̂ on the tool, tool frame, now."""
+        return self.wrench_at(self.z1, self.z3)
+
+    def wrench_at(self, q_hat: np.ndarray, z3: np.ndarray) -> np.ndarray:
         """F̂ on the tool, tool frame: J_t(q̂)⁻ᵀ Ms(q̂) z3 (eq. 3.48)."""
-        return np.linalg.solve(tool_jacobian(self.robot, self.z1).T, self.inertia(self.z1) @ self.z3)
+        return np.linalg.solve(tool_jacobian(self.robot, q_hat).T, self.inertia(q_hat) @ z3)
 
     def update(self, t: float, theta_l: np.ndarray, current: np.ndarray) -> None:
         """Feed one measurement; steps the observer from the previous measurement up to ``t``."""

@@ -44,3 +44,15 @@ def read_table(path: str | Path) -> tuple[list[str], np.ndarray]:
             values.append(value)
         data.append(values)
     return header, np.array(data, dtype=float).reshape(len(data), len(header))
+
+
+def sampling_period(t: np.ndarray, path: str | Path) -> float:
+    """The period of an increasing, uniformly sampled time column (steps within 0.1 % of their mean)."""
+    steps = np.diff(np.asarray(t, dtype=float))
+    if steps.size < 2:
+        raise FswgenError(f"{path}: column t: {steps.size + 1} rows are too few")
+    if np.any(steps <= 0):
+        raise FswgenError(f"{path}: line {int(np.argmax(steps <= 0)) + 3}: column t: time must increase")
+    if np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
+        raise FswgenError(f"{path}: column t: the log must be uniformly sampled (steps {steps.min()}..{steps.max()} s)")
+    return float(steps.mean())

@@ -73,9 +73,9 @@ def plunge_depth(
     if method == "observer":
         # start the observer on the static deflection of the first row (y0), not on θl0: else
         # its Z0 would be off by the sag under gravity until it converges
-        start = DeflectionObserver(model, log.theta_l[0])
-        y0, _ = start.measurement(log.theta_l[0], np.zeros(robot.n), log.current[0])
-        estimate = observe(DeflectionObserver(model, y0, bandwidth=bandwidth), log.t, log.theta_l, log.current)
+        observer = DeflectionObserver(model, log.theta_l[0], bandwidth=bandwidth)
+        observer.z1, _ = observer.measurement(log.theta_l[0], np.zeros(robot.n), log.current[0])
+        estimate = observe(observer, log.t, log.theta_l, log.current)
         return _depth(method, log, estimate.tool[:, 2], estimate.tool, contact)
     drives = robot.drives
     theta = log.theta_l

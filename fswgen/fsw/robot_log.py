@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from fswgen.errors import FswgenError
-from fswgen.table import read_table
+from fswgen.table import read_table, sampling_period
 
 
 @dataclass(frozen=True)
@@ -46,11 +46,7 @@ def read_robot_log(path: str | Path, n: int) -> RobotLog:
         raise FswgenError(f"{path}: {table.shape[0]} rows; identification needs at least 20")
     columns = {name: table[:, k] for k, name in enumerate(header)}
     t = columns["t"]
-    steps = np.diff(t)
-    if np.any(steps <= 0):
-        raise FswgenError(f"{path}: line {int(np.argmax(steps <= 0)) + 3}: column t: time must increase")
-    if np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
-        raise FswgenError(f"{path}: column t: the log must be uniformly sampled (steps {steps.min()}..{steps.max()} s)")
+    sampling_period(t, path)
     return RobotLog(
         str(path),
         t,

@@ -53,15 +53,6 @@ class Plant:
     def bias(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         return self.cell.H(np.asarray(q, dtype=float), np.asarray(qd, dtype=float))
 
-    def derivative(
-        self, x: np.ndarray, motor_torque: np.ndarray, wrench: np.ndarray | None = None, motors_held: bool = False
-    ) -> np.ndarray:
-        """ẋ; with ``motors_held`` the motor side is kinematically fixed (θ̇l = θ̈l = 0)."""
-        fe = np.zeros(6) if wrench is None else np.asarray(wrench, dtype=float)
-        return self.cell.derivative(
-            self.data, np.asarray(x, dtype=float), np.asarray(motor_torque, float), fe, motors_held
-        )
-
     def step(
         self,
         x: np.ndarray,

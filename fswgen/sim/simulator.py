@@ -20,7 +20,7 @@ import numpy as np
 from fswgen.errors import FswgenError
 from fswgen.fsw.environment import ProcessEnvironment
 from fswgen.kinematics import frame_transform, jacobian
-from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult, tool_jacobian
+from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
 from fswgen.sim.cell import ContactData, no_contact
 from fswgen.sim.controller import DEFAULT_POLES, CascadeController
 from fswgen.sim.plant import Plant
@@ -230,12 +230,7 @@ def simulate(
     estimate = None
     if observer is not None:
         q_hat_a = np.array(q_hat)
-        wrench_hat = np.array(
-            [
-                np.linalg.solve(tool_jacobian(robot, q).T, observer.inertia(q) @ w)
-                for q, w in zip(q_hat_a, z3, strict=True)
-            ]
-        )
+        wrench_hat = np.array([observer.wrench_at(q, w) for q, w in zip(q_hat_a, z3, strict=True)])
         estimate = ObserverResult(
             log["t"], q_hat_a, np.array(qd_hat), wrench_hat, frame_transform(robot, q_hat_a)[:, :3, 3]
         )
