@@ -1217,17 +1217,6 @@ def _identified_line(label: str, r) -> str:
     )
 
 
-def _environment_rates(process, fz: float) -> tuple[float, float]:
-    """(Ke, fe) of a process file, the nonlinear model linearised at the force fz."""
-    from fswgen.fsw.process import NonlinearAxialModel
-
-    model = process.model
-    if isinstance(model, NonlinearAxialModel):
-        dp = model.depth_for(fz)
-        return model.stiffness(dp), model.damping(dp)
-    return model.Ke, model.fe
-
-
 @cli.command(name="design-force")
 @_robot_option
 @click.option("--performance", type=click.Choice(["slow", "medium", "fast"]), default="medium", show_default=True)
@@ -1253,10 +1242,11 @@ def _environment_rates(process, fz: float) -> tuple[float, float]:
 @click.option(
     "--plant",
     "plant_kind",
-    type=click.Choice(["lumped", "cell"]),
-    default="lumped",
+    type=click.Choice(["cell", "lumped"]),
+    default="cell",
     show_default=True,
-    help="Design on the thesis' lumped G_R G_Pc, or on the linearised whole cell in contact.",
+    help="Design on the linearised whole cell in contact, or on the thesis' lumped G_R G_Pc (whose "
+    "designs rise about 2x slower than designed: it lacks the joint servos' compliance in contact).",
 )
 def design_force(
     robot_path,
@@ -1275,10 +1265,21 @@ def design_force(
     """Design the axial-force controller by frequency response (§5.3–5.5) and check its margins."""
     from fswgen.evaluate import NumericModel
     from fswgen.files import output_dir
-    from fswgen.force.design import DesignSettings, check_margins, controller_json, design, loops, plant_system
+    from fswgen.force.design import (
+        ROBUSTNESS_SCALES,
+        DesignSettings,
+        check_margins,
+        closed_loop_overshoot,
+        controller_json,
+        design,
+        loops,
+        plant_system,
+        robustness,
+    )
     from fswgen.force.linearized import linear_cell
     from fswgen.force.plant import displacement_steps, fit_displacement, lumped_z
     from fswgen.fsw.environment import load_process
+    from fswgen.fsw.process import rates_at
     from fswgen.paths import SeamSettings
     from fswgen.robot import bundled_robot_path as bundled
     from fswgen.sim.cell import load_cell
@@ -1289,7 +1290,7 @@ def design_force(
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: the force-loop design needs the flexible joints")
     process_file = process_path or bundled("kr500_2mt").parent / "processes" / "al6082_nonlinear.yaml"
-    Ke, fe = _environment_rates(load_process(process_file), fz)
+    Ke, fe = rates_at(load_process(process_file).model, fz)
     model = model_for(robot, model_dir)[0]
     numeric = NumericModel(model)
     seam = SeamSettings()
@@ -1305,24 +1306,37 @@ def design_force(
     z = displacement["z"]
     process = load_process(process_file)
     cell_plant = Plant(numeric, cell)
-    if plant_kind == "cell":
-        system = linear_cell(cell_plant, CascadeController(numeric), q0, fz, process).command_system()
-    else:
-        system = plant_system(plant_z, z)
+
+    def system_for(environment: float = 1.0, stiffness: float = 1.0):
+        if plant_kind == "cell":
+            cell_model = linear_cell(cell_plant, CascadeController(numeric), q0, fz, process, environment, stiffness)
+            return cell_model.command_system()
+        return plant_system(plant_z.scaled(environment, stiffness), z)
+
+    system = system_for()
     ctrl = design(system, z.TR, settings)
     margins = check_margins(ctrl, system)
+    cases = robustness(ctrl, {(e, r): system_for(e, r) for e in ROBUSTNESS_SCALES for r in ROBUSTNESS_SCALES})
     source = {"robot": robot.source, "process": str(process_file), "design_plant": plant_kind, "fz": fz}
-    data = controller_json(ctrl, plant_z, displacement, margins, source)
+    overshoot = closed_loop_overshoot(ctrl, system)
+    data = controller_json(ctrl, plant_z, displacement, margins, source, cases, overshoot)
     click.echo(
         f"displacement model z: Kdis {z.Kdis:.4f}, TR {z.TR:.4f} s, xi {z.xi:.3f} (fit {z.fit_percent:.1f} %); "
         f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
         f"Ke {Ke:.4g} N/m, fe {fe:.4g} N s/m"
     )
     click.echo(
-        f"{performance}/{surface}: rise time {ctrl.rise_time:.3f} s, crossover {ctrl.crossover:.2f} rad/s, "
-        f"{ctrl.structure} controller; phase margin {margins[0].phase_margin:.2f} deg (continuous, delay "
-        f"{delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); required {ctrl.phase_margin:g} deg"
+        f"{performance}/{surface}: rise time {ctrl.rise_time:.3f} s, overshoot {overshoot:.1f} %, crossover "
+        f"{ctrl.crossover:.2f} rad/s, {ctrl.structure} controller; phase margin {margins[0].phase_margin:.2f} deg "
+        f"(continuous, delay {delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); "
+        f"required {ctrl.phase_margin:g} deg"
     )
+    for case in cases:
+        pm = f"{case.margins.phase_margin:.1f} deg" if case.margins else "no crossover"
+        click.echo(
+            f"robustness: Ke x{case.environment:g}, robot stiffness x{case.robot:g}: "
+            f"{'stable' if case.stable else 'UNSTABLE'} (pole radius {case.pole_radius:.4f}), phase margin {pm}"
+        )
     if json_path is not None:
         atomic_write_text(json_path, json.dumps(data, indent=2, sort_keys=True) + "\n")
     if plots_dir is not None:

@@ -31,6 +31,28 @@ def plant(models):
     return lumped_z(model.robot, NumericModel(model), q0, 0.87 * 9000 / dp, 9000 * 423.1)
 
 
+@pytest.fixture(scope="module")
+def cell_plant(models, kr500_cell):
+    """The KR500 cell pressing with 9 kN at the seam's start, linearised: Zd → Fz."""
+    from fswgen.force.linearized import linear_cell
+    from fswgen.fsw.environment import load_process
+    from fswgen.sim.controller import CascadeController
+    from fswgen.sim.plant import Plant
+
+    model = models["kr500_2mt"]
+    numeric = NumericModel(model)
+    q0 = linear_seam(model.robot).q[0]
+    process = load_process(PROCESS)
+
+    def system(environment: float = 1.0, robot: float = 1.0):
+        cell = linear_cell(
+            Plant(numeric, kr500_cell), CascadeController(numeric), q0, 9000.0, process, environment, robot
+        )
+        return cell.command_system()
+
+    return system
+
+
 ROBOT_Z = DisplacementModel("z", 0.998, 0.0234, 1.18, 96.0, 0.0, ([1.0], [1.0]), 96.0, 0.0)
 
 
@@ -62,9 +84,13 @@ def test_displacement_model_fit_recovers_a_known_system():
 
 @pytest.mark.parametrize("performance", ["slow", "medium", "fast"])
 @pytest.mark.parametrize("surface", ["soft", "medium", "stiff"])
-def test_designed_loops_meet_their_phase_margin(plant, performance, surface):
-    """Within 1° at the designed crossover, on the continuous loop (with the delay) and the 12 ms one."""
-    system = plant_system(plant, ROBOT_Z)
+@pytest.mark.parametrize("kind", ["lumped", "cell"])
+def test_designed_loops_meet_their_phase_margin(plant, cell_plant, kind, performance, surface):
+    """Within 1° at the designed crossover, on the continuous loop (with the delay) and the 12 ms
+    one; the 12 ms linear closed loop rises in the designed time."""
+    from fswgen.force.design import closed_loop_rise_time
+
+    system = plant_system(plant, ROBOT_Z) if kind == "lumped" else cell_plant()
     c = design(system, ROBOT_Z.TR, DesignSettings(performance=performance, surface=surface))
     continuous, discrete = check_margins(c, system)
     assert continuous.crossover == pytest.approx(c.crossover, rel=1e-6)
@@ -72,22 +98,58 @@ def test_designed_loops_meet_their_phase_margin(plant, performance, surface):
     assert abs(discrete.phase_margin - c.phase_margin) < 1.0
     assert discrete.crossover == pytest.approx(c.crossover, rel=0.02)
     assert c.rise_time == pytest.approx({"slow": 7, "medium": 5, "fast": 3}[performance] * ROBOT_Z.TR)
+    assert closed_loop_rise_time(c, system) == pytest.approx(c.rise_time, rel=0.01)
 
 
-def test_designs_stay_stable_with_the_stiffnesses_halved_and_doubled(plant):
+def test_margins_agree_with_python_control():
+    """Our grid-and-bisection margins (which take a delay) against python-control's margin() on a
+    loop it handles exactly: K/(s(1 + s)(1 + s/10)), continuous and 12 ms."""
+    from fswgen.force.design import continuous_margins, discrete_margins
+
+    loop = control.tf([5.0], np.polymul([1.0, 0.0], np.polymul([1.0, 1.0], [0.1, 1.0])))
+    gm, pm, _, wc = control.margin(loop)
+    mine = continuous_margins(loop, 0.0)
+    assert (mine.crossover, mine.phase_margin) == pytest.approx((wc, pm), rel=1e-6)
+    assert mine.gain_margin_db == pytest.approx(20 * np.log10(gm), abs=0.01)
+    held = control.sample_system(loop, 0.012, "zoh")
+    gm, pm, _, wc = control.margin(held)
+    mine = discrete_margins(held, 0.012)
+    assert (mine.crossover, mine.phase_margin) == pytest.approx((wc, pm), rel=1e-5)
+    assert mine.gain_margin_db == pytest.approx(20 * np.log10(gm), abs=0.01)
+    # a delay of τ takes ωc τ off the margin
+    delayed = continuous_margins(loop, 0.05)
+    assert delayed.phase_margin == pytest.approx(
+        pm_c := continuous_margins(loop, 0.0).phase_margin - np.degrees(delayed.crossover * 0.05)
+    )
+    assert pm_c > 0
+
+
+@pytest.mark.parametrize("kind", ["lumped", "cell"])
+def test_designs_stay_stable_with_the_stiffnesses_halved_and_doubled(plant, cell_plant, kind):
+    """Every controller, on the plant with Ke, fe and the joints' stiffness and damping scaled by 0.5
+    and 2: the 12 ms closed loop's poles inside the unit circle, a margin of at least 10° left."""
+    from fswgen.force.design import ROBUSTNESS_SCALES, robustness
+
+    def system(environment: float = 1.0, robot: float = 1.0):
+        if kind == "lumped":
+            return plant_system(plant.scaled(environment=environment, robot=robot), ROBOT_Z)
+        return cell_plant(environment, robot)
+
+    scaled = {(e, r): system(e, r) for e in ROBUSTNESS_SCALES for r in ROBUSTNESS_SCALES}
     for performance in ("slow", "medium", "fast"):
-        c = design(plant_system(plant, ROBOT_Z), ROBOT_Z.TR, DesignSettings(performance=performance))
-        for env in (0.5, 2.0):
-            for rob in (0.5, 2.0):
-                scaled = plant.scaled(environment=env, robot=rob)
-                discrete = check_margins(c, plant_system(scaled, ROBOT_Z))[1]
-                closed = control.feedback(
-                    c.discrete * control.sample_system(ROBOT_Z.transfer_function() * scaled.gpc(), 0.012, "zoh"),
-                    c.filter_discrete,
-                )
-                assert np.all(np.abs(control.poles(closed)) < 1.0), (performance, env, rob)
-                # the margin shrinks most with a stiffer robot (GPc ≈ KRz at crossover): 15.7° for fast
-                assert not np.isfinite(discrete.phase_margin) or discrete.phase_margin > 10.0
+        c = design(system(), ROBOT_Z.TR, DesignSettings(performance=performance))
+        cases = robustness(c, scaled)
+        assert len(cases) == 4
+        for case in cases:
+            # the closed loop's poles, independently of robustness()'s own computation
+            closed = control.feedback(
+                control.ss(c.discrete) * control.sample_system(scaled[case.environment, case.robot], 0.012, "zoh"),
+                control.ss(c.filter_discrete),
+            )
+            assert np.all(np.abs(control.poles(closed)) < 1.0), (performance, case)
+            assert case.stable and case.margins is not None
+            # the margin shrinks most with a stiffer robot (GPc ≈ KRz at crossover)
+            assert case.margins.phase_margin > 10.0, (performance, case)
 
 
 def test_requests_the_plant_cannot_meet_are_refused(plant):
@@ -143,28 +205,29 @@ def test_design_command_and_emitted_controller(tmp_path, cell_dir, kr500_cell):
         assert module.force_step(nb_state, 9000.0, fz) == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
-def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant):
-    """Closed loop on the nonlinear process (eq. 4.52), 2000 → 9000 N: the rise times are ordered as
-    designed and the force settles on 9 kN. They are 1.7–2.2× the design's (measured 0.276, 0.228,
-    0.156 s for 0.164, 0.117, 0.070 s): in contact the joint PI loops must build up the contact
-    torque by their integral action, a slow mode the free-space displacement model G_R does not
-    have (the linearised cell in contact shows it). The issue's 25 % is not met (README)."""
+def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant, cell_plant):
+    """Closed loop on the nonlinear process (eq. 4.52), 2000 → 9000 N, controllers designed on the
+    linearised cell (``design-force``'s default plant): each rise time within 25 % of its target
+    (7, 5, 3 TR), ordered as designed; the overshoot no more than a second-order loop with the 55°
+    margin implies; the force settles on 9 kN. The spindle oscillation is off: it is a
+    disturbance, not the response (Az = 150 N would add ±2 % to every reading)."""
+    from fswgen.force.design import closed_loop_overshoot, controller_json, implied_overshoot
+
     seam = tmp_path / "seam.csv"
     with pytest.raises(SystemExit):
         main(["trajectory", "linear", "--duration", "3.0", "--out", str(seam)])
+    process = tmp_path / "flat.yaml"
+    process.write_text(PROCESS.read_text().replace("amplitude: 150.0  # N (estimate)", "amplitude: 0.0"))
+    system = cell_plant()
     rises = {}
     for performance in ("slow", "medium", "fast"):
         spec = tmp_path / f"{performance}.json"
-        system = plant_system(plant, ROBOT_Z)
         c = design(system, ROBOT_Z.TR, DesignSettings(performance=performance))
-        from fswgen.force.design import controller_json
-
-        margins = check_margins(c, system)
-        spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, margins, {})))
+        spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, check_margins(c, system), {})))
         log = tmp_path / f"{performance}.csv"
         with pytest.raises(SystemExit) as exc:
             args = (
-                f"simulate --trajectory {seam} --process {PROCESS} --force-control {spec} --observer none --out {log}"
+                f"simulate --trajectory {seam} --process {process} --force-control {spec} --observer none --out {log}"
             )
             main([*args.split(), "--model-dir", str(cell_dir)])
         assert exc.value.code == 0
@@ -174,7 +237,13 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant)
         t10 = t[after][np.argmax(fz[after] >= 2700.0)]
         t90 = t[after][np.argmax(fz[after] >= 8300.0)]
         rises[performance] = t90 - t10
-        assert c.rise_time * 1.4 <= rises[performance] <= c.rise_time * 2.5, (performance, rises, c.rise_time)
+        overshoot = 100 * (fz.max() - 9000.0) / 7000.0
+        print(
+            f"{performance}: rise {rises[performance]:.3f} s (target {c.rise_time:.3f} s), overshoot {overshoot:.1f} % "
+            f"(linear design {closed_loop_overshoot(c, system):.1f} %, implied {implied_overshoot(55.0):.1f} %)"
+        )
+        assert rises[performance] == pytest.approx(c.rise_time, rel=0.25), (performance, rises, c.rise_time)
+        assert overshoot <= implied_overshoot(c.phase_margin)
         assert np.mean(fz[t >= 2.0]) == pytest.approx(9000.0, rel=0.01)
     assert rises["slow"] > rises["medium"] > rises["fast"]
 

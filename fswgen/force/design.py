@@ -93,7 +93,7 @@ def plant_system(plant: LumpedZ, robot: DisplacementModel) -> control.TransferFu
 
 
 def _with_filter(system, settings: DesignSettings):
-    return system * control.tf([1.0], [settings.filter_time, 1.0])
+    return _chain(system, control.tf([1.0], [settings.filter_time, 1.0]))
 
 
 def _response(system, omega: float) -> complex:
@@ -123,12 +123,38 @@ def design(system, TR: float, settings: DesignSettings = DesignSettings()) -> Fo
     raise FswgenError(f"force controller: no crossover gives the rise time {rise:.3f} s (last {achieved:.3f} s)")
 
 
+def _chain(*parts):
+    """The product of transfer functions and state-space systems, in state space when any part is
+    one: python-control's TF × SS is a TF, whose polynomial coefficients lose the linearised cell
+    (30 states, poles from 1 to 40 000 rad/s) to round-off."""
+    if any(isinstance(p, control.StateSpace) for p in parts):
+        parts = tuple(control.ss(p) for p in parts)
+    out = parts[0]
+    for part in parts[1:]:
+        out = out * part
+    return out
+
+
+def closed_loop(controller: ForceController, system):
+    """The 12 ms closed loop, reference → force: G_FC(z) · ZOH[system] with G_filter(z) in the feedback."""
+    held = control.sample_system(system, controller.settings.period, method="zoh")
+    forward = _chain(held, controller.discrete)
+    back = controller.filter_discrete
+    if isinstance(forward, control.StateSpace):
+        back = control.ss(back)
+    return control.feedback(forward, back)
+
+
+def closed_loop_step(controller: ForceController, system) -> tuple[np.ndarray, np.ndarray]:
+    """(t, y): the 12 ms closed loop's unit step response, reference → force."""
+    t = np.arange(0.0, max(2.0, 40 * controller.rise_time), controller.settings.period)
+    y = np.asarray(np.squeeze(control.step_response(closed_loop(controller, system), t).outputs), dtype=float)
+    return t, y
+
+
 def closed_loop_rise_time(controller: ForceController, system) -> float:
     """10–90 % rise time of the 12 ms closed loop, reference → force, interpolated between samples."""
-    held = control.sample_system(system, controller.settings.period, method="zoh")
-    closed = control.feedback(controller.discrete * held, controller.filter_discrete)
-    t = np.arange(0.0, max(2.0, 40 * controller.rise_time), controller.settings.period)
-    y = np.asarray(np.squeeze(control.step_response(closed, t).outputs), dtype=float)
+    t, y = closed_loop_step(controller, system)
     final = y[-1]
 
     def crossing(level: float) -> float:
@@ -138,6 +164,24 @@ def closed_loop_rise_time(controller: ForceController, system) -> float:
         return float(t[k - 1] + (level * final - y[k - 1]) / (y[k] - y[k - 1]) * (t[k] - t[k - 1]))
 
     return crossing(0.9) - crossing(0.1)
+
+
+def closed_loop_overshoot(controller: ForceController, system) -> float:
+    """Overshoot of the 12 ms closed loop's step response, % of the step."""
+    y = closed_loop_step(controller, system)[1]
+    return float(100.0 * max(y.max() / y[-1] - 1.0, 0.0))
+
+
+def implied_overshoot(phase_margin: float) -> float:
+    """Overshoot (%) of the second-order loop ω²/(s(s + 2ζω)) with this phase margin:
+    mφ = atan(2ζ / √(√(1 + 4ζ⁴) − 2ζ²)), Mp = exp(−πζ/√(1 − ζ²)) (the textbook relations)."""
+    from scipy.optimize import brentq
+
+    def margin(zeta: float) -> float:
+        return math.degrees(math.atan(2 * zeta / math.sqrt(math.sqrt(1 + 4 * zeta**4) - 2 * zeta**2))) - phase_margin
+
+    zeta = brentq(margin, 1e-6, 0.999)
+    return 100.0 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta * zeta))
 
 
 def _design_at(system, TR: float, settings: DesignSettings, rise: float, wg: float) -> ForceController:
@@ -203,38 +247,92 @@ class Margins:
     gain_margin_db: float | None
 
 
-def continuous_margins(loop: control.TransferFunction, delay: float) -> Margins:
-    """Gain crossover and phase margin of loop(s) e^{−s delay}, on a dense logarithmic grid refined
-    by bisection (python-control's margin() has no delay)."""
-    w = np.logspace(-3, 4, 20000)
-    mag = np.abs(np.squeeze(loop(1j * w)))
+def _margins(response, w_max: float, phase_lag) -> Margins:
+    """Gain crossover, phase margin and gain margin of the loop whose frequency response on an array
+    of ω is ``response(ω)`` (phase_lag(ω) extra lag in rad, e.g. a delay), on a dense logarithmic
+    grid up to w_max refined by bisection. Evaluated on the state-space or transfer-function object
+    itself: python-control's margin() goes through polynomial coefficients and has no delay."""
+    w = np.logspace(-3, math.log10(w_max), 20000)
+    h = response(w) * np.exp(-1j * phase_lag(w))
+    mag = np.abs(h)
     crossing = np.nonzero((mag[:-1] >= 1) & (mag[1:] < 1))[0]
     if crossing.size == 0:
         raise FswgenError("force controller: the open loop has no gain crossover")
     lo, hi = w[crossing[0]], w[crossing[0] + 1]
     for _ in range(60):
         mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if abs(_response(loop, mid)) >= 1 else (lo, mid)
+        lo, hi = (mid, hi) if abs(response(np.array([mid]))[0]) >= 1 else (lo, mid)
     wc = math.sqrt(lo * hi)
-    phase = math.degrees(np.angle(_response(loop, wc)) - wc * delay)
-    pm = (phase + 180.0) % 360.0
-    return Margins(wc, pm, None)
+    pm = (math.degrees(np.angle(response(np.array([wc]))[0]) - phase_lag(wc)) + 180.0) % 360.0
+    # gain margin: the smallest 1/|L| where the phase crosses −180° (mod 360°)
+    phase = np.unwrap(np.angle(h))
+    turns = np.floor((phase + math.pi) / (2 * math.pi))
+    flips = np.nonzero(turns[1:] != turns[:-1])[0]
+    gm = min((1.0 / mag[k] for k in flips), default=math.inf)
+    return Margins(wc, pm, 20 * math.log10(gm) if math.isfinite(gm) else None)
+
+
+def _frequency_response(system, points: np.ndarray) -> np.ndarray:
+    return np.atleast_1d(np.squeeze(system(points)))
+
+
+def continuous_margins(loop, delay: float) -> Margins:
+    """Margins of loop(s) e^{−s delay}."""
+    return _margins(lambda w: _frequency_response(loop, 1j * w), 1e4, lambda w: w * delay)
+
+
+def discrete_margins(loop, period: float) -> Margins:
+    """Margins of the sampled loop L(z), z = e^{jωT}, up to the Nyquist frequency."""
+    return _margins(
+        lambda w: _frequency_response(loop, np.exp(1j * w * period)), 0.999 * math.pi / period, lambda w: 0.0 * w
+    )
 
 
 def loops(controller: ForceController, system):
     """(continuous open loop without the delay, discrete open loop with the held plant)."""
-    continuous = controller.continuous * _with_filter(system, controller.settings)
+    continuous = _chain(_with_filter(system, controller.settings), controller.continuous)
     held = control.sample_system(system, controller.settings.period, method="zoh")
-    discrete = controller.discrete * held * controller.filter_discrete
+    discrete = _chain(held, controller.filter_discrete, controller.discrete)
     return continuous, discrete
 
 
 def check_margins(controller: ForceController, system) -> tuple[Margins, Margins]:
     """Phase margins at the crossover of the continuous loop (with the delay) and the discrete loop."""
     continuous, discrete = loops(controller, system)
-    c = continuous_margins(continuous, controller.settings.delay)
-    gm, pm, _, wc = control.margin(discrete)
-    return c, Margins(float(wc), float(pm), float(20 * np.log10(gm)) if np.isfinite(gm) else None)
+    return (
+        continuous_margins(continuous, controller.settings.delay),
+        discrete_margins(discrete, controller.settings.period),
+    )
+
+
+@dataclass(frozen=True)
+class RobustnessCase:
+    environment: float  # the factor on Ke, fe
+    robot: float  # the factor on the joints' stiffness and damping
+    pole_radius: float  # the largest |z| of the 12 ms closed loop's poles: < 1 is stable
+    margins: Margins | None  # of the 12 ms loop (None when it does not cross over)
+
+    @property
+    def stable(self) -> bool:
+        return self.pole_radius < 1.0
+
+
+ROBUSTNESS_SCALES = (0.5, 2.0)
+"""The issue's check (§5.5's robustness): Ke and the robot stiffness halved and doubled."""
+
+
+def robustness(controller: ForceController, systems: dict[tuple[float, float], Any]) -> list[RobustnessCase]:
+    """The designed controller on other plants, {(environment, robot): system}: closed-loop poles
+    and the 12 ms loop's margins."""
+    out = []
+    for (environment, robot), system in sorted(systems.items()):
+        radius = float(np.max(np.abs(control.poles(closed_loop(controller, system)))))
+        try:
+            margins = discrete_margins(loops(controller, system)[1], controller.settings.period)
+        except FswgenError:
+            margins = None
+        out.append(RobustnessCase(environment, robot, radius, margins))
+    return out
 
 
 def difference_equation(tf: control.TransferFunction) -> tuple[list[float], list[float]]:
@@ -250,6 +348,8 @@ def controller_json(
     robots: dict[str, DisplacementModel],
     margins: tuple[Margins, Margins],
     source: dict[str, Any],
+    cases: list[RobustnessCase] | None = None,
+    overshoot: float | None = None,
 ) -> dict[str, Any]:
     """The ``fswgen-force-controller/1`` document (``fswgen design-force --json``)."""
     s = controller.settings
@@ -286,6 +386,7 @@ def controller_json(
         },
         "design": {
             "rise_time": controller.rise_time,
+            "overshoot_percent": overshoot,
             "crossover": controller.crossover,
             "phase_margin": controller.phase_margin,
             "gain_shift_db": controller.shifts[0],
@@ -304,4 +405,15 @@ def controller_json(
                 "gain_margin_db": disc.gain_margin_db,
             },
         },
+        "robustness": [
+            {
+                "environment": c.environment,
+                "robot": c.robot,
+                "stable": c.stable,
+                "pole_radius": c.pole_radius,
+                "phase_margin": c.margins.phase_margin if c.margins else None,
+                "gain_margin_db": c.margins.gain_margin_db if c.margins else None,
+            }
+            for c in cases or []
+        ],
     }

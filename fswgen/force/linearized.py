@@ -61,11 +61,31 @@ def surface_response(plant, controller, q_d: np.ndarray, force: float, process, 
     return linear_cell(plant, controller, q_d, force, process).surface_response(omegas)
 
 
-def linear_cell(plant, controller, q_d: np.ndarray, force: float, process) -> LinearCell:
-    """The cell pressing with ``force`` at the command q_d, linearised."""
+def tangent_process(process, force: float, environment: float = 1.0):
+    """The process with its axial-force model replaced by the tangent at ``force`` (ḋp = 0), Ke and
+    fe scaled by ``environment``: Fz = environment (Ke dp + fe ḋp), which presses with the same
+    force at its own depth. At scale 1 the cell linearised on it is the cell linearised on the
+    process itself (the same slopes, the same force, hence the same geometric stiffness)."""
+    import dataclasses
+
+    from fswgen.fsw.process import LinearAxialModel, rates_at
+
+    Ke, fe = rates_at(process.model, force)
+    return dataclasses.replace(process, model=LinearAxialModel(environment * Ke, environment * fe))
+
+
+def linear_cell(
+    plant, controller, q_d: np.ndarray, force: float, process, environment: float = 1.0, robot: float = 1.0
+) -> LinearCell:
+    """The cell pressing with ``force`` at the command q_d, linearised; ``environment`` scales the
+    workpiece's Ke and fe (:func:`tangent_process`), ``robot`` the joints' stiffness and damping."""
     from fswgen.kinematics import frame_transform, jacobian
     from fswgen.sim.simulator import _depth_at, static_link_position
 
+    if environment != 1.0:
+        process = tangent_process(process, force, environment)
+    if robot != 1.0:
+        plant = plant.with_stiffness(robot)
     n = plant.n
     data = plant.data._replace(fc=np.zeros(n), fcm=np.zeros(n))
     R = frame_transform(plant.model.robot, q_d)[:3, :3]

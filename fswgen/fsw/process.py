@@ -86,6 +86,15 @@ class NonlinearAxialModel:
         return self.A * dp**self.alpha * self.beta
 
 
+def rates_at(model: LinearAxialModel | NonlinearAxialModel, force: float) -> tuple[float, float]:
+    """(Ke, fe) = (∂Fz/∂dp, ∂Fz/∂ḋp) of the model at rest pressing with ``force``: the
+    environment of the lumped model (eq. 5.1) and of the linearised cell."""
+    if isinstance(model, NonlinearAxialModel):
+        dp = model.depth_for(force)
+        return model.stiffness(dp), model.damping(dp)
+    return model.Ke, model.fe
+
+
 THESIS_NONLINEAR = NonlinearAxialModel(1.781e6, 0.870, 423.1)
 """Eq. 4.52, in SI units."""
 

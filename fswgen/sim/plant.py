@@ -16,6 +16,7 @@ the step from the highest natural frequency of the linearised joint–motor syst
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from types import ModuleType
 
@@ -46,6 +47,17 @@ class Plant:
         self.contact = no_contact(self.model.robot)
         self.N = self.data.gear
         self.n = self.model.n
+
+    def with_stiffness(self, scale: float) -> Plant:
+        """The same robot and kernel with every joint's stiffness Kr and damping D scaled (the
+        robustness checks of the force loop); the kernel reads them from the plant data."""
+        d = self.drives
+        drives = dataclasses.replace(
+            d, stiffness=tuple(scale * k for k in d.stiffness), damping=tuple(scale * c for c in d.damping)
+        )
+        symbolic = self.model.model
+        robot = dataclasses.replace(symbolic.robot, drives=drives)
+        return Plant(NumericModel(dataclasses.replace(symbolic, robot=robot)), self.cell)
 
     def inertia(self, q: np.ndarray) -> np.ndarray:
         return self.cell.M(np.asarray(q, dtype=float))
