@@ -248,7 +248,7 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant,
     assert rises["slow"] > rises["medium"] > rises["fast"]
 
 
-def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simplified_cell, plant):
+def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simplified_cell, plant, cell_plant):
     """Hybrid control (force in z, position in x, y) with the observer-based compensation on x, y:
     the tool-path error in x, y shrinks ≥ 10× while the force stays as well controlled."""
     from fswgen.force.design import controller_json
@@ -256,7 +256,7 @@ def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simp
     seam = tmp_path / "seam.csv"
     with pytest.raises(SystemExit):
         main(["trajectory", "linear", "--duration", "3.0", "--out", str(seam)])
-    system = plant_system(plant, ROBOT_Z)
+    system = cell_plant()
     c = design(system, ROBOT_Z.TR, DesignSettings(performance="medium"))
     spec = tmp_path / "medium.json"
     spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, check_margins(c, system), {})))
@@ -277,16 +277,17 @@ def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simp
     assert f1 == pytest.approx(9000.0, rel=0.01) and s1 <= 1.3 * s0 + 10.0
 
 
-def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cell, plant, tmp_path):
+def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cell, tmp_path):
     """The zero-force-position disturbance Z0 = Zcon + dΦ sin(ωΦ t), dΦ = 0.14 mm, ωΦ = 115.19 rad/s
     (eq. 5.97–5.100) under force control: the force oscillation equals |S(jωΦ) GP0(jωΦ)| dΦ within
-    15 %, GP0 from the linearised cell (fswgen.force.linearized), S from the designed 12 ms loop;
+    15 %, GP0 from the linearised cell (fswgen.force.linearized), S from the 12 ms loop of the fast
+    controller designed on it (the thesis' Fig. 5.33);
     its spectrum peak sits at Ω/60 = 18.33 Hz. Coulomb friction off: its stiction at the tiny joint
     rates of the oscillation adds ~30 % that no linear model has (measured: 382 N vs 296 N)."""
     import dataclasses
 
     from fswgen.force.design import loops
-    from fswgen.force.linearized import surface_response
+    from fswgen.force.linearized import linear_cell
     from fswgen.force.loop import ForceLoop
     from fswgen.fsw.environment import load_process
     from fswgen.fsw.spectrum import amplitude_spectrum
@@ -314,20 +315,21 @@ def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cel
     )
     process = load_process(process_file)
     assert process.amplitude == 1.4e-4 and process.spindle.amplitude == 0.0
-    system = plant_system(plant, ROBOT_Z)
-    c = design(system, ROBOT_Z.TR, DesignSettings(performance="medium"))
+    seam = linear_seam(robot, SeamSettings(duration=3.0))
+    linear = linear_cell(cell, cascade, seam.q[0], 9000.0, process)
+    system = linear.command_system()
+    c = design(system, ROBOT_Z.TR, DesignSettings(performance="fast"))  # the thesis' Fig. 5.33
     b, a = difference_equation(c.discrete)
     bf, af = difference_equation(c.filter_discrete)
     loop = ForceLoop(DifferenceEquation(b, a), DifferenceEquation(bf, af), lambda t: 9000.0)
     loop.start(9000.0)
-    seam = linear_seam(robot, SeamSettings(duration=3.0))
     log = simulate(cell, cascade, seam, process=process, correction=loop, initial_force=9000.0)
     w = 115.19
     keep = log.t >= 1.0
     t, fz = log.t[keep], log.fz_measured[keep]
     basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t), t])
     amplitude = float(np.hypot(*np.linalg.lstsq(basis, fz, rcond=None)[0][:2]))
-    gp0 = surface_response(cell, cascade, seam.q[0], 9000.0, process, np.array([w]))[0]
+    gp0 = linear.surface_response(np.array([w]))[0]
     sensitivity = 1.0 / (1.0 + complex(loops(c, system)[1](np.exp(1j * w * 0.012))))
     predicted = abs(sensitivity * gp0) * 1.4e-4
     print(f"force oscillation {amplitude:.0f} N, linear prediction {predicted:.0f} N (|S| = {abs(sensitivity):.3f})")
