@@ -101,27 +101,27 @@ def test_designed_loops_meet_their_phase_margin(plant, cell_plant, kind, perform
     assert closed_loop_rise_time(c, system) == pytest.approx(c.rise_time, rel=0.01)
 
 
-def test_margins_agree_with_python_control():
-    """Our grid-and-bisection margins (which take a delay) against python-control's margin() on a
-    loop it handles exactly: K/(s(1 + s)(1 + s/10)), continuous and 12 ms."""
+def test_margins_against_closed_forms():
+    """The margins (python-control on the sampled frequency response, the delay in the phase) on
+    L = 5/(s(1 + s)(1 + s/10)): crossover from |L(jω)| = 1, i.e. ω²(1 + ω²)(1 + ω²/100) = 25,
+    phase margin 90° − atan ω − atan(ω/10) − ω τ, gain margin 11/5 at ω = √10 (no delay); the
+    12 ms loop against python-control's polynomial method on the held third-order system."""
     from fswgen.force.design import continuous_margins, discrete_margins
 
     loop = control.tf([5.0], np.polymul([1.0, 0.0], np.polymul([1.0, 1.0], [0.1, 1.0])))
-    gm, pm, _, wc = control.margin(loop)
-    mine = continuous_margins(loop, 0.0)
-    assert (mine.crossover, mine.phase_margin) == pytest.approx((wc, pm), rel=1e-6)
-    assert mine.gain_margin_db == pytest.approx(20 * np.log10(gm), abs=0.01)
+    roots = np.roots([0.01, 1.01, 1.0, -25.0])  # in ω²
+    wc = float(np.sqrt(roots[np.isreal(roots) & (roots.real > 0)].real[0]))
+    for delay in (0.0, 0.05):
+        m = continuous_margins(loop, delay)
+        assert m.crossover == pytest.approx(wc, rel=1e-7)
+        pm = 90.0 - np.degrees(np.arctan(wc) + np.arctan(wc / 10) + wc * delay)
+        assert m.phase_margin == pytest.approx(pm, abs=1e-6)
+    assert continuous_margins(loop, 0.0).gain_margin_db == pytest.approx(20 * np.log10(11 / 5), abs=1e-6)
     held = control.sample_system(loop, 0.012, "zoh")
-    gm, pm, _, wc = control.margin(held)
+    gm, pm, _, _, wc_d, _ = control.stability_margins(held, method="poly")  # from the polynomials
     mine = discrete_margins(held, 0.012)
-    assert (mine.crossover, mine.phase_margin) == pytest.approx((wc, pm), rel=1e-5)
-    assert mine.gain_margin_db == pytest.approx(20 * np.log10(gm), abs=0.01)
-    # a delay of τ takes ωc τ off the margin
-    delayed = continuous_margins(loop, 0.05)
-    assert delayed.phase_margin == pytest.approx(
-        pm_c := continuous_margins(loop, 0.0).phase_margin - np.degrees(delayed.crossover * 0.05)
-    )
-    assert pm_c > 0
+    assert (mine.crossover, mine.phase_margin) == pytest.approx((wc_d, pm), rel=1e-5)
+    assert mine.gain_margin_db == pytest.approx(20 * np.log10(gm), abs=1e-4)
 
 
 @pytest.mark.parametrize("kind", ["lumped", "cell"])

@@ -247,45 +247,35 @@ class Margins:
     gain_margin_db: float | None
 
 
-def _margins(response, w_max: float, phase_lag) -> Margins:
-    """Gain crossover, phase margin and gain margin of the loop whose frequency response on an array
-    of ω is ``response(ω)`` (phase_lag(ω) extra lag in rad, e.g. a delay), on a dense logarithmic
-    grid up to w_max refined by bisection. Evaluated on the state-space or transfer-function object
-    itself: python-control's margin() goes through polynomial coefficients and has no delay."""
-    w = np.logspace(-3, math.log10(w_max), 20000)
-    h = response(w) * np.exp(-1j * phase_lag(w))
-    mag = np.abs(h)
-    crossing = np.nonzero((mag[:-1] >= 1) & (mag[1:] < 1))[0]
-    if crossing.size == 0:
+def _margins(response: np.ndarray, w: np.ndarray) -> Margins:
+    """Margins of the loop whose frequency response on the grid w is ``response``, by python-control
+    (stability_margins on the frequency-response data, interpolated between the grid points).
+    The response is evaluated on the state-space or transfer-function object itself: margin() on
+    the object goes through polynomial coefficients, which lose the 30-state cell, and has no
+    delay."""
+    gm, pm, _, _, wc, _ = control.stability_margins(control.frd(response, w))
+    if not np.isfinite(wc) or np.isnan(wc):
         raise FswgenError("force controller: the open loop has no gain crossover")
-    lo, hi = w[crossing[0]], w[crossing[0] + 1]
-    for _ in range(60):
-        mid = math.sqrt(lo * hi)
-        lo, hi = (mid, hi) if abs(response(np.array([mid]))[0]) >= 1 else (lo, mid)
-    wc = math.sqrt(lo * hi)
-    pm = (math.degrees(np.angle(response(np.array([wc]))[0]) - phase_lag(wc)) + 180.0) % 360.0
-    # gain margin: the smallest 1/|L| where the phase crosses −180° (mod 360°)
-    phase = np.unwrap(np.angle(h))
-    turns = np.floor((phase + math.pi) / (2 * math.pi))
-    flips = np.nonzero(turns[1:] != turns[:-1])[0]
-    gm = min((1.0 / mag[k] for k in flips), default=math.inf)
-    return Margins(wc, pm, 20 * math.log10(gm) if math.isfinite(gm) else None)
+    return Margins(float(wc), float(pm), float(20 * np.log10(gm)) if np.isfinite(gm) else None)
 
 
 def _frequency_response(system, points: np.ndarray) -> np.ndarray:
     return np.atleast_1d(np.squeeze(system(points)))
 
 
+GRID_POINTS = 20000
+
+
 def continuous_margins(loop, delay: float) -> Margins:
-    """Margins of loop(s) e^{−s delay}."""
-    return _margins(lambda w: _frequency_response(loop, 1j * w), 1e4, lambda w: w * delay)
+    """Margins of loop(s) e^{−s delay}, ω from 1e−3 to 1e4 rad/s."""
+    w = np.logspace(-3, 4, GRID_POINTS)
+    return _margins(_frequency_response(loop, 1j * w) * np.exp(-1j * w * delay), w)
 
 
 def discrete_margins(loop, period: float) -> Margins:
     """Margins of the sampled loop L(z), z = e^{jωT}, up to the Nyquist frequency."""
-    return _margins(
-        lambda w: _frequency_response(loop, np.exp(1j * w * period)), 0.999 * math.pi / period, lambda w: 0.0 * w
-    )
+    w = np.logspace(-3, math.log10(0.999 * math.pi / period), GRID_POINTS)
+    return _margins(_frequency_response(loop, np.exp(1j * w * period)), w)
 
 
 def loops(controller: ForceController, system):
