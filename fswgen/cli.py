@@ -1135,6 +1135,13 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     help="Row where the pin touches the surface (default: the last row before Fzm rises above 0.5 % of its maximum).",
 )
 @click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
+@click.option(
+    "--process-out",
+    "process_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write the identified dynamic model as a process file (for simulate/design-force --process).",
+)
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
 @click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
 @click.option(
@@ -1151,6 +1158,7 @@ def identify(
     robot_path,
     contact_row,
     json_path,
+    process_out,
     plots_dir,
     model_dir,
     rate_lowpass,
@@ -1162,6 +1170,10 @@ def identify(
     """Identify an FSW force model (§4.6–4.7): a robot log for linear/nonlinear, a test table for static."""
     from fswgen.fsw.analysis import dynamic_report, identify_dynamic, identify_static_table, result_dict
 
+    if kind == "static" and process_out is not None:
+        raise FswgenError(
+            "--process-out: a static model (eq. 4.1-4.5) has no dynamics to simulate; identify linear or nonlinear"
+        )
     if kind == "static":
         results = identify_static_table(log_path)
         report = {
@@ -1197,6 +1209,12 @@ def identify(
         )
     if json_path is not None:
         atomic_write_text(json_path, json.dumps(report, indent=2, sort_keys=True) + "\n")
+    if process_out is not None:
+        from fswgen.fsw.environment import process_text
+
+        atomic_write_text(
+            process_out, process_text(run.result.model, rpm, f"fswgen identify {log_path.name} ({method})")
+        )
     if plots_dir is not None:
         from fswgen.files import atomic_write_bytes
 

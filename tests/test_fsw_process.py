@@ -174,9 +174,14 @@ def test_filters_remove_the_spindle_frequency_of_the_simulated_force(logs):
 def test_identify_and_filter_commands(logs, tmp_path, cell_dir, capsys):
     log_path, _ = logs["nonlinear"]
     report = tmp_path / "id.json"
+    process = tmp_path / "identified.yaml"
     args = f"identify {log_path} --model nonlinear --plunge currents --json {report} --plots {tmp_path / 'p'}"
-    _run([*args.split(), "--model-dir", str(cell_dir)])
+    _run([*args.split(), "--process-out", str(process), "--model-dir", str(cell_dir)])
     data = json.loads(report.read_text())
+    # the process file carries the identified model exactly, for simulate/design-force --process
+    identified = load_process(process).model
+    for name in ("A", "alpha", "beta"):
+        assert getattr(identified, name) == data["model"]["parameters"][name]["value"]
     assert data["plunge_method"] == "currents" and set(data["model"]["parameters"]) == {"A", "alpha", "beta"}
     assert data["model"]["normality"]["test"].startswith("Lilliefors")
     assert "two_step" in data["model"]

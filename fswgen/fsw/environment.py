@@ -152,3 +152,36 @@ def load_process(path: Path) -> ProcessEnvironment:
         r.number(data, "force_scale", "", 20000.0, positive=True),
         str(path),
     )
+
+
+def process_text(model: LinearAxialModel | NonlinearAxialModel, rpm: float, source: str) -> str:
+    """A process file (the format above) for an identified axial-force model: a flat surface where
+    the tool rests at the trajectory's start, the spindle at ``rpm`` without oscillation. Floats
+    are written with repr (exact round trip); ``source`` goes into the header comment."""
+    if isinstance(model, NonlinearAxialModel):
+        body = [
+            "model: nonlinear",
+            f"A: {model.A!r}          # N/m^alpha",
+            f"alpha: {model.alpha!r}",
+            f"beta: {model.beta!r}       # s/m",
+        ]
+    else:
+        body = [
+            "model: linear",
+            f"Ke: {model.Ke!r}         # N/m",
+            f"fe: {model.fe!r}         # N s/m",
+            f"C: {model.C!r}  # N",
+        ]
+    lines = [
+        f"# fswgen process file: the axial-force model identified by {source}",
+        *body,
+        "surface:",
+        "  z0: start",
+        "  amplitude: 0.0",
+        "  omega: 0.0",
+        "spindle:",
+        f"  rpm: {float(rpm)!r}",
+        "  amplitude: 0.0",
+        "  phase: 0.0",
+    ]
+    return "\n".join(lines) + "\n"
