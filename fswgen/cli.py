@@ -1338,10 +1338,14 @@ def design_force(
     source = {"robot": robot.source, "process": str(process_file), "design_plant": plant_kind, "fz": fz}
     overshoot = closed_loop_overshoot(ctrl, system)
     data = controller_json(ctrl, plant_z, displacement, margins, source, cases, overshoot)
+    for name, m in displacement.items():  # Tables 5.1-5.3
+        click.echo(
+            f"displacement model {name}: Kdis {m.Kdis:.4f}, TR {m.TR:.4f} s, xi {m.xi:.3f} (fit {m.fit_percent:.1f} %, "
+            f"RMS {m.rms * 1e6:.1f} um); third order fit {m.third_fit_percent:.1f} %, RMS {m.third_rms * 1e6:.1f} um"
+        )
     click.echo(
-        f"displacement model z: Kdis {z.Kdis:.4f}, TR {z.TR:.4f} s, xi {z.xi:.3f} (fit {z.fit_percent:.1f} %); "
         f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
-        f"Ke {Ke:.4g} N/m, fe {fe:.4g} N s/m"
+        f"Ke {Ke:.4g} N/m, fe {fe:.4g} N s/m; design plant: {plant_kind}"
     )
     click.echo(
         f"{performance}/{surface}: rise time {ctrl.rise_time:.3f} s, overshoot {overshoot:.1f} %, crossover "
