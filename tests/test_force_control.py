@@ -101,6 +101,45 @@ def test_designed_loops_meet_their_phase_margin(plant, cell_plant, kind, perform
     assert closed_loop_rise_time(c, system) == pytest.approx(c.rise_time, rel=0.01)
 
 
+@pytest.mark.parametrize("performance", ["slow", "medium", "fast"])
+@pytest.mark.parametrize("surface", ["soft", "medium", "stiff"])
+def test_shifts_are_the_thesis_closed_forms(plant, performance, surface):
+    """On the lumped plant the gain and phase shifts at ωg are eq. 5.34–5.36 (with K_FC = ωg/(KP
+    Kdis)), the digital delay adding ωg τd to the phase shift."""
+    c = design(plant_system(plant, ROBOT_Z), ROBOT_Z.TR, DesignSettings(performance=performance, surface=surface))
+    sf, w = plant.standard_form(), c.crossover
+    TF, TR, xR, TP, xP = c.settings.filter_time, ROBOT_Z.TR, ROBOT_Z.xi, sf["TP"], sf["xi_P"]
+    k_fc = w / (sf["KP"] * ROBOT_Z.Kdis)
+    gain = (
+        k_fc
+        * sf["KP"]
+        * ROBOT_Z.Kdis
+        * np.sqrt(1 + (sf["tau_e"] * w) ** 2)
+        * np.sqrt(1 + (sf["tau_Rz"] * w) ** 2)
+        / (
+            w
+            * np.sqrt(1 + (w * TF) ** 2)
+            * np.sqrt((1 - (w * TR) ** 2) ** 2 + 4 * (xR * w * TR) ** 2)
+            * np.sqrt((1 - (w * TP) ** 2) ** 2 + 4 * (xP * w * TP) ** 2)
+        )
+    )
+    dg = 20 * np.log10(1 / gain)  # eq. 5.34-5.35
+    dphi = (
+        (-180 + c.phase_margin)
+        + 90
+        - np.degrees(
+            np.arctan2(-w * TF, 1)
+            + np.arctan2(-2 * xR * w * TR, 1 - (w * TR) ** 2)
+            + np.arctan2(w * sf["tau_Rz"], 1)
+            + np.arctan2(-2 * xP * w * TP, 1 - (w * TP) ** 2)
+            + np.arctan2(w * sf["tau_e"], 1)
+        )
+    )  # eq. 5.36
+    dphi += np.degrees(w * c.settings.delay)
+    assert c.shifts[0] == pytest.approx(dg, abs=1e-9)
+    assert c.shifts[1] == pytest.approx((dphi + 180) % 360 - 180, abs=1e-9)
+
+
 def test_margins_against_closed_forms():
     """The margins (python-control on the sampled frequency response, the delay in the phase) on
     L = 5/(s(1 + s)(1 + s/10)): crossover from |L(jω)| = 1, i.e. ω²(1 + ω²)(1 + ω²/100) = 25,

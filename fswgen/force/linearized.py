@@ -1,5 +1,11 @@
-"""The cell linearised at a pressing pose: the surface-to-force response GP0(jω) of the whole
-flexible robot with its joint controller (beyond the lumped model of eq. 5.7).
+"""The cell linearised at a pressing pose: the command-to-force plant Zd → Fz that the force
+controller sees (``design-force``'s default design plant, in place of G_R G_Pc of eq. 5.26, 5.6)
+and the surface-to-force response GP0(jω) of the whole flexible robot with its joint controller
+(beyond the lumped model of eq. 5.7).
+
+In contact the joint PI loops hold the contact force by their integral action: the motors give
+way before the integrators catch up, a compliance between 3 and 60 rad/s that the free-space
+displacement model G_R lacks (the cell's gain there is 0.4–0.8 of G_R G_Pc's).
 
 The lumped model of §5.3 has one mass and one spring in z; the flexible KR500 has six joint–motor
 modes, some near the spindle frequency (the lumped resonance √(KRz/MRz) is ≈ 92 rad/s, the
