@@ -244,12 +244,15 @@ def test_design_command_and_emitted_controller(tmp_path, cell_dir, kr500_cell):
         assert module.force_step(nb_state, 9000.0, fz) == pytest.approx(expected, rel=1e-12, abs=1e-15)
 
 
-def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant, cell_plant):
+@pytest.mark.parametrize("surface", ["soft", "stiff"])
+def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant, cell_plant, surface):
     """Closed loop on the nonlinear process (eq. 4.52), 2000 → 9000 N, controllers designed on the
     linearised cell (``design-force``'s default plant): each rise time within 25 % of its target
-    (7, 5, 3 TR), ordered as designed; the overshoot no more than a second-order loop with the 55°
-    margin implies; the force settles on 9 kN. The spindle oscillation is off: it is a
-    disturbance, not the response (Az = 150 N would add ±2 % to every reading)."""
+    (7, 5, 3 TR), ordered as designed; the overshoot no more than the designed margin gives the
+    12 ms linear loop, and for the soft surface (55°) no more than a second-order loop with that
+    margin (13.3 %; for 65° the linear loops themselves overshoot 6.7–7.6 % against the
+    second-order 4.7 %: the cell is not second order); the force settles on 9 kN. The spindle
+    oscillation is off: it is a disturbance, not the response (Az = 150 N would add ±2 %)."""
     from fswgen.force.design import closed_loop_overshoot, controller_json, implied_overshoot
 
     seam = tmp_path / "seam.csv"
@@ -261,7 +264,7 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant,
     rises = {}
     for performance in ("slow", "medium", "fast"):
         spec = tmp_path / f"{performance}.json"
-        c = design(system, ROBOT_Z.TR, DesignSettings(performance=performance))
+        c = design(system, ROBOT_Z.TR, DesignSettings(performance=performance, surface=surface))
         spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, check_margins(c, system), {})))
         log = tmp_path / f"{performance}.csv"
         with pytest.raises(SystemExit) as exc:
@@ -277,12 +280,15 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant,
         t90 = t[after][np.argmax(fz[after] >= 8300.0)]
         rises[performance] = t90 - t10
         overshoot = 100 * (fz.max() - 9000.0) / 7000.0
+        linear = closed_loop_overshoot(c, system)
         print(
-            f"{performance}: rise {rises[performance]:.3f} s (target {c.rise_time:.3f} s), overshoot {overshoot:.1f} % "
-            f"(linear design {closed_loop_overshoot(c, system):.1f} %, implied {implied_overshoot(55.0):.1f} %)"
+            f"{performance}/{surface}: rise {rises[performance]:.3f} s (target {c.rise_time:.3f} s), overshoot "
+            f"{overshoot:.1f} % (linear loop {linear:.1f} %, second order {implied_overshoot(c.phase_margin):.1f} %)"
         )
         assert rises[performance] == pytest.approx(c.rise_time, rel=0.25), (performance, rises, c.rise_time)
-        assert overshoot <= implied_overshoot(c.phase_margin)
+        assert overshoot <= linear + 0.5
+        if surface == "soft":
+            assert overshoot <= implied_overshoot(c.phase_margin)
         assert np.mean(fz[t >= 2.0]) == pytest.approx(9000.0, rel=0.01)
     assert rises["slow"] > rises["medium"] > rises["fast"]
 
