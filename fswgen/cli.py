@@ -996,11 +996,12 @@ def simulate(
     plant = Plant(numeric, cell)
     force_loop, initial = None, None
     if force_path is not None:
-        from fswgen.force.loop import load_controller, loop_from_file
+        from fswgen.force.loop import load_controller, loop_from_file, pressing_direction
 
         if process is None:
             raise FswgenError("--force-control needs --process (the workpiece to press on)")
-        force_loop = loop_from_file(load_controller(force_path), lambda t: fz if t >= fz_step else fz_initial)
+        reference = lambda t: fz if t >= fz_step else fz_initial  # noqa: E731
+        force_loop = loop_from_file(load_controller(force_path), reference, pressing_direction(robot, traj))
         force_loop.start(fz_initial)
         initial = fz_initial
     log = run(

@@ -381,3 +381,52 @@ def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cel
     assert amplitude == pytest.approx(predicted, rel=0.15)
     peak = amplitude_spectrum(fz, 0.012, 1).peaks[0][0]
     assert peak == pytest.approx(1100 / 60, abs=0.1)
+
+
+def test_force_control_acts_along_a_tilted_tool(models, kr500_cell, cell_plant):
+    """A tool tilted by 5° (FSW's tilt angle) holding still on the workpiece, 2000 → 9000 N: the
+    force loop moves the tool along its own axis −z7 (force control in z of the tool frame), not
+    along base z, and the sensor's axial force settles on the reference."""
+    from fswgen.force.loop import ForceLoop, pressing_direction
+    from fswgen.fsw.environment import load_process
+    from fswgen.inverse_geometry import inverse_geometric_model
+    from fswgen.kinematics import frame_transform
+    from fswgen.paths import CYCLE, TOOL_DOWN
+    from fswgen.sim.controller import CascadeController
+    from fswgen.sim.plant import Plant
+    from fswgen.sim.simulator import simulate
+    from fswgen.trajectory import Trajectory
+
+    model = models["kr500_2mt"]
+    robot, numeric = model.robot, NumericModel(model)
+    tilt = np.radians(5.0)
+    rotation = np.array([[np.cos(tilt), 0, np.sin(tilt)], [0, 1, 0], [-np.sin(tilt), 0, np.cos(tilt)]])
+    pose = np.eye(4)
+    pose[:3, :3] = rotation @ TOOL_DOWN
+    pose[:3, 3] = SeamSettings().start
+    q0 = np.array(inverse_geometric_model(robot, pose, near=np.array(SeamSettings().near))[0].q)
+    t = np.arange(round(2.5 / CYCLE) + 1) * CYCLE
+    hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, 6)), np.zeros((t.size, 6)))
+    c = design(cell_plant(), ROBOT_Z.TR, DesignSettings(performance="medium"))
+    b, a = difference_equation(c.discrete)
+    bf, af = difference_equation(c.filter_discrete)
+    direction = pressing_direction(robot, hold)
+    reference = lambda t: 9000.0 if t >= 0.2 else 2000.0  # noqa: E731
+    loop = ForceLoop(DifferenceEquation(b, a), DifferenceEquation(bf, af), reference, direction)
+    loop.start(2000.0)
+    process = load_process(PROCESS)
+    log = simulate(
+        Plant(numeric, kr500_cell),
+        CascadeController(numeric),
+        hold,
+        process=process,
+        correction=loop,
+        initial_force=2000.0,
+    )
+    axis = direction(0.0)
+    assert np.degrees(np.arccos(-axis[2])) == pytest.approx(5.0, abs=1e-6)
+    moved = frame_transform(robot, log.theta_l[-1])[:3, 3] - frame_transform(robot, log.theta_l[0])[:3, 3]
+    angle = np.degrees(np.arccos(moved @ axis / np.linalg.norm(moved)))
+    print(f"moved {1000 * np.linalg.norm(moved):.2f} mm at {angle:.3f} deg from the tool axis")
+    assert angle < 0.5
+    assert np.mean(log.fz_measured[log.t >= 2.0]) == pytest.approx(9000.0, rel=0.01)

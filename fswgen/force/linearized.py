@@ -37,7 +37,7 @@ def _contact_data(plant, process, z0: float) -> ContactData:
 class LinearCell:
     """ẋ = A x + b_cmd Zd + b_z0 Z0 + b_rate Ż0, Fz = c x + d_z0 Z0 + d_rate Ż0; x the 4n plant
     states and the n velocity-loop integrators; Zd the tool-position correction into the
-    workpiece (−z, as the force loop sends it)."""
+    workpiece (along −z7, as the force loop sends it); Fz the sensor's axial force (+z7)."""
 
     A: np.ndarray
     b_cmd: np.ndarray
@@ -138,8 +138,8 @@ def linear_cell(
     C = np.zeros(size + n)
     D = np.zeros(2)
 
-    def force_of(x, surface):
-        return cell.contact(contact._replace(surface=surface), x[:n].copy(), x[n : 2 * n].copy(), 0.0)[2]
+    def force_of(x, surface):  # the sensor's axial force on the tool, +z7 (the simulator's Fzm)
+        return -cell.contact(contact._replace(surface=surface), x[:n].copy(), x[n : 2 * n].copy(), 0.0)[0][2]
 
     for k, delta in enumerate((np.array([1e-7, 0.0, 0.0]), np.array([0.0, 1e-7, 0.0]))):
         up, down = base_surface + delta, base_surface - delta
@@ -151,8 +151,10 @@ def linear_cell(
         up[j] += h
         down[j] -= h
         C[j] = (force_of(up, base_surface) - force_of(down, base_surface)) / (2 * h)
-    # the command: a correction Zd into the workpiece is the joint offset J⁻¹ [0 0 −Zd 0 0 0]
-    joint = np.linalg.solve(jacobian(plant.model.robot, q_d), np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0]))
+    # the command: a correction Zd into the workpiece, along the pressing direction −z7 of the
+    # tool at q_d (the force loop's, fswgen.force.loop), is the joint offset J⁻¹ [−Zd z7; 0]
+    pressing = -frame_transform(plant.model.robot, q_d)[:3, 2]
+    joint = np.linalg.solve(jacobian(plant.model.robot, q_d), np.concatenate([pressing, np.zeros(3)]))
     b_cmd = np.zeros(size + n)
     b_cmd[:size] = Bm @ motor_gain @ (kv * kp * joint)
     b_cmd[size:] = kp * joint

@@ -2,7 +2,9 @@
 
 Per cycle: the measured axial force through the discrete filter, F_f = F(z) Fzm; the error
 e = Fd − F_f; the depth command u = C(z) e (C has the integral action, so u is the whole plunge
-correction), sent as a tool-position correction of −u along base z (down is deeper). Both
+correction), sent as a tool-position correction of u along the pressing direction −z7 (the
+tool's own axis at the desired pose: force control in z of the tool frame; −z0 for the bundled
+seams, whose tool points straight down). Both
 filters run as direct-form-II-transposed difference equations; the emitted C and numba code
 (:mod:`fswgen.emit.force_code`) are the same equations.
 
@@ -59,6 +61,7 @@ class ForceLoop:
     controller: DifferenceEquation
     filter: DifferenceEquation
     reference: Any  # callable t -> Fd (N)
+    direction: Any = None  # callable t -> the pressing direction −z7 (base frame, unit); None: −z0
     depth: float = 0.0
 
     def start(self, fz: float) -> None:
@@ -70,7 +73,8 @@ class ForceLoop:
         """The simulator's correction callback: base-frame tool shift (m)."""
         filtered = self.filter.step(fz)
         self.depth = self.controller.step(float(self.reference(t)) - filtered)
-        return np.array([0.0, 0.0, -self.depth])
+        down = np.array([0.0, 0.0, -1.0]) if self.direction is None else np.asarray(self.direction(t), dtype=float)
+        return self.depth * down
 
 
 def load_controller(path: str | Path) -> dict[str, Any]:
@@ -90,10 +94,22 @@ def load_controller(path: str | Path) -> dict[str, Any]:
     return data
 
 
-def loop_from_file(data: dict[str, Any], reference) -> ForceLoop:
+def pressing_direction(robot, traj):
+    """t ↦ −z7 of the tool at the desired pose q_d(t) (base frame): the force loop's direction."""
+    from fswgen.kinematics import frame_transform
+    from fswgen.sim.simulator import hermite
+
+    def direction(t: float) -> np.ndarray:
+        return -frame_transform(robot, hermite(traj, t)[0])[:3, 2]
+
+    return direction
+
+
+def loop_from_file(data: dict[str, Any], reference, direction=None) -> ForceLoop:
     d = data["discrete"]
     return ForceLoop(
         DifferenceEquation(d["controller"]["b"], d["controller"]["a"]),
         DifferenceEquation(d["filter"]["b"], d["filter"]["a"]),
         reference,
+        direction,
     )

@@ -70,13 +70,16 @@ class LumpedZ:
 
 
 def lumped_z(robot, model, q0: np.ndarray, Ke: float, fe: float) -> LumpedZ:
-    """KRz, fRz, MRz at q0 from Kr, the joint damping D and M(q0) (eq. 5.8–5.11)."""
-    from fswgen.kinematics import jacobian
+    """KRz, fRz, MRz at q0 from Kr, the joint damping D and M(q0) (eq. 5.8–5.11): the Cartesian
+    matrices J⁻ᵀ A J⁻¹ along the tool's axis z7 at q0, eᵀ J⁻ᵀ A J⁻¹ e with e = [z7; 0] (the
+    direction the force loop acts in; the (3, 3) entry of eq. 5.11 for a vertical tool)."""
+    from fswgen.kinematics import frame_transform, jacobian
 
     J = jacobian(robot, q0)
     Ji = np.linalg.inv(J)
     d = robot.drives
-    cart = lambda A: float((Ji.T @ A @ Ji)[2, 2])  # noqa: E731
+    e = np.concatenate([frame_transform(robot, q0)[:3, 2], np.zeros(3)])
+    cart = lambda A: float(e @ Ji.T @ A @ Ji @ e)  # noqa: E731
     return LumpedZ(
         cart(np.diag(d.stiffness)), cart(np.diag(d.damping)), cart(model.inertia_matrix(q0)), float(Ke), float(fe)
     )

@@ -124,7 +124,8 @@ def simulate(
     of the tool position (base frame, m) that holds over the next cycle, as an external computer
     sends it to the cabinet (KUKA RSI); it enters the position loop as the joint offset
     J(q_d)⁻¹ [Δp; 0] (first order: corrections are millimetres); with ``compensate`` too (hybrid
-    control) the compensation acts on x, y and the orientation only, z being the correction's.
+    control) the compensation acts across the tool's axis z7 and on the orientation only, the
+    position along z7 being the correction's.
     ``initial_force`` (with a
     process) starts the cell in static equilibrium pressing with that axial force: the surface is
     placed where the process model gives it at the deflected tool position.
@@ -214,9 +215,11 @@ def simulate(
             J = jacobian(plant.model.robot, q_next)
             twist = np.concatenate([shift, np.zeros(3)])
             if compensate:
-                # hybrid: the compensation keeps x, y, the orientation; z belongs to the force loop
+                # hybrid: the compensation keeps the orientation and the position across the tool's
+                # axis z7; along it the position belongs to the force loop
                 deflection = J @ (theta_l - observer.z1)
-                deflection[2] = 0.0
+                axis = frame_transform(plant.model.robot, q_next)[:3, 2]
+                deflection[:3] -= (deflection[:3] @ axis) * axis
                 twist = twist + deflection
             offset = np.linalg.solve(J, twist)
         if cycle == cycles:
