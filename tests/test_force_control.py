@@ -140,6 +140,31 @@ def test_shifts_are_the_thesis_closed_forms(plant, performance, surface):
     assert c.shifts[1] == pytest.approx((dphi + 180) % 360 - 180, abs=1e-9)
 
 
+def test_tangent_process_linearises_like_the_process(models, kr500_cell):
+    """The robustness cases scale Ke, fe on the tangent linear process; at scale 1 the cell
+    linearised on it equals the cell linearised on the nonlinear process (same slopes, same force);
+    scaled, its Ke and fe are the nonlinear model's slopes at the force times the factor."""
+    from fswgen.force.linearized import linear_cell, tangent_process
+    from fswgen.fsw.environment import load_process
+    from fswgen.fsw.process import rates_at
+    from fswgen.sim.controller import CascadeController
+    from fswgen.sim.plant import Plant
+
+    model = models["kr500_2mt"]
+    numeric = NumericModel(model)
+    cell, cascade = Plant(numeric, kr500_cell), CascadeController(numeric)
+    q0 = linear_seam(model.robot).q[0]
+    process = load_process(PROCESS)
+    exact = linear_cell(cell, cascade, q0, 9000.0, process)
+    tangent = linear_cell(cell, cascade, q0, 9000.0, tangent_process(process, 9000.0))
+    np.testing.assert_allclose(tangent.A, exact.A, rtol=1e-6, atol=1e-6 * np.abs(exact.A).max())
+    w = np.array([1.0, 10.0, 115.19])
+    np.testing.assert_allclose(tangent.surface_response(w), exact.surface_response(w), rtol=1e-6)
+    doubled = tangent_process(process, 9000.0, 2.0).model
+    Ke, fe = rates_at(process.model, 9000.0)
+    assert (doubled.Ke, doubled.fe) == pytest.approx((2 * Ke, 2 * fe), rel=1e-12)
+
+
 def test_margins_against_closed_forms():
     """The margins (python-control on the sampled frequency response, the delay in the phase) on
     L = 5/(s(1 + s)(1 + s/10)): crossover from |L(jω)| = 1, i.e. ω²(1 + ω²)(1 + ω²/100) = 25,

@@ -254,7 +254,7 @@ def _margins(response: np.ndarray, w: np.ndarray) -> Margins:
     the object goes through polynomial coefficients, which lose the 30-state cell, and has no
     delay."""
     gm, pm, _, _, wc, _ = control.stability_margins(control.frd(response, w))
-    if not np.isfinite(wc) or np.isnan(wc):
+    if not np.isfinite(wc):
         raise FswgenError("force controller: the open loop has no gain crossover")
     return Margins(float(wc), float(pm), float(20 * np.log10(gm)) if np.isfinite(gm) else None)
 
@@ -388,7 +388,11 @@ def controller_json(
         "continuous": {"num": [float(v) for v in num], "den": [float(v) for v in den]},
         "discrete": {"controller": {"b": b, "a": a}, "filter": {"b": bf, "a": af}},
         "margins": {
-            "continuous": {"crossover": cont.crossover, "phase_margin": cont.phase_margin},
+            "continuous": {
+                "crossover": cont.crossover,
+                "phase_margin": cont.phase_margin,
+                "gain_margin_db": cont.gain_margin_db,
+            },
             "discrete": {
                 "crossover": disc.crossover,
                 "phase_margin": disc.phase_margin,

@@ -62,11 +62,6 @@ class LinearCell:
         return np.array(out)
 
 
-def surface_response(plant, controller, q_d: np.ndarray, force: float, process, omegas: np.ndarray) -> np.ndarray:
-    """Fz(jω)/Z0(jω) of the cell pressing with ``force`` at the command q_d (N/m), ω in rad/s."""
-    return linear_cell(plant, controller, q_d, force, process).surface_response(omegas)
-
-
 def tangent_process(process, force: float, environment: float = 1.0):
     """The process with its axial-force model replaced by the tangent at ``force`` (ḋp = 0), Ke and
     fe scaled by ``environment``: Fz = environment (Ke dp + fe ḋp), which presses with the same
