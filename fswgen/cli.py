@@ -1309,7 +1309,8 @@ def design_force(
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: the force-loop design needs the flexible joints")
     process_file = process_path or bundled("kr500_2mt").parent / "processes" / "al6082_nonlinear.yaml"
-    Ke, fe = rates_at(load_process(process_file).model, fz)
+    process = load_process(process_file)
+    Ke, fe = rates_at(process.model, fz)
     model = model_for(robot, model_dir)[0]
     numeric = NumericModel(model)
     seam = SeamSettings()
@@ -1323,7 +1324,6 @@ def design_force(
     displacement = {name: fit_displacement(name, *data) for name, data in steps.items()}
     settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
     z = displacement["z"]
-    process = load_process(process_file)
     cell_plant = Plant(numeric, cell)
 
     def system_for(environment: float = 1.0, stiffness: float = 1.0):
