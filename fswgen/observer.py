@@ -27,9 +27,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fswgen.evaluate import NumericModel
-from fswgen.flexible import motor_friction
-from fswgen.kinematics import frame_transform, jacobian
+from fswgen.dynamics.flexible import motor_friction
+from fswgen.dynamics.numeric import NumericModel
+from fswgen.kinematics.jacobians import jacobian
+from fswgen.kinematics.transforms import frame_transform
 
 DEFAULT_BANDWIDTH = 60.0  # rad/s: ω0 Ts = 0.07 at 1.2 ms, well inside Euler's stability region
 

@@ -14,13 +14,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from fswgen.accuracy import ModelPair
-from fswgen.trajectory import Trajectory
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.simplify.accuracy import ModelPair
 
 _METADATA = {"Software": None}
 
 
-def _png(fig) -> bytes:
+def png_bytes(fig) -> bytes:
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110, metadata=_METADATA)
     plt.close(fig)
@@ -38,7 +38,7 @@ def ratio_histogram(ratios: tuple[float, ...], component: str, kt: float) -> byt
     ax.set_title(f"{component}: term norms after step 1")
     ax.legend()
     fig.tight_layout()
-    return _png(fig)
+    return png_bytes(fig)
 
 
 def components_along(pair: ModelPair, traj: Trajectory, names: list[str]) -> bytes:
@@ -67,7 +67,7 @@ def components_along(pair: ModelPair, traj: Trajectory, names: list[str]) -> byt
     axes[0, 0].set_title(traj.name)
     axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
-    return _png(fig)
+    return png_bytes(fig)
 
 
 def pareto_figure(rows: list[dict]) -> bytes:
@@ -90,7 +90,7 @@ def pareto_figure(rows: list[dict]) -> bytes:
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    return _png(fig)
+    return png_bytes(fig)
 
 
 def simulation_figures(log, estimate) -> dict[str, bytes]:
@@ -107,7 +107,7 @@ def simulation_figures(log, estimate) -> dict[str, bytes]:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    out["force.png"] = _png(fig)
+    out["force.png"] = png_bytes(fig)
     fig, axes = plt.subplots(3, 1, figsize=(7.0, 6.0), sharex=True)
     for i, (ax, label) in enumerate(zip(axes, ("x", "y", "z"), strict=True)):
         ax.plot(log.t, 1000 * log.tool_desired[:, i], color="#222222", linewidth=1.2, label="desired")
@@ -121,7 +121,7 @@ def simulation_figures(log, estimate) -> dict[str, bytes]:
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
-    out["tool_path.png"] = _png(fig)
+    out["tool_path.png"] = png_bytes(fig)
     return out
 
 
@@ -144,7 +144,7 @@ def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarr
     bottom.set_xlabel("time [s]")
     bottom.grid(alpha=0.3)
     fig.tight_layout()
-    out["fit.png"] = _png(fig)
+    out["fit.png"] = png_bytes(fig)
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
     _, edges, _ = ax.hist(error, bins=30, color="#88aacc", edgecolor="#4477aa", label="error histogram")
     grid = np.linspace(edges[0], edges[-1], 200)
@@ -155,7 +155,7 @@ def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarr
     ax.set_ylabel("population")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    out["histogram.png"] = _png(fig)
+    out["histogram.png"] = png_bytes(fig)
     return out
 
 
@@ -176,7 +176,7 @@ def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
         ax.grid(alpha=0.3, which="both")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
-    out["bode.png"] = _png(fig)
+    out["bode.png"] = png_bytes(fig)
     h = np.array([complex(np.squeeze(loop(1j * x))) for x in w])
     phase = np.degrees(np.unwrap(np.angle(h)) - w * delay)
     fig, ax = plt.subplots(figsize=(6.0, 4.6))
@@ -188,5 +188,47 @@ def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
     ax.set_title("Nichols chart of the force loop", fontsize=9)
     ax.grid(alpha=0.3)
     fig.tight_layout()
-    out["nichols.png"] = _png(fig)
+    out["nichols.png"] = png_bytes(fig)
     return out
+
+
+def spectrum_figure(frequency: np.ndarray, amplitude: np.ndarray, column: str) -> bytes:
+    """The amplitude spectrum of a log column (Fig. 5.28)."""
+    fig, ax = plt.subplots(figsize=(7.0, 3.4))
+    ax.plot(frequency, amplitude, color="#4477aa", linewidth=1.0)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel(f"amplitude of {column}")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return png_bytes(fig)
+
+
+def simplification_figures(
+    result, trajectories: dict[str, Trajectory], component: str | None = None
+) -> dict[str, bytes]:
+    """``histogram_<C>.png`` (term-norm ratios of component C, Fig. 3.5; default M44, or M11 for
+    fewer joints) and, per trajectory stem, ``<stem>_M.png`` and ``<stem>_T.png`` (exact against
+    simplified components along it, Fig. 3.13–3.16)."""
+    from fswgen.errors import FswgenError
+
+    n = result.original.n
+    name = component or ("M44" if n >= 4 else "M11")
+    if name not in result.steps:
+        raise FswgenError(f"--histogram: no component '{name}' (e.g. M11, M21, H1)")
+    figures = {f"histogram_{name}.png": ratio_histogram(result.steps[name].ratios, name, result.settings.kt)}
+    pair = ModelPair(result)
+    m_names = [c for c in ("M11", "M21", "M22", "M41") if c in result.steps]
+    for stem, traj in trajectories.items():
+        figures[f"{stem}_M.png"] = components_along(pair, traj, m_names)
+        figures[f"{stem}_T.png"] = components_along(pair, traj, [f"T{i}" for i in range(1, n + 1)])
+    return figures
+
+
+def identification_run_figures(t: np.ndarray, run, kind: str, method: str) -> dict[str, bytes]:
+    """The measured and fitted force in contact of an identification from a robot log (Fig. 4.13)."""
+    from fswgen.fsw.identification import contact_mask
+
+    keep = contact_mask(run.dp, run.fz)
+    return identification_figures(
+        t[keep], run.fz[keep], run.result.fitted, f"{kind} model, plunge depth by the {method} method"
+    )

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fswgen.model import SymbolicModel, derive_model
-from fswgen.robot import Robot, bundled_robot_names, bundled_robot_path, load_robot
+from fswgen.dynamics.model import SymbolicModel, derive_model
+from fswgen.robot.description import Robot
+from fswgen.robot.robot_file import bundled_robot_names, bundled_robot_path, load_robot
 
 ROBOTS = ("kr500_2mt", "puma560", "scara_rrpr")
 

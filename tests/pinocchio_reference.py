@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from fswgen.robot import Frame, Robot
+from fswgen.robot.description import Frame, Robot
 
 
 def _rot_x(a: float) -> np.ndarray:

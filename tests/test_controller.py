@@ -7,13 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel
-from fswgen.robot import Drives, Friction
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.robot.description import Drives, Friction
 from fswgen.sim.controller import CascadeController, gains_from_poles
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import simulate
-from fswgen.trajectory import Trajectory
 
 
 @pytest.mark.parametrize("poles", [(-15.0, -50.0, -80.0), (-10.0, -60.0, -60.0), (-5.0, -30.0, -200.0)])

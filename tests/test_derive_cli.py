@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from fswgen.cli import main
-from fswgen.robot import bundled_robot_path
+from fswgen.robot.robot_file import bundled_robot_path
 
 SCARA = bundled_robot_path("scara_rrpr")
 

@@ -11,9 +11,12 @@ import sympy as sp
 from conftest import ROBOTS, random_rates, random_states
 from pinocchio_reference import pinocchio_model
 
-from fswgen.baseparams import regrouping_rules
-from fswgen.dynamics import inertial_parameter_names, newton_euler, split_inertia_and_bias
-from fswgen.evaluate import (
+from fswgen.dynamics.base_parameters import regrouping_rules
+from fswgen.dynamics.flexible import joint_torque, link_acceleration, motor_acceleration, motor_torque
+from fswgen.dynamics.harmonic import harmonic_form
+from fswgen.dynamics.model_json import coefficient_symbols, format_polynomial, model_from_json, model_to_json
+from fswgen.dynamics.newton_euler import newton_euler, split_inertia_and_bias
+from fswgen.dynamics.numeric import (
     NumericModel,
     christoffel_matrix,
     coefficient_value,
@@ -21,9 +24,7 @@ from fswgen.evaluate import (
     generator_values,
     term_arrays,
 )
-from fswgen.flexible import joint_torque, link_acceleration, motor_acceleration, motor_torque
-from fswgen.harmonic import harmonic_form
-from fswgen.model import coefficient_symbols, format_polynomial, model_from_json, model_to_json
+from fswgen.dynamics.symbols import inertial_parameter_names
 
 STATES = 1000
 

@@ -15,8 +15,8 @@ import pytest
 from conftest import ROBOTS, random_rates, random_states
 from pinocchio_reference import pinocchio_model
 
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.emit.program import c_files, emit_model, numba_file
-from fswgen.evaluate import NumericModel
 from fswgen.simplify.box import box_from_limits
 from fswgen.simplify.steps import Settings, simplify
 
@@ -265,7 +265,7 @@ def test_emit_from_the_committed_simplified_model_gives_the_same_code(tmp_path):
 )
 def test_emit_bad_input(tmp_path, capsys, monkeypatch, args, words):
     from fswgen.cli import main
-    from fswgen.robot import bundled_robot_path
+    from fswgen.robot.robot_file import bundled_robot_path
 
     monkeypatch.chdir(tmp_path)
     args = [

@@ -13,12 +13,12 @@ import pytest
 from conftest import import_file
 
 from fswgen.cli import main
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel
 from fswgen.force.design import DesignSettings, check_margins, design, difference_equation, plant_system
 from fswgen.force.loop import DifferenceEquation
 from fswgen.force.plant import DisplacementModel, fit_displacement, lumped_z
-from fswgen.paths import SeamSettings, linear_seam
+from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
 
 PROCESS = Path(__file__).resolve().parents[1] / "robots" / "processes" / "al6082_nonlinear.yaml"
 
@@ -361,7 +361,7 @@ def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cel
     from fswgen.force.loop import ForceLoop
     from fswgen.fsw.environment import load_process
     from fswgen.fsw.spectrum import amplitude_spectrum
-    from fswgen.robot import Drives, Friction
+    from fswgen.robot.description import Drives, Friction
     from fswgen.sim.controller import CascadeController
     from fswgen.sim.plant import Plant
     from fswgen.sim.simulator import simulate
@@ -414,13 +414,13 @@ def test_force_control_acts_along_a_tilted_tool(models, kr500_cell, cell_plant):
     along base z, and the sensor's axial force settles on the reference."""
     from fswgen.force.loop import ForceLoop, pressing_direction
     from fswgen.fsw.environment import load_process
-    from fswgen.inverse_geometry import inverse_geometric_model
-    from fswgen.kinematics import frame_transform
-    from fswgen.paths import CYCLE, TOOL_DOWN
+    from fswgen.kinematics.inverse_geometry import inverse_geometric_model
+    from fswgen.kinematics.reference_trajectories import CYCLE, TOOL_DOWN
+    from fswgen.kinematics.trajectory import Trajectory
+    from fswgen.kinematics.transforms import frame_transform
     from fswgen.sim.controller import CascadeController
     from fswgen.sim.plant import Plant
     from fswgen.sim.simulator import simulate
-    from fswgen.trajectory import Trajectory
 
     model = models["kr500_2mt"]
     robot, numeric = model.robot, NumericModel(model)

@@ -14,15 +14,15 @@ import numpy as np
 import pytest
 
 from fswgen.cli import main
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel
 from fswgen.fsw.analysis import contact_row, identify_dynamic
 from fswgen.fsw.environment import load_process
 from fswgen.fsw.filters import central_difference, filter_signal, spindle_frequency
 from fswgen.fsw.identification import identify_linear, identify_nonlinear
 from fswgen.fsw.plunge import CONTACT_ROWS, METHODS, plunge_depth
 from fswgen.fsw.robot_log import read_robot_log
-from fswgen.kinematics import frame_transform
+from fswgen.kinematics.transforms import frame_transform
 from fswgen.sim.cell import ContactData, tool_chain
 
 PROCESSES = Path(__file__).resolve().parents[1] / "robots" / "processes"

@@ -9,12 +9,8 @@ import pytest
 from conftest import random_states
 
 from fswgen.errors import FswgenError, UnreachablePoseError
-from fswgen.inverse_geometry import (
-    closed_form_solutions,
-    closed_form_structure,
-    inverse_geometric_model,
-)
-from fswgen.kinematics import direct_geometric_model, frame_transform, pose_matrix
+from fswgen.kinematics.inverse_geometry import closed_form_solutions, closed_form_structure, inverse_geometric_model
+from fswgen.kinematics.transforms import direct_geometric_model, frame_transform, pose_matrix
 
 
 def _angle_distance(a: np.ndarray, b: np.ndarray) -> float:

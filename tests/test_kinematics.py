@@ -12,15 +12,17 @@ from conftest import ROBOTS, random_rates, random_states
 from pinocchio_reference import pinocchio_model
 
 from fswgen.errors import SingularConfigurationError
-from fswgen.kinematics import (
+from fswgen.kinematics.jacobians import (
     analytic_jacobian,
-    direct_geometric_model,
-    frame_transform,
-    frame_transforms,
     inverse_kinematic_acceleration,
     inverse_kinematic_velocity,
     jacobian,
     jacobian_dot_qd,
+)
+from fswgen.kinematics.transforms import (
+    direct_geometric_model,
+    frame_transform,
+    frame_transforms,
     pose_matrix,
     rotation_xyz_fixed,
     symbolic_transforms,

@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fswgen.evaluate import NumericModel
-from fswgen.kinematics import frame_transform
+from fswgen.dynamics.numeric import NumericModel
+from fswgen.kinematics.reference_trajectories import linear_seam
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, observe
-from fswgen.paths import linear_seam
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.metrics import observer_figures, rms_norm, tool_path_error
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimSettings, simulate
-from fswgen.trajectory import Trajectory
 
 NOISE = SimSettings.realistic(seed=1)
 

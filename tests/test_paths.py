@@ -5,8 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fswgen.kinematics import frame_transform
-from fswgen.paths import TOOL_DOWN, SeamSettings, circular_seam, identification_trajectory, linear_seam
+from fswgen.kinematics.reference_trajectories import (
+    TOOL_DOWN,
+    SeamSettings,
+    circular_seam,
+    identification_trajectory,
+    linear_seam,
+)
+from fswgen.kinematics.transforms import frame_transform
 
 
 @pytest.fixture(scope="module")

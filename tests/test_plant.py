@@ -9,8 +9,8 @@ import pinocchio as pin
 from pinocchio_reference import pinocchio_model
 from scipy.optimize import fsolve
 
-from fswgen.evaluate import NumericModel
-from fswgen.robot import Drives, Friction
+from fswgen.dynamics.numeric import NumericModel
+from fswgen.robot.description import Drives, Friction
 from fswgen.sim.plant import Plant
 
 

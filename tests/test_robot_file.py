@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from fswgen.cli import main
-from fswgen.robot import bundled_robot_path, load_robot, parse_robot
+from fswgen.robot.robot_file import bundled_robot_path, load_robot, parse_robot
 
 KR500_TEXT = bundled_robot_path("kr500_2mt").read_text()
 KR500 = yaml.safe_load(KR500_TEXT)

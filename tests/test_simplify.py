@@ -10,13 +10,13 @@ import pytest
 import sympy as sp
 import yaml
 
-from fswgen.accuracy import ModelPair
 from fswgen.cli import main
-from fswgen.evaluate import NumericModel, arrays_of_terms, generator_values
+from fswgen.dynamics.numeric import NumericModel, arrays_of_terms, generator_values
+from fswgen.kinematics.trajectory import Trajectory, read_trajectory, trajectory_csv
 from fswgen.simplify import intervals as iv
+from fswgen.simplify.accuracy import ModelPair
 from fswgen.simplify.box import box_from_limits, box_from_trajectories
 from fswgen.simplify.steps import Settings, UnitIntervals, _units_of, simplify, units_interval
-from fswgen.trajectory import Trajectory, read_trajectory, trajectory_csv
 
 # ---- intervals against mpmath.iv ------------------------------------------------------------
 
@@ -153,7 +153,7 @@ def test_norms_order_the_thresholds(models):
 def test_kr500_targets_at_kt_5_kp_1(kr500_result):
     errors = ModelPair(kr500_result).errors(*kr500_result.box.sample(20000, 0))
     assert errors.global_rms["M"] <= 0.05 and errors.global_rms["H"] <= 0.05
-    from fswgen.report import totals
+    from fswgen.simplify.report import totals
 
     t = totals(kr500_result)
     assert t["M"]["removed_fraction"] >= 0.56  # at least what step 2 alone does on M
@@ -255,7 +255,7 @@ def test_reported_rms_equals_a_recomputation_from_the_files(tmp_path, capsys, mo
 
 
 def _scara():
-    from fswgen.robot import bundled_robot_path
+    from fswgen.robot.robot_file import bundled_robot_path
 
     return bundled_robot_path("scara_rrpr")
 

@@ -7,7 +7,7 @@ import csv
 import pytest
 
 from fswgen.cli import main
-from fswgen.robot import bundled_robot_path
+from fswgen.robot.robot_file import bundled_robot_path
 
 SCARA = str(bundled_robot_path("scara_rrpr"))
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fswgen.evaluate import NumericModel
-from fswgen.paths import identification_trajectory
+from fswgen.dynamics.numeric import NumericModel
+from fswgen.kinematics.reference_trajectories import identification_trajectory
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimSettings, hermite, simulate
@@ -61,8 +61,8 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots, 
     import csv
 
     from fswgen.cli import main
-    from fswgen.paths import linear_seam
-    from fswgen.trajectory import trajectory_csv
+    from fswgen.kinematics.reference_trajectories import linear_seam
+    from fswgen.kinematics.trajectory import trajectory_csv
 
     monkeypatch.chdir(tmp_path)
     short = linear_seam(robots["kr500_2mt"]).until(0.2)

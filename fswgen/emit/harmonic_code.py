@@ -8,9 +8,9 @@ The coefficients a, b of each term are the constants computed offline.
 
 from __future__ import annotations
 
+from fswgen.dynamics.model import SymbolicModel, Term
+from fswgen.dynamics.numeric import coefficient_value, generator_values
 from fswgen.emit.builder import Builder
-from fswgen.evaluate import coefficient_value, generator_values
-from fswgen.model import SymbolicModel, Term
 
 
 class HarmonicBasis:

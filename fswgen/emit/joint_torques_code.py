@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from fswgen.model import SymbolicModel
+from fswgen.dynamics.model import SymbolicModel
 
 DOC = "robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none"
 

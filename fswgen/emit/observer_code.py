@@ -9,8 +9,8 @@ numba: ``observer_init(theta_l, bandwidth, period)`` → state array [z1, z2, z3
 
 from __future__ import annotations
 
+from fswgen.dynamics.model import SymbolicModel
 from fswgen.emit.printers import literal
-from fswgen.model import SymbolicModel
 
 
 def _array(values) -> str:

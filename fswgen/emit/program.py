@@ -17,12 +17,12 @@ from importlib import resources
 from string import Template
 
 from fswgen import __version__
+from fswgen.dynamics.model import SymbolicModel, mij
 from fswgen.emit.builder import Builder, Function
 from fswgen.emit.harmonic_code import HarmonicBasis, component_values, direct_component_values
 from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
 from fswgen.emit.printers import c_function, c_prototype, numba_function
 from fswgen.emit.recursive import Chain, composite_inertia_matrix, newton_euler_torques, wrench_torques
-from fswgen.model import SymbolicModel, mij
 from fswgen.simplify.steps import Simplification
 
 TRIG_WEIGHT = 20
@@ -200,7 +200,7 @@ def candidate_functions(model: SymbolicModel, simplification: Simplification) ->
 
 
 def _template(name: str) -> Template:
-    return Template(resources.files("fswgen.templates").joinpath(name).read_text(encoding="utf-8"))
+    return Template(resources.files("fswgen.emit").joinpath("templates", name).read_text(encoding="utf-8"))
 
 
 def banner(model: SymbolicModel, simplification: Simplification | None, emitted: Emitted, style: str) -> str:
@@ -276,3 +276,14 @@ def numba_file(model: SymbolicModel, simplification: Simplification | None, emit
         banner=banner(model, simplification, emitted, "py"), n=n, functions="\n\n\n".join(parts)
     )
     return {f"{model.robot.name}_model.py": text}
+
+
+def emitted_files(model: SymbolicModel, simplification: Simplification | None, languages) -> dict[str, str]:
+    """{file name: text} of the model's code in each of ``languages`` ("c", "numba")."""
+    emitted = emit_model(model, simplification)
+    files: dict[str, str] = {}
+    if "c" in languages:
+        files.update(c_files(model, simplification, emitted))
+    if "numba" in languages:
+        files.update(numba_file(model, simplification, emitted))
+    return files

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import math
 
-from fswgen.dynamics import INERTIAL_NAMES
+from fswgen.dynamics.model import SymbolicModel
+from fswgen.dynamics.symbols import INERTIAL_NAMES
 from fswgen.emit.builder import Builder
-from fswgen.model import SymbolicModel
 
 
 def _snap(x: float) -> float:
@@ -211,8 +211,8 @@ def wrench_torques(b: Builder, model: SymbolicModel, chain: Chain) -> list:
     (the term Jᵀ Fe of eq. 2.52 / 3.24): carried from the tool frame down to each joint."""
     import numpy as np
 
-    from fswgen.kinematics import chain as frame_chain
-    from fswgen.robot import Frame
+    from fswgen.kinematics.transforms import chain as frame_chain
+    from fswgen.robot.description import Frame
 
     robot = model.robot
     F = [b.input("F", i) for i in range(6)]

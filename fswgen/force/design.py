@@ -37,10 +37,10 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.force.plant import DisplacementModel, LumpedZ
+from fswgen.kinematics.reference_trajectories import CYCLE
 
 RISE_FACTORS = {"slow": 7.0, "medium": 5.0, "fast": 3.0}
 PHASE_MARGINS = {"soft": 55.0, "medium": 60.0, "stiff": 65.0}
-CYCLE = 0.012
 
 
 @dataclass(frozen=True)

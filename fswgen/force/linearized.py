@@ -80,8 +80,9 @@ def linear_cell(
 ) -> LinearCell:
     """The cell pressing with ``force`` at the command q_d, linearised; ``environment`` scales the
     workpiece's Ke and fe (:func:`tangent_process`), ``robot`` the joints' stiffness and damping."""
-    from fswgen.kinematics import frame_transform, jacobian
-    from fswgen.sim.simulator import _depth_at, static_link_position
+    from fswgen.kinematics.jacobians import jacobian
+    from fswgen.kinematics.transforms import frame_transform
+    from fswgen.sim.simulator import static_link_position
 
     if environment != 1.0:
         process = tangent_process(process, force, environment)
@@ -91,7 +92,7 @@ def linear_cell(
     data = plant.data._replace(fc=np.zeros(n), fcm=np.zeros(n))
     R = frame_transform(plant.model.robot, q_d)[:3, :3]
     q0 = static_link_position(plant, q_d, np.concatenate([-force * R[2], np.zeros(3)]))
-    z0 = float(frame_transform(plant.model.robot, q0)[2, 3]) + _depth_at(process, force)
+    z0 = float(frame_transform(plant.model.robot, q0)[2, 3]) + process.model.depth_for(force)
     contact = _contact_data(plant, process, z0)
     cell = plant.cell
     x0 = np.concatenate([q0, np.zeros(n), q_d, np.zeros(n)])

@@ -96,7 +96,7 @@ def load_controller(path: str | Path) -> dict[str, Any]:
 
 def pressing_direction(robot, traj):
     """t ↦ −z7 of the tool at the desired pose q_d(t) (base frame): the force loop's direction."""
-    from fswgen.kinematics import frame_transform
+    from fswgen.kinematics.transforms import frame_transform
     from fswgen.sim.simulator import hermite
 
     def direction(t: float) -> np.ndarray:
@@ -113,3 +113,15 @@ def loop_from_file(data: dict[str, Any], reference, direction=None) -> ForceLoop
         reference,
         direction,
     )
+
+
+def seam_force_loop(path: str | Path, robot, traj, fz: float, fz_initial: float, fz_step: float) -> ForceLoop:
+    """The force loop of a controller file along a seam: the desired force steps from
+    ``fz_initial`` to ``fz`` at ``fz_step`` (s), pressing along −z7; started at ``fz_initial``."""
+
+    def reference(t: float) -> float:
+        return fz if t >= fz_step else fz_initial
+
+    loop = loop_from_file(load_controller(path), reference, pressing_direction(robot, traj))
+    loop.start(fz_initial)
+    return loop

@@ -73,7 +73,8 @@ def lumped_z(robot, model, q0: np.ndarray, Ke: float, fe: float) -> LumpedZ:
     """KRz, fRz, MRz at q0 from Kr, the joint damping D and M(q0) (eq. 5.8–5.11): the Cartesian
     matrices J⁻ᵀ A J⁻¹ along the tool's axis z7 at q0, eᵀ J⁻ᵀ A J⁻¹ e with e = [z7; 0] (the
     direction the force loop acts in; the (3, 3) entry of eq. 5.11 for a vertical tool)."""
-    from fswgen.kinematics import frame_transform, jacobian
+    from fswgen.kinematics.jacobians import jacobian
+    from fswgen.kinematics.transforms import frame_transform
 
     J = jacobian(robot, q0)
     Ji = np.linalg.inv(J)
@@ -164,14 +165,14 @@ def displacement_steps(plant, controller, seam_start, near, duration: float = 1.
     """{direction: (t, u, y)}: 2 mm steps of the tool position correction in x, y, z at ``t_step``
     sent every 12 ms as an external computer does (§5.4), u the desired displacement, y the
     commanded one, DGM(θl) − DGM(θl(0)) (eq. 5.16), from the simulated cell without contact."""
-    from fswgen.inverse_geometry import inverse_geometric_model
-    from fswgen.kinematics import frame_transform
-    from fswgen.paths import CYCLE, TOOL_DOWN
+    from fswgen.kinematics.inverse_geometry import inverse_geometric_model
+    from fswgen.kinematics.reference_trajectories import TOOL_DOWN, sample_times
+    from fswgen.kinematics.trajectory import Trajectory
+    from fswgen.kinematics.transforms import frame_transform
     from fswgen.sim.simulator import simulate
-    from fswgen.trajectory import Trajectory
 
     robot = plant.model.robot
-    t = np.arange(round(duration / CYCLE) + 1) * CYCLE
+    t = sample_times(duration)
     T = np.eye(4)
     T[:3, :3] = TOOL_DOWN
     T[:3, 3] = np.array(seam_start)

@@ -16,13 +16,14 @@ from typing import Any
 
 import numpy as np
 
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel
 from fswgen.fsw.filters import DEFAULT_FILTERS, FilterSettings, filter_signal
 from fswgen.fsw.identification import Identified, identify_linear, identify_nonlinear, identify_static
 from fswgen.fsw.plunge import PlungeDepth, plunge_depth
 from fswgen.fsw.robot_log import RobotLog
-from fswgen.table import read_table
+from fswgen.io.tables import read_table
+from fswgen.robot.description import Robot
 
 
 @dataclass(frozen=True)
@@ -163,3 +164,30 @@ def dynamic_report(run: DynamicIdentification) -> dict[str, Any]:
         },
         "model": result_dict(run.result),
     }
+
+
+def identify_robot_log(
+    robot: Robot,
+    log_path: str | Path,
+    kind: str,
+    method: str,
+    filters: FilterSettings,
+    contact_row: int | None = None,
+    rate_lowpass: float | None = None,
+    model_dir: Path | None = None,
+) -> tuple[RobotLog, DynamicIdentification]:
+    """``fswgen identify`` on a robot log: the plunge depth by ``method`` on the simplified model
+    (kt 5 %, kp 1 %, the thesis' observer model; the model cached in ``model_dir``), then the
+    linear (eq. 4.30) or nonlinear (eq. 4.45) dynamic force model."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.fsw.robot_log import read_robot_log
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.steps import Settings, simplify
+
+    if robot.drives is None:
+        raise FswgenError(f"{robot.source}: drives: identification from a robot log needs the drives section")
+    log = read_robot_log(log_path, robot.n)
+    model = model_for(robot, model_dir)[0]
+    numeric = NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
+    return log, identify_dynamic(log, kind, method, numeric, filters, contact_row, rate_lowpass)

@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from fswgen.fsw.process import LinearAxialModel, NonlinearAxialModel
-from fswgen.kinematics import jacobian
-from fswgen.paths import TOOL_DOWN, SeamSettings, _times, cartesian_trajectory
-from fswgen.robot import Robot
-from fswgen.trajectory import Trajectory
+from fswgen.kinematics.jacobians import jacobian
+from fswgen.kinematics.reference_trajectories import TOOL_DOWN, SeamSettings, cartesian_trajectory, sample_times
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.robot.description import Robot
 
 
 @dataclass(frozen=True)
@@ -53,14 +53,6 @@ def z_compliance(robot: Robot, q: np.ndarray) -> float:
     return float(np.sum(a * a / np.asarray(robot.drives.stiffness)))
 
 
-def planned_depth(model: LinearAxialModel | NonlinearAxialModel, force) -> np.ndarray:
-    """dp at rest under the force (the inverse of the planning model)."""
-    f = np.asarray(force, dtype=float)
-    if isinstance(model, NonlinearAxialModel):
-        return (np.clip(f, 0.0, None) / model.A) ** (1.0 / model.alpha)
-    return np.clip(f - model.C, 0.0, None) / model.Ke
-
-
 def identification_seam(
     robot: Robot,
     model: LinearAxialModel | NonlinearAxialModel,
@@ -74,7 +66,7 @@ def identification_seam(
     T = np.eye(4)
     T[:3, :3] = TOOL_DOWN
     T[:3, 3] = start
-    from fswgen.inverse_geometry import inverse_geometric_model
+    from fswgen.kinematics.inverse_geometry import inverse_geometric_model
 
     q0 = np.array(inverse_geometric_model(robot, T, near=near)[0].q)
     compliance = z_compliance(robot, q0)
@@ -82,7 +74,7 @@ def identification_seam(
     def depth(t: float) -> float:
         f = force_reference(t, excitation)
         pulse = excitation.pulse_speed * np.clip(t - excitation.pulse_start, 0.0, excitation.pulse_length)
-        return float(planned_depth(model, f) + compliance * f + pulse)
+        return float(model.depth_for(f) + compliance * f + pulse)
 
     def position(t: float) -> np.ndarray:
         return start + np.array([seam.speed * t, 0.0, -depth(t)])
@@ -96,5 +88,5 @@ def identification_seam(
         return (position(t + h) - 2 * position(t) + position(t - h)) / (h * h)
 
     return cartesian_trajectory(
-        robot, "plunge", _times(excitation.duration), position, velocity, acceleration, TOOL_DOWN, near
+        robot, "plunge", sample_times(excitation.duration), position, velocity, acceleration, TOOL_DOWN, near
     )

@@ -18,6 +18,7 @@ removes spikes (a narrow band-stop leaves a spike a spike) and distorts nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy import ndimage, signal
@@ -83,3 +84,25 @@ def filter_signal(values: np.ndarray, period: float, settings: FilterSettings = 
 def central_difference(values: np.ndarray, period: float) -> np.ndarray:
     """d/dt by central differences (eq. 4.26): (x(i+1) − x(i−1)) / 2Ts; one-sided at the ends."""
     return np.gradient(np.asarray(values, dtype=float), period, axis=0)
+
+
+def filter_log(
+    path: str | Path, columns: list[str] | None, settings: FilterSettings
+) -> tuple[list[str], np.ndarray, list[str]]:
+    """(header, table, filtered columns): the log at ``path`` with ``columns`` (default all but t)
+    filtered zero-phase by :func:`filter_signal` (§4.5)."""
+    from fswgen.io.tables import read_table, sampling_period
+
+    header, table = read_table(path)
+    if "t" not in header:
+        raise FswgenError(f"{path}: line 1: missing column t")
+    t = table[:, header.index("t")]
+    period = sampling_period(t, path)
+    chosen = [c for c in header if c != "t"] if columns is None else columns
+    for c in chosen:
+        if c not in header or c == "t":
+            raise FswgenError(f"--columns: '{c}' is not a column of {path} (other than t)")
+    index = [header.index(c) for c in chosen]
+    out = table.copy()
+    out[:, index] = filter_signal(table[:, index], period, settings)
+    return header, out, chosen

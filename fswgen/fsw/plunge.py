@@ -24,12 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fswgen.dynamics.flexible import motor_friction
+from fswgen.dynamics.numeric import NumericModel, external_wrench_torque
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel, external_wrench_torque
-from fswgen.flexible import motor_friction
 from fswgen.fsw.filters import central_difference
 from fswgen.fsw.robot_log import RobotLog
-from fswgen.kinematics import frame_transform
+from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, observe
 
 METHODS = ("observer", "flexibility", "currents")

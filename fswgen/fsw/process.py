@@ -37,6 +37,11 @@ class StaticPowerModel:
         return self.K * x**self.alpha * v**self.beta * omega**self.lam
 
 
+def _scalar(x: np.ndarray):
+    """A float for a scalar input, the array otherwise."""
+    return float(x) if np.ndim(x) == 0 else x
+
+
 @dataclass(frozen=True)
 class LinearAxialModel:
     """Fz = Ke dp + fe ḋp + C (eq. 4.30)."""
@@ -48,6 +53,10 @@ class LinearAxialModel:
     def force(self, dp, dp_rate):
         dp, dp_rate = np.asarray(dp, dtype=float), np.asarray(dp_rate, dtype=float)
         return np.where(dp > 0, self.Ke * dp + self.fe * dp_rate + self.C, 0.0)
+
+    def depth_for(self, force):
+        """dp at rest (ḋp = 0) under the axial force: the inverse of eq. 4.30, 0 below C."""
+        return _scalar(np.clip(np.asarray(force, dtype=float) - self.C, 0.0, None) / self.Ke)
 
     def transfer_function(self) -> tuple[list[float], list[float]]:
         """(numerator, denominator) of Fz(s)/dp(s) = fe s + Ke, highest power first."""
@@ -73,9 +82,9 @@ class NonlinearAxialModel:
         depth = np.clip(dp, 0.0, None)
         return np.where(dp > 0, self.A * depth**self.alpha * (1.0 + self.beta * dp_rate), 0.0)
 
-    def depth_for(self, force: float) -> float:
-        """dp with A dp^α = force (ḋp = 0)."""
-        return (force / self.A) ** (1.0 / self.alpha)
+    def depth_for(self, force):
+        """dp at rest (ḋp = 0) under the axial force: A dp^α = force (eq. 4.45), 0 for force ≤ 0."""
+        return _scalar((np.clip(np.asarray(force, dtype=float), 0.0, None) / self.A) ** (1.0 / self.alpha))
 
     def stiffness(self, dp: float) -> float:
         """∂Fz/∂dp at rest: α A dp^(α−1)."""

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from fswgen.errors import FswgenError
-from fswgen.table import read_table, sampling_period
+from fswgen.io.tables import read_table, sampling_period
 
 
 @dataclass(frozen=True)

@@ -36,9 +36,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fswgen.files import atomic_write_text
-from fswgen.model import SymbolicModel
-from fswgen.robot import Robot
+from fswgen.dynamics.model import SymbolicModel
+from fswgen.io.files import atomic_write_text
+from fswgen.robot.description import Robot
 from fswgen.simplify.steps import Simplification
 
 
@@ -74,7 +74,7 @@ class ContactData(NamedTuple):
 def tool_chain(robot: Robot) -> np.ndarray:
     """Rows [gamma, b, alpha, d, theta, r, kind, joint index, slope] from the base to the tool frame,
     kind 0 revolute, 1 prismatic, 2 fixed; theta, r at q = 0 (the joint slot is offset + slope q)."""
-    from fswgen.kinematics import chain
+    from fswgen.kinematics.transforms import chain
 
     rows = []
     for f in chain(robot, robot.tool_frame):
@@ -122,7 +122,7 @@ def cell_text(model: SymbolicModel, simplification: Simplification | None) -> st
     from fswgen.emit.program import emit_model, numba_file
 
     (text,) = numba_file(model, simplification, emit_model(model, simplification)).values()
-    kernel = resources.files("fswgen.templates").joinpath("cell.py.tmpl").read_text(encoding="utf-8")
+    kernel = resources.files("fswgen.emit").joinpath("templates", "cell.py.tmpl").read_text(encoding="utf-8")
     return text.rstrip("\n") + "\n\n\n" + kernel
 
 

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel
 from fswgen.sim.cell import ControllerData
 
 DEFAULT_POLES = (-15.0, -50.0, -80.0)

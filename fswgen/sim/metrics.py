@@ -8,9 +8,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fswgen.kinematics import frame_transform
+from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import ObserverResult
-from fswgen.robot import Robot
+from fswgen.robot.description import Robot
 from fswgen.sim.simulator import SimLog
 
 

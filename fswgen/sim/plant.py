@@ -23,8 +23,8 @@ from types import ModuleType
 import numpy as np
 from scipy.linalg import eigh
 
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel
 from fswgen.sim.cell import ContactData, PlantData, no_contact, plant_data
 
 
@@ -101,7 +101,7 @@ class Plant:
         """The RK4 step a vertical contact of this stiffness and damping needs at the tool: with
         m the link-side mass the tool's z sees (1 / (aᵀ M⁻¹ a), a = J_tᵀ Rᵀ z0), the smaller of
         ``fraction`` of the period of √(k/m) and 1/λ for the damping pole λ = c/m."""
-        from fswgen.kinematics import frame_transform
+        from fswgen.kinematics.transforms import frame_transform
         from fswgen.observer import tool_jacobian
 
         robot = self.model.robot
@@ -118,7 +118,7 @@ class Plant:
     def energy(self, x: np.ndarray) -> float:
         """Kinetic (links and rotors) + elastic + gravitational energy, from the robot file's standard
         parameters (independent of the model IR): conserved without friction, damping and inputs."""
-        from fswgen.kinematics import frame_transforms
+        from fswgen.kinematics.transforms import frame_transforms
 
         n = self.n
         q, qd, th, thd = x[:n], x[n : 2 * n], x[2 * n : 3 * n], x[3 * n :]

@@ -19,17 +19,19 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.fsw.environment import ProcessEnvironment
-from fswgen.kinematics import frame_transform, jacobian
+from fswgen.kinematics.jacobians import jacobian
+from fswgen.kinematics.reference_trajectories import CYCLE
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
 from fswgen.sim.cell import ContactData, no_contact
 from fswgen.sim.controller import DEFAULT_POLES, CascadeController
 from fswgen.sim.plant import Plant
-from fswgen.trajectory import Trajectory
 
 
 @dataclass(frozen=True)
 class SimSettings:
-    cycle: float = 0.012  # s, trajectory points and log
+    cycle: float = CYCLE  # s, trajectory points and log
     encoder_resolution: float = 0.0  # rad (link side); 0 = exact
     current_noise: float = 0.0  # A, standard deviation
     force_noise: float = 0.0  # N, standard deviation of the measured Fz
@@ -58,6 +60,44 @@ class SimLog:
     estimate: ObserverResult | None = None  # the observer's, at the log instants
     plunge: np.ndarray | None = None  # true plunge depth dp = Z0(t) − Z with a process, m
 
+    def table(self) -> tuple[list[str], np.ndarray]:
+        """(column names, rows) of the robot-log CSV (README, "Robot log"): one row per 12 ms."""
+        n = self.q.shape[1]
+        joints = range(1, n + 1)
+        names = (
+            ["t"]
+            + [f"q{j}" for j in joints]
+            + [f"qd{j}" for j in joints]
+            + [f"thetal{j}" for j in joints]
+            + [f"dthetal{j}" for j in joints]
+            + [f"I{j}" for j in joints]
+            + ["Fzm"]
+            + ["Fx", "Fy", "Fz", "Cx", "Cy", "Cz", "Pxd", "Pyd", "Pzd", "Px", "Py", "Pz"]
+        )
+        columns = [
+            self.t,
+            self.q,
+            self.qd,
+            self.theta_l,
+            self.dtheta_l,
+            self.current,
+            self.fz_measured,
+            -self.wrench,
+            self.tool_desired,
+            self.tool,
+        ]
+        if self.plunge is not None:
+            names.append("dp")
+            columns.append(self.plunge)
+        if self.estimate is not None:
+            names += (
+                [f"qhat{j}" for j in joints]
+                + [f"{c}_hat" for c in ("Fx", "Fy", "Fz", "Cx", "Cy", "Cz")]
+                + ["Px_hat", "Py_hat", "Pz_hat"]
+            )
+            columns += [self.estimate.q, self.estimate.wrench, self.estimate.tool]
+        return names, np.column_stack(columns)
+
 
 def hermite(traj: Trajectory, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, q̇, q̈) at time(s) t from the 12 ms points: cubic Hermite on q, q̇; q̈ linear."""
@@ -77,7 +117,7 @@ def hermite(traj: Trajectory, t: float | np.ndarray) -> tuple[np.ndarray, np.nda
 
 def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray | None = None) -> np.ndarray:
     """q with Kr (θl − q) = G(q) + T_extra(q) + Jᵀ Fe, by fixed-point iteration (deflections are small)."""
-    from fswgen.evaluate import external_wrench_torque
+    from fswgen.dynamics.numeric import external_wrench_torque
 
     K = np.asarray(plant.drives.stiffness)
     q = np.array(theta_l, dtype=float)
@@ -88,13 +128,6 @@ def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray |
             load = load + external_wrench_torque(plant.model.robot, q, wrench)
         q = theta_l - load / K
     return q
-
-
-def _depth_at(process: ProcessEnvironment, force: float) -> float:
-    """Static plunge depth of the process model under the force."""
-    from fswgen.fsw.excitation import planned_depth
-
-    return float(planned_depth(process.model, force))
 
 
 def simulate(
@@ -162,7 +195,7 @@ def simulate(
     if process is not None:
         z0 = process.z0 if process.z0 is not None else float(frame_transform(plant.model.robot, x[:n])[2, 3])
         if initial_force is not None:
-            z0 = float(frame_transform(plant.model.robot, x[:n])[2, 3]) + _depth_at(process, initial_force)
+            z0 = float(frame_transform(plant.model.robot, x[:n])[2, 3]) + process.model.depth_for(initial_force)
         contact = ContactData(
             process.kind(),
             process.params(),

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from fswgen.errors import FswgenError
-from fswgen.robot import Robot
-from fswgen.trajectory import Trajectory
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.robot.description import Robot
 
 
 @dataclass(frozen=True)

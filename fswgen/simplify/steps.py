@@ -19,14 +19,15 @@ thesis' counting, conventions.md).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 from sympy.polys.rings import PolyElement
 
-from fswgen.baseparams import drop_generators
-from fswgen.evaluate import coefficient_value, generator_values
-from fswgen.model import Component, SymbolicModel, Term
+from fswgen.dynamics.base_parameters import drop_generators
+from fswgen.dynamics.model import Component, SymbolicModel, Term
+from fswgen.dynamics.numeric import coefficient_value, generator_values
 from fswgen.simplify import intervals as iv
 from fswgen.simplify.box import Box
 
@@ -42,6 +43,10 @@ class Settings:
 
     def to_json(self) -> dict:
         return {"kt": self.kt, "kp": self.kp, "kw": self.kw, "norm": self.norm}
+
+    def updated(self, **values) -> Settings:
+        """These settings with every given value that is not None replaced."""
+        return dataclasses.replace(self, **{k: v for k, v in values.items() if v is not None})
 
 
 @dataclass
@@ -207,8 +212,64 @@ def _parameter_part(poly: PolyElement, index: int) -> PolyElement:
     return poly.ring.from_dict(kept) if kept else poly.ring(0)
 
 
+def drop_zero_valued(component: Component, zero_idx: list[int], values: np.ndarray) -> list[Unit]:
+    """Step 1 (§3.4.1): the component's exact harmonic units, without the zero-valued base
+    parameters, and without the units that then vanish or whose coefficients evaluate to 0."""
+    units = []
+    for u in _units_of(component):
+        u.cos, u.sin = drop_generators(u.cos, zero_idx), drop_generators(u.sin, zero_idx)
+        if u.cos or u.sin:
+            units.append(u)
+    a, b = _coefficients(units, values)
+    nonzero = (a != 0) | (b != 0)
+    return [u for u, keep in zip(units, nonzero, strict=True) if keep]
+
+
+def prune_terms(units: list[Unit], unit_iv: iv.Interval, settings: Settings) -> tuple[list[Unit], np.ndarray, tuple]:
+    """Step 2, eq. 3.31: remove the units whose interval norm is at most kt · g(norms) over the box.
+    Returns (kept units, their norms, every unit's norm over the largest)."""
+    norms = iv.norm(unit_iv) if units else np.zeros(0)
+    ratios: tuple[float, ...] = ()
+    if norms.size and norms.max() > 0:
+        ratios = tuple(float(x) for x in norms / norms.max())
+    threshold = settings.kt * _aggregate(norms, settings.norm)
+    keep = norms > threshold
+    return [u for u, k in zip(units, keep, strict=True) if k], norms[keep], ratios
+
+
+def prune_parameters(
+    units: list[Unit],
+    norms: np.ndarray,
+    base_index: dict[str, int],
+    box_iv: UnitIntervals,
+    values: np.ndarray,
+    kp: float,
+) -> list[Unit]:
+    """Step 3, eq. 3.32: in each unit, zero the base parameters whose part of the unit has an
+    interval norm at most kp of the unit's (the unit's norm updated after each removal)."""
+    for u, current in zip(units, norms, strict=True):
+        for index in base_index.values():
+            part_c, part_s = _parameter_part(u.cos, index), _parameter_part(u.sin, index)
+            if not part_c and not part_s:
+                continue
+            K, QP, QD = _arrays([u])
+            part = box_iv.of(
+                K,
+                QP,
+                QD,
+                np.array([coefficient_value(part_c, values)]),
+                np.array([coefficient_value(part_s, values)]),
+            )
+            if float(iv.norm(part)[0]) <= kp * current:
+                u.cos, u.sin = u.cos - part_c, u.sin - part_s
+                current = float(iv.norm(box_iv.of(K, QP, QD, *_coefficients([u], values)))[0])
+    return [u for u in units if u.cos or u.sin]
+
+
 def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplification:
-    """Steps 1–3 and kw on M, H (and so G, B, C) of ``model`` over ``box`` (Fig. 3.3–3.4)."""
+    """Steps 1–3 and kw on M, H (and so G, B, C) of ``model`` over ``box`` (Fig. 3.3–3.4):
+    :func:`drop_zero_valued`, :func:`prune_terms` (eq. 3.31), :func:`prune_parameters`
+    (eq. 3.32) per component, then :func:`prune_products_kw` (eq. 3.40) on the simplified M."""
     if settings.norm not in NORMS:
         raise ValueError(f"norm must be one of {NORMS}")
     values = generator_values(model)
@@ -225,46 +286,14 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
         comp = model.components[name]
         record = ComponentSteps(name, comp.compressed)
         record.intervals["expanded"] = expanded_interval(comp, model, box, values)
-        # step 1: harmonic form, zero-valued parameters and vanishing units dropped
-        units = []
-        for u in _units_of(comp):
-            u.cos, u.sin = drop_generators(u.cos, zero_idx), drop_generators(u.sin, zero_idx)
-            if u.cos or u.sin:
-                units.append(u)
-        a, b = _coefficients(units, values)
-        nonzero = (a != 0) | (b != 0)
-        units = [u for u, keep in zip(units, nonzero, strict=True) if keep]
+        units = drop_zero_valued(comp, zero_idx, values)
         unit_iv = units_interval(units, box_iv, values, n)
         record.compressed = sum(u.count() for u in units)
         record.intervals["compressed"] = sum_interval(unit_iv)
-        # step 2: remove units whose norm is at most kt · g(norms)
-        norms = iv.norm(unit_iv) if units else np.zeros(0)
-        if norms.size and norms.max() > 0:
-            record.ratios = tuple(float(x) for x in norms / norms.max())
-        threshold = settings.kt * _aggregate(norms, settings.norm)
-        keep = norms > threshold
-        units = [u for u, k in zip(units, keep, strict=True) if k]
-        norms = norms[keep]
+        units, norms, record.ratios = prune_terms(units, unit_iv, settings)
         record.pruned = sum(u.count() for u in units)
         record.intervals["pruned"] = sum_interval(units_interval(units, box_iv, values, n))
-        # step 3: zero parameters whose part of a unit is at most kp of the unit
-        for u, current in zip(units, norms, strict=True):
-            for index in base_index.values():
-                part_c, part_s = _parameter_part(u.cos, index), _parameter_part(u.sin, index)
-                if not part_c and not part_s:
-                    continue
-                K, QP, QD = _arrays([u])
-                part = box_iv.of(
-                    K,
-                    QP,
-                    QD,
-                    np.array([coefficient_value(part_c, values)]),
-                    np.array([coefficient_value(part_s, values)]),
-                )
-                if float(iv.norm(part)[0]) <= settings.kp * current:
-                    u.cos, u.sin = u.cos - part_c, u.sin - part_s
-                    current = float(iv.norm(box_iv.of(K, QP, QD, *_coefficients([u], values)))[0])
-        units = [u for u in units if u.cos or u.sin]
+        units = prune_parameters(units, norms, base_index, box_iv, values, settings.kp)
         record.simplified = sum(u.count() for u in units)
         record.intervals["simplified"] = sum_interval(units_interval(units, box_iv, values, n))
         steps[name] = record
@@ -277,7 +306,7 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
                 for monom in poly:
                     present.update(i for i, e in enumerate(monom) if e)
     negligible = tuple(p for p, index in base_index.items() if p not in zero_valued and index not in present)
-    kw_removed = _kw_step(simplified, box, settings, values)
+    kw_removed = prune_products_kw(simplified, box, settings, values)
     return Simplification(model, simplified, settings, box, steps, negligible, zero_valued, kw_removed)
 
 
@@ -297,8 +326,11 @@ def _rebuild(model: SymbolicModel, units: dict[str, list[Unit]]) -> SymbolicMode
     return SymbolicModel(model.robot, model.table, model.base, ordered)
 
 
-def _kw_step(model: SymbolicModel, box: Box, settings: Settings, values: np.ndarray) -> dict[int, tuple[int, ...]]:
-    """eq. 3.39–3.40 on the simplified M: which M_ki q̈_i leave W_k."""
+def prune_products_kw(
+    model: SymbolicModel, box: Box, settings: Settings, values: np.ndarray
+) -> dict[int, tuple[int, ...]]:
+    """Eq. 3.39–3.40 on the simplified M: which products M_ki q̈_i leave W_k = Σ_i M_ki q̈_i
+    (those whose interval norm is at most kw of the row's largest)."""
     if settings.kw <= 0:
         return {}
     n = model.n

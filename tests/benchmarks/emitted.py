@@ -219,9 +219,9 @@ def _callgrind(exe: Path, mode: int, calls: int) -> int | None:
 
 
 def bench_emitted() -> None:
+    from fswgen.dynamics.model import derive_model
     from fswgen.emit.program import c_files, emit_model, numba_file
-    from fswgen.model import derive_model
-    from fswgen.robot import bundled_robot_path, load_robot
+    from fswgen.robot.robot_file import bundled_robot_path, load_robot
     from fswgen.simplify.box import box_from_limits
     from fswgen.simplify.steps import Settings, simplify
 

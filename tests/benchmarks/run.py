@@ -20,9 +20,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from pinocchio_reference import pinocchio_model
 
-from fswgen.inverse_geometry import closed_form_solutions, numeric_solution
-from fswgen.kinematics import frame_transform, jacobian
-from fswgen.robot import bundled_robot_path, load_robot
+from fswgen.kinematics.inverse_geometry import closed_form_solutions, numeric_solution
+from fswgen.kinematics.jacobians import jacobian
+from fswgen.kinematics.transforms import frame_transform
+from fswgen.robot.robot_file import bundled_robot_path, load_robot
 
 
 def best_of(function, repeats: int = 3) -> float:
@@ -84,8 +85,8 @@ def bench_simplify() -> None:
 
 def bench_evaluation() -> None:
     """Full and simplified M and H on 1e5 states vs Pinocchio crba + nonLinearEffects per state."""
-    from fswgen.evaluate import NumericModel
-    from fswgen.model import derive_model
+    from fswgen.dynamics.model import derive_model
+    from fswgen.dynamics.numeric import NumericModel
     from fswgen.simplify.box import box_from_limits
     from fswgen.simplify.steps import Settings, simplify
 

@@ -79,12 +79,12 @@ def _observer_ns(model, simplification, folder: Path) -> tuple[float, float]:
 
 def bench_simulation() -> None:
     from fswgen import plots
-    from fswgen.evaluate import NumericModel
-    from fswgen.files import atomic_write_bytes
-    from fswgen.model import derive_model
+    from fswgen.dynamics.model import derive_model
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.io.files import atomic_write_bytes
+    from fswgen.kinematics.reference_trajectories import linear_seam
     from fswgen.observer import EmittedObserver, observe
-    from fswgen.paths import linear_seam
-    from fswgen.robot import bundled_robot_path, load_robot
+    from fswgen.robot.robot_file import bundled_robot_path, load_robot
     from fswgen.sim.cell import load_cell
     from fswgen.sim.controller import CascadeController
     from fswgen.sim.metrics import observer_figures, rms_norm, tool_path_error

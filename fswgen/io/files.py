@@ -11,10 +11,8 @@ import os
 import tempfile
 from pathlib import Path
 
-from fswgen import __version__
 from fswgen.errors import FswgenError
-from fswgen.model import FORMAT, SymbolicModel, derive_model, model_from_json, model_to_json
-from fswgen.robot import Robot
+from fswgen.robot.description import Robot
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -49,35 +47,3 @@ def dump_json(data: dict) -> str:
 
 def output_dir(robot: Robot, out: Path | None) -> Path:
     return Path(out) if out is not None else Path("generated") / robot.name
-
-
-def load_cached_model(robot: Robot, path: Path) -> SymbolicModel | None:
-    """The model in ``path`` if it matches the robot file and this generator, else None."""
-    try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    if (
-        not isinstance(data, dict)
-        or data.get("format") != FORMAT
-        or data.get("generator") != f"fswgen {__version__}"
-        or data.get("robot", {}).get("sha256") != robot.sha256
-        or data.get("robot", {}).get("name") != robot.name
-    ):
-        return None
-    try:
-        return model_from_json(data, robot)
-    except (KeyError, ValueError, TypeError):
-        return None
-
-
-def model_for(robot: Robot, out: Path | None = None, force: bool = False) -> tuple[SymbolicModel, bool, Path]:
-    """(model, from_cache, path of model.json): read the cache or derive and write it."""
-    path = output_dir(robot, out) / "model.json"
-    if not force:
-        cached = load_cached_model(robot, path)
-        if cached is not None:
-            return cached, True, path
-    model = derive_model(robot)
-    atomic_write_text(path, dump_json(model_to_json(model)))
-    return model, False, path

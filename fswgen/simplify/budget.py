@@ -19,9 +19,9 @@ from typing import Any
 
 import yaml
 
-from fswgen.accuracy import ErrorReport
 from fswgen.errors import FswgenError
-from fswgen.expressions import closest
+from fswgen.robot.expressions import closest
+from fswgen.simplify.accuracy import ErrorReport
 
 GLOBAL_KEYS = ("M", "H", "T")
 SETTING_KEYS = ("kt", "kp", "kw", "norm")

@@ -6,8 +6,8 @@ Pure functions from results to data or text; the CLI writes them.
 from __future__ import annotations
 
 from fswgen import __version__
-from fswgen.accuracy import ErrorReport
-from fswgen.model import model_to_json
+from fswgen.io.text_table import text_table
+from fswgen.simplify.accuracy import ErrorReport
 from fswgen.simplify.steps import Simplification
 
 REPORT_FORMAT = "fswgen-report/1"
@@ -80,40 +80,12 @@ def report_json(
     }
 
 
-def simplified_json(result: Simplification) -> dict:
-    """``simplified.json``: the simplified model in the model.json format plus the settings."""
-    doc = model_to_json(result.simplified)
-    for name, comp in doc["components"].items():
-        s = result.steps.get(name)
-        if s is not None:
-            comp["counts"] = {
-                "symbolic": s.symbolic,
-                "compressed": s.compressed,
-                "pruned": s.pruned,
-                "simplified": s.simplified,
-            }
-        else:
-            comp["counts"] = {"simplified": result.simplified.components[name].compressed}
-    doc["settings"] = {**result.settings.to_json(), "box": result.box.to_json(), "box_source": result.box.source}
-    doc["kw_removed"] = {f"W{k + 1}": [f"M{k + 1}{i + 1}" for i in cols] for k, cols in result.kw_removed.items()}
-    doc["negligible_parameters"] = list(result.negligible)
-    return doc
-
-
 def _pct(x: float) -> str:
     return "inf" if x == float("inf") else f"{100 * x:.3g} %"
 
 
 def _interval(v) -> str:
     return f"[{v[0]:.5g}, {v[1]:.5g}]"
-
-
-def _table(headers: list[str], rows: list[list[str]]) -> list[str]:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h) for i, h in enumerate(headers)]
-    lines = ["  ".join(h.ljust(w) for h, w in zip(headers, widths, strict=True)).rstrip()]
-    lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in rows]
-    return lines
 
 
 def console_table(result: Simplification, errors: ErrorReport, trajectories: dict[str, ErrorReport]) -> str:
@@ -136,7 +108,7 @@ def console_table(result: Simplification, errors: ErrorReport, trajectories: dic
                 _pct(errors.component_rms[name]),
             ]
         )
-    lines += _table(
+    lines += text_table(
         ["component", "symbolic", "terms (step 1 -> 2 -> 3)", "interval step 1", "interval simplified", "RMS error"],
         rows,
     )

@@ -56,3 +56,10 @@ def sampling_period(t: np.ndarray, path: str | Path) -> float:
     if np.max(np.abs(steps - steps.mean())) > 1e-3 * steps.mean():
         raise FswgenError(f"{path}: column t: the log must be uniformly sampled (steps {steps.min()}..{steps.max()} s)")
     return float(steps.mean())
+
+
+def table_text(header: list[str], rows, digits: int = 12) -> str:
+    """CSV text of a numeric table: the header, then one line per row with ``digits`` significant
+    digits (``%.{digits}g``), each line ending in a newline."""
+    lines = [",".join(header)] + [",".join(f"{v:.{digits}g}" for v in row) for row in rows]
+    return "\n".join(lines) + "\n"

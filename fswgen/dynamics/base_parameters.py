@@ -27,8 +27,8 @@ import sympy as sp
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
 
-from fswgen.dynamics import INERTIAL_NAMES, SymbolTable, inertial_parameter_names
-from fswgen.robot import Robot
+from fswgen.dynamics.symbols import INERTIAL_NAMES, SymbolTable, inertial_parameter_names
+from fswgen.robot.description import Robot
 
 Harmonic = dict[tuple, tuple[PolyElement, PolyElement]]
 

@@ -19,10 +19,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from fswgen.errors import FswgenError
-from fswgen.inverse_geometry import inverse_geometric_model
-from fswgen.kinematics import inverse_kinematic_acceleration, inverse_kinematic_velocity
-from fswgen.robot import Robot
-from fswgen.trajectory import Trajectory
+from fswgen.kinematics.inverse_geometry import inverse_geometric_model
+from fswgen.kinematics.jacobians import inverse_kinematic_acceleration, inverse_kinematic_velocity
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.robot.description import Robot
 
 CYCLE = 0.012  # s, the KUKA controller's interpolation cycle
 TOOL_DOWN = np.column_stack([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
@@ -39,7 +39,8 @@ class SeamSettings:
     near: tuple[float, ...] = tuple(np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0]))
 
 
-def _times(duration: float) -> np.ndarray:
+def sample_times(duration: float) -> np.ndarray:
+    """0, CYCLE, 2 CYCLE, … up to the duration rounded to whole cycles."""
     count = round(duration / CYCLE)
     return np.arange(count + 1) * CYCLE
 
@@ -76,7 +77,7 @@ def linear_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajec
     return cartesian_trajectory(
         robot,
         "linear",
-        _times(duration),
+        sample_times(duration),
         lambda t: p0 + v * t,
         lambda t: v,
         lambda t: np.zeros(3),
@@ -101,7 +102,7 @@ def circular_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Traj
         return -r * w * w * np.array([np.cos(w * t), np.sin(w * t), 0.0])
 
     return cartesian_trajectory(
-        robot, "circular", _times(duration), position, velocity, acceleration, TOOL_DOWN, np.array(settings.near)
+        robot, "circular", sample_times(duration), position, velocity, acceleration, TOOL_DOWN, np.array(settings.near)
     )
 
 
@@ -115,7 +116,7 @@ def identification_trajectory(
     |q̇| and |q̈| stay inside limits.qd and limits.qdd. Deterministic from the seed.
     """
     rng = np.random.default_rng(seed)
-    t = _times(duration)
+    t = sample_times(duration)
     w = 2 * np.pi / duration
     n = robot.n
     q, qd, qdd = (np.zeros((t.size, n)) for _ in range(3))

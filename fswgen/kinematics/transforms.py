@@ -18,8 +18,8 @@ import math
 import numpy as np
 import sympy as sp
 
-from fswgen.errors import FswgenError, SingularConfigurationError
-from fswgen.robot import Frame, Robot
+from fswgen.errors import FswgenError
+from fswgen.robot.description import Frame, Robot
 
 SINGULAR_BETA = 1e-12
 """|cos β| at or below which the X-Y-Z fixed angles take the singular branch (eq. 2.20–2.21)."""
@@ -65,7 +65,7 @@ def symbolic_transforms(robot: Robot) -> dict[int, sp.Matrix]:
 # --------------------------------------------------------------------------------------------
 
 
-def _as_batch(q: np.ndarray, n: int, name: str = "q") -> tuple[np.ndarray, bool]:
+def as_batch(q: np.ndarray, n: int, name: str = "q") -> tuple[np.ndarray, bool]:
     array = np.asarray(q, dtype=float)
     single = array.ndim == 1
     batch = array.reshape(1, -1) if single else array
@@ -97,7 +97,7 @@ def _local_transforms(frame: Frame, qj: np.ndarray | None, points: int) -> np.nd
 
 def frame_transforms(robot: Robot, q: np.ndarray) -> np.ndarray:
     """``0 T j`` for j = 0 (identity) … last frame: shape (…, n_frames + 1, 4, 4)."""
-    batch, single = _as_batch(q, robot.n)
+    batch, single = as_batch(q, robot.n)
     points = batch.shape[0]
     out = np.empty((points, len(robot.frames) + 1, 4, 4))
     out[:, 0] = np.eye(4)
@@ -109,11 +109,11 @@ def frame_transforms(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 def frame_transform(robot: Robot, q: np.ndarray, frame: int | None = None) -> np.ndarray:
     """``0 T frame`` (default: the tool frame), shape (…, 4, 4)."""
-    j = robot.tool_frame if frame is None else _check_frame(robot, frame)
+    j = robot.tool_frame if frame is None else check_frame(robot, frame)
     return frame_transforms(robot, q)[..., j, :, :]
 
 
-def _check_frame(robot: Robot, frame: int) -> int:
+def check_frame(robot: Robot, frame: int) -> int:
     if not 0 <= frame <= len(robot.frames):
         raise FswgenError(f"frame {frame} does not exist (frames are 0..{len(robot.frames)})")
     return frame
@@ -180,119 +180,3 @@ def pose_matrix(X: np.ndarray) -> np.ndarray:
 def direct_geometric_model(robot: Robot, q: np.ndarray, frame: int | None = None) -> np.ndarray:
     """DGM: X = [Ptx, Pty, Ptz, γ, β, α] of ``frame`` (default the tool) in the base frame."""
     return pose_vector(frame_transform(robot, q, frame))
-
-
-def jacobian(robot: Robot, q: np.ndarray, frame: int | None = None) -> np.ndarray:
-    """Geometric Jacobian (6 × n) of ``frame``'s origin in the base frame (eq. 2.43–2.46).
-
-    Column j: revolute ε[z_j × (P − O_j); z_j], prismatic ε[z_j; 0], ε the joint's slope (±1).
-    """
-    target = robot.tool_frame if frame is None else _check_frame(robot, frame)
-    batch, single = _as_batch(q, robot.n)
-    T = frame_transforms(robot, batch)
-    P = T[:, target, :3, 3]
-    J = np.zeros((batch.shape[0], 6, robot.n))
-    for f in chain(robot, target):
-        if not f.is_joint:
-            continue
-        z = T[:, f.j, :3, 2]
-        col = f.j - 1
-        if f.sigma == 0:
-            J[:, :3, col] = f.slope * np.cross(z, P - T[:, f.j, :3, 3])
-            J[:, 3:, col] = f.slope * z
-        else:
-            J[:, :3, col] = f.slope * z
-    return J[0] if single else J
-
-
-def jacobian_dot_qd(robot: Robot, q: np.ndarray, qd: np.ndarray, frame: int | None = None) -> np.ndarray:
-    """J̇(q, q̇) q̇: the frame origin's acceleration [a; ω̇] with q̈ = 0 (eq. 2.47).
-
-    Recursive velocity/acceleration propagation along the chain, in the base frame.
-    """
-    target = robot.tool_frame if frame is None else _check_frame(robot, frame)
-    batch, single = _as_batch(q, robot.n)
-    rates, _ = _as_batch(qd, robot.n, "qd")
-    if rates.shape != batch.shape:
-        raise FswgenError(f"q and qd shapes differ: {batch.shape} and {rates.shape}")
-    T = frame_transforms(robot, batch)
-    points = batch.shape[0]
-    w = np.zeros((points, 3))
-    dw = np.zeros((points, 3))
-    a = np.zeros((points, 3))
-    origin = np.zeros((points, 3))
-    for f in chain(robot, target):
-        o = T[:, f.j, :3, 3]
-        p = o - origin
-        a = a + np.cross(dw, p) + np.cross(w, np.cross(w, p))
-        if f.is_joint:
-            axis_rate = f.slope * rates[:, f.j - 1, None] * T[:, f.j, :3, 2]
-            if f.sigma == 0:
-                dw = dw + np.cross(w, axis_rate)
-                w = w + axis_rate
-            else:
-                a = a + 2.0 * np.cross(w, axis_rate)
-        origin = o
-    out = np.concatenate([a, dw], axis=-1)
-    return out[0] if single else out
-
-
-def angle_rate_matrix(angles: np.ndarray) -> np.ndarray:
-    """E(γ, β, α) with ω = E [γ̇, β̇, α̇] for X-Y-Z fixed angles (singular at cos β = 0)."""
-    angles = np.asarray(angles, dtype=float)
-    b, a = angles[..., 1], angles[..., 2]
-    E = np.zeros((*angles.shape[:-1], 3, 3))
-    E[..., 0, 0], E[..., 1, 0], E[..., 2, 0] = np.cos(a) * np.cos(b), np.sin(a) * np.cos(b), -np.sin(b)
-    E[..., 0, 1], E[..., 1, 1] = -np.sin(a), np.cos(a)
-    E[..., 2, 2] = 1.0
-    return E
-
-
-def analytic_jacobian(robot: Robot, q: np.ndarray, frame: int | None = None) -> np.ndarray:
-    """J_ij = ∂X_i/∂q_j for X = [P, γ, β, α] (eq. 2.45); refuses cos β = 0."""
-    J = jacobian(robot, q, frame)
-    X = direct_geometric_model(robot, q, frame)
-    E = angle_rate_matrix(X[..., 3:])
-    if np.any(np.abs(np.cos(X[..., 4])) < 1e-9):
-        raise SingularConfigurationError("X-Y-Z fixed angles are singular at beta = +-pi/2")
-    out = J.copy()
-    out[..., 3:, :] = np.linalg.solve(E, J[..., 3:, :])
-    return out
-
-
-def _solve_jacobian(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    sigma = np.linalg.svd(J, compute_uv=False)
-    n = J.shape[1]
-    if sigma.size < n or sigma[n - 1] <= SINGULAR_RATIO * sigma[0]:
-        ratio = sigma[min(n, sigma.size) - 1] / sigma[0] if sigma[0] > 0 else 0.0
-        raise SingularConfigurationError(
-            f"singular configuration: sigma_min/sigma_max of J = {ratio:.3g} "
-            f"<= {SINGULAR_RATIO:g}; the inverse kinematic model is undefined here"
-        )
-    if J.shape[0] == n:
-        return np.linalg.solve(J, rhs)
-    solution, *_ = np.linalg.lstsq(J, rhs, rcond=None)
-    return solution
-
-
-def inverse_kinematic_velocity(robot: Robot, q: np.ndarray, twist: np.ndarray, frame: int | None = None) -> np.ndarray:
-    """q̇ = J(q)⁻¹ Ẋ (eq. 2.48), Ẋ = [v; ω] of the frame in the base frame.
-
-    Raises SingularConfigurationError at singular configurations. For n < 6 the least-squares
-    solution is returned (exact when the twist is feasible).
-    """
-    J = jacobian(robot, np.asarray(q, dtype=float), frame)
-    if J.ndim != 2:
-        raise FswgenError("inverse_kinematic_velocity takes one configuration")
-    return _solve_jacobian(J, np.asarray(twist, dtype=float))
-
-
-def inverse_kinematic_acceleration(
-    robot: Robot, q: np.ndarray, qd: np.ndarray, accel: np.ndarray, frame: int | None = None
-) -> np.ndarray:
-    """q̈ = J(q)⁻¹ (Ẍ − J̇q̇) (eq. 2.49), Ẍ = [a; ω̇] of the frame in the base frame."""
-    J = jacobian(robot, np.asarray(q, dtype=float), frame)
-    if J.ndim != 2:
-        raise FswgenError("inverse_kinematic_acceleration takes one configuration")
-    rhs = np.asarray(accel, dtype=float) - jacobian_dot_qd(robot, q, qd, frame)
-    return _solve_jacobian(J, rhs)

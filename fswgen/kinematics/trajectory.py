@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from fswgen.errors import FswgenError
-from fswgen.table import read_table
+from fswgen.io.tables import read_table, table_text
 
 
 @dataclass(frozen=True)
@@ -51,8 +51,4 @@ def read_trajectory(path: str | Path, n: int) -> Trajectory:
 
 def trajectory_csv(traj: Trajectory) -> str:
     """CSV text with 17 significant digits (deterministic)."""
-    n = traj.q.shape[1]
-    lines = [",".join(header(n))]
-    table = np.column_stack([traj.t, traj.q, traj.qd, traj.qdd])
-    lines += [",".join(f"{v:.17g}" for v in row) for row in table]
-    return "\n".join(lines) + "\n"
+    return table_text(header(traj.q.shape[1]), np.column_stack([traj.t, traj.q, traj.qd, traj.qdd]), 17)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fswgen.evaluate import NumericModel
+from fswgen.dynamics.numeric import NumericModel
 from fswgen.simplify.steps import Simplification
 
 

@@ -1,4 +1,4 @@
-"""Robot descriptions: parse and validate ``robots/*.yaml`` into frozen dataclasses.
+"""Read and validate robot files (``robots/*.yaml``) into :class:`~fswgen.robot.description.Robot`.
 
 The format (README, "Robot file format") is modified Denavit–Hartenberg in the
 Khalil–Kleinfinger convention (thesis §2.3, Table 2.1) with SYMORO standard inertial parameters
@@ -12,8 +12,6 @@ from __future__ import annotations
 import hashlib
 import math
 import re
-from collections.abc import Mapping
-from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
@@ -24,7 +22,8 @@ import sympy as sp
 import yaml
 
 from fswgen.errors import ExpressionError, RobotFileError
-from fswgen.expressions import RESERVED, closest, parse_expression
+from fswgen.robot.description import BodyInertia, Drives, Frame, Friction, Limits, Robot
+from fswgen.robot.expressions import RESERVED, closest, parse_expression
 
 INERTIA_KEYS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
 FRAME_REQUIRED = ("j", "ant", "sigma", "mu", "alpha", "d", "theta", "r")
@@ -38,158 +37,6 @@ _PARAMETER_NAME = re.compile(r"^(XX|XY|XZ|YY|YZ|ZZ|MX|MY|MZ|M|Ia|Fc|Fv|Fcm|Fvm)\
 _JOINT_NAME = re.compile(r"^q\d+$")
 _GRAVITY_NAME = re.compile(r"^G[123]$")
 _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One MDH frame j, placed relative to frame ``ant`` (eq. 2.12).
-
-    ``ant T j = Rot(z, gamma) Trans(z, b) Rot(x, alpha) Trans(x, d) Rot(z, theta) Trans(z, r)``.
-    Symbolic fields keep geometry names and the joint variable; ``*_value`` fields are numeric
-    with the joint variable at zero. The joint slot (theta for sigma 0, r for sigma 1) equals
-    ``offset + slope * q_j``.
-    """
-
-    j: int
-    ant: int
-    sigma: int
-    mu: int
-    gamma: sp.Expr
-    b: sp.Expr
-    alpha: sp.Expr
-    d: sp.Expr
-    theta: sp.Expr
-    r: sp.Expr
-    gamma_value: float
-    b_value: float
-    alpha_value: float
-    d_value: float
-    theta_value: float
-    r_value: float
-    slope: int
-
-    @property
-    def is_joint(self) -> bool:
-        """True for revolute (sigma 0) and prismatic (sigma 1) frames."""
-        return self.sigma in (0, 1)
-
-    @property
-    def kind(self) -> str:
-        return ("revolute", "prismatic", "fixed")[self.sigma]
-
-
-@dataclass(frozen=True)
-class BodyInertia:
-    """SYMORO standard inertial parameters of body j, about O_j, in frame j."""
-
-    j: int
-    XX: float
-    XY: float
-    XZ: float
-    YY: float
-    YZ: float
-    ZZ: float
-    MX: float
-    MY: float
-    MZ: float
-    M: float
-    Ia: float = 0.0
-
-    def tensor(self) -> np.ndarray:
-        """Inertia tensor about O_j, [[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]]."""
-        return np.array([[self.XX, self.XY, self.XZ], [self.XY, self.YY, self.YZ], [self.XZ, self.YZ, self.ZZ]])
-
-    def first_moment(self) -> np.ndarray:
-        """M · (centre of mass), [MX, MY, MZ]."""
-        return np.array([self.MX, self.MY, self.MZ])
-
-    def center_of_mass(self) -> np.ndarray | None:
-        """Centre of mass in frame j, or None for a massless body."""
-        return self.first_moment() / self.M if self.M > 0 else None
-
-    def tensor_about_com(self) -> np.ndarray | None:
-        """I_C = J_O − M(|c|² 1 − c cᵀ), or None for a massless body."""
-        c = self.center_of_mass()
-        if c is None:
-            return None
-        return self.tensor() - self.M * (float(c @ c) * np.eye(3) - np.outer(c, c))
-
-
-@dataclass(frozen=True)
-class Friction:
-    """Ffr = Fc·sign(q̇) + Fv·q̇ (eq. 3.45)."""
-
-    Fc: float = 0.0
-    Fv: float = 0.0
-
-
-@dataclass(frozen=True)
-class Limits:
-    """The interval box of the simplifier: one (lo, hi) per joint for q, q̇ and q̈."""
-
-    q: tuple[tuple[float, float], ...]
-    qd: tuple[tuple[float, float], ...]
-    qdd: tuple[tuple[float, float], ...]
-
-
-@dataclass(frozen=True)
-class Drives:
-    """Flexible joints and motors (eq. 2.52–2.58): θ = N θl, Γ = Kr(θl − q)."""
-
-    ratio: tuple[tuple[float, ...], ...]
-    rotor_inertia: tuple[float, ...]
-    stiffness: tuple[float, ...]
-    damping: tuple[float, ...]
-    torque_constant: tuple[float, ...]
-    friction: tuple[Friction, ...]
-
-    def ratio_matrix(self) -> np.ndarray:
-        return np.array(self.ratio, dtype=float)
-
-
-@dataclass(frozen=True)
-class Robot:
-    """A validated robot description. Immutable; every later stage reads it."""
-
-    name: str
-    source: str
-    sha256: str
-    gravity: tuple[float, float, float]
-    frames: tuple[Frame, ...]
-    geometry: Mapping[str, float] = field(hash=False)
-    geometry_expressions: Mapping[str, sp.Expr] = field(hash=False)
-    inertia: tuple[BodyInertia, ...] = ()
-    friction: tuple[Friction, ...] = ()
-    limits: Limits | None = None
-    drives: Drives | None = None
-    joint_torques: Mapping[int, sp.Expr] = field(default_factory=dict, hash=False)
-    warnings: tuple[str, ...] = ()
-
-    @property
-    def joint_frames(self) -> tuple[Frame, ...]:
-        return tuple(f for f in self.frames if f.is_joint)
-
-    @property
-    def n(self) -> int:
-        """Number of joints (moving bodies)."""
-        return len(self.joint_frames)
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        return tuple(f"q{j}" for j in range(1, self.n + 1))
-
-    @property
-    def tool_frame(self) -> int:
-        """The tool frame: the last fixed frame, or the last body when there is none."""
-        fixed = [f.j for f in self.frames if f.sigma == 2]
-        return fixed[-1] if fixed else self.n
-
-    def frame(self, j: int) -> Frame:
-        for f in self.frames:
-            if f.j == j:
-                return f
-        raise KeyError(j)
-
 
 # --------------------------------------------------------------------------------------------
 # Loading
@@ -221,11 +68,11 @@ _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
 
 def bundled_robot_path(name: str = "kr500_2mt") -> Path:
     """Path of a robot file shipped with the package (``robots/<name>.yaml``)."""
-    return Path(str(resources.files("fswgen.robots").joinpath(f"{name}.yaml"))).resolve()
+    return Path(str(resources.files("fswgen.robot").joinpath("bundled", f"{name}.yaml"))).resolve()
 
 
 def bundled_robot_names() -> list[str]:
-    folder = resources.files("fswgen.robots")
+    folder = resources.files("fswgen.robot").joinpath("bundled")
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 

@@ -14,7 +14,7 @@ from functools import cache
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
 
-from fswgen.dynamics import SymbolTable
+from fswgen.dynamics.symbols import SymbolTable
 
 Key = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
 """(k harmonic vector, prismatic-q exponents, q̇ exponents), each of length n."""

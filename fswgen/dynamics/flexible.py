@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fswgen.dynamics.numeric import NumericModel, external_wrench_torque
 from fswgen.errors import FswgenError
-from fswgen.evaluate import NumericModel, external_wrench_torque
-from fswgen.robot import Drives
+from fswgen.robot.description import Drives
 
 
 def _drives(model: NumericModel) -> Drives:

@@ -12,9 +12,10 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sp
 
-from fswgen.kinematics import frame_transform, jacobian
-from fswgen.model import SymbolicModel, Term
-from fswgen.robot import Robot
+from fswgen.dynamics.model import SymbolicModel, Term
+from fswgen.kinematics.jacobians import jacobian
+from fswgen.kinematics.transforms import frame_transform
+from fswgen.robot.description import Robot
 
 
 @dataclass(frozen=True)
@@ -49,7 +50,7 @@ class TermArrays:
         if terms == 0:
             return out
         if points >= self.COMPILED_FROM:
-            from fswgen.fasteval import evaluate_arrays
+            from fswgen.dynamics.compiled_sums import evaluate_arrays
 
             return evaluate_arrays(self, q, qd, self.prismatic)
         step = max(1, self.CHUNK_ELEMENTS // max(terms, self.K.shape[0]))
@@ -176,7 +177,7 @@ class NumericModel:
     def coriolis_centrifugal(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(B(q), C(q)) of eq. 3.26: B is n × n(n−1)/2 over (q̇q̇) = [q̇1q̇2, …, q̇(n−1)q̇n], C is n × n over q̇²."""
         if self._BC is None:
-            from fswgen.model import coriolis_centrifugal_terms, velocity_pairs
+            from fswgen.dynamics.model import coriolis_centrifugal_terms, velocity_pairs
 
             groups = []
             for i in range(self.n):
@@ -255,7 +256,7 @@ def christoffel_matrix(numeric: NumericModel, q: np.ndarray, qd: np.ndarray) -> 
     c_ijk = B_i,(jk)/2 for j ≠ k and c_ijj = C_ij: the Christoffel symbols of M, for which
     Ṁ − 2C̃ is skew-symmetric. One configuration.
     """
-    from fswgen.model import coriolis_centrifugal_terms  # local: model imports nothing from here
+    from fswgen.dynamics.model import coriolis_centrifugal_terms
 
     model = numeric.model
     n = model.n

@@ -20,8 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from fswgen.errors import FswgenError, UnreachablePoseError
-from fswgen.kinematics import chain, frame_transform, jacobian, pose_matrix
-from fswgen.robot import Frame, Robot
+from fswgen.kinematics.jacobians import jacobian
+from fswgen.kinematics.transforms import chain, frame_transform, pose_matrix
+from fswgen.robot.description import Frame, Robot
 
 POSITION_TOLERANCE = 1e-9
 """Residual (m, rad) below which a solution is accepted."""

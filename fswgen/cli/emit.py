@@ -1,0 +1,64 @@
+"""``fswgen emit``: C99 and numba code of the exact and the simplified model."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from fswgen.cli.options import check_factor, load_robot_with_warnings, robot_option
+from fswgen.errors import FswgenError
+from fswgen.io.files import atomic_write_text
+
+LANGUAGES = ("c", "numba")
+
+
+@click.command()
+@robot_option
+@click.option("--kt", type=float, default=None, help="Step 2 factor (default 0.05).")
+@click.option("--kp", type=float, default=None, help="Step 3 factor (default 0.01).")
+@click.option("--kw", type=float, default=None, help="kw factor on M_ki qdd_i of T (default 0).")
+@click.option("--norm", type=click.Choice(["max", "sum", "rms"]), default=None, help="Mapping g of eq. 3.31.")
+@click.option(
+    "--from",
+    "from_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Emit this simplified.json instead of simplifying again.",
+)
+@click.option("--lang", default="c,numba", show_default=True, help="Comma-separated: c, numba.")
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Output folder (default generated/<robot>/).",
+)
+def emit(robot_path, kt, kp, kw, norm, from_path, lang, out) -> None:
+    """C99 and numba code of the exact and the simplified model (M, H, G, T, Me, Ms, Hs, Ts)."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.emit.program import emitted_files
+    from fswgen.io.files import output_dir
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.simplified_json import load_simplification
+    from fswgen.simplify.steps import Settings, simplify
+
+    languages = [x.strip() for x in lang.split(",") if x.strip()]
+    for x in languages:
+        if x not in LANGUAGES:
+            raise FswgenError(f"--lang: unknown language '{x}' (c, numba)")
+    robot = load_robot_with_warnings(robot_path)
+    model = model_for(robot, out)[0]
+    if from_path is not None:
+        if any(v is not None for v in (kt, kp, kw, norm)):
+            raise FswgenError("--from: give either --from or --kt/--kp/--kw/--norm, not both")
+        result = load_simplification(from_path, model)
+    else:
+        settings = Settings().updated(kt=kt, kp=kp, kw=kw, norm=norm)
+        for name in ("kt", "kp", "kw"):
+            check_factor(name, getattr(settings, name))
+        result = simplify(model, box_from_limits(robot), settings)
+    files = emitted_files(model, result, languages)
+    folder = output_dir(robot, out)
+    for name in sorted(files):
+        atomic_write_text(folder / name, files[name])
+        click.echo(f"wrote {folder / name}")

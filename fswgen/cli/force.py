@@ -1,0 +1,98 @@
+"""``fswgen design-force``: the axial-force controller by frequency response (thesis §5.3–5.5)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from fswgen.cli.options import load_robot_with_warnings, robot_option, write_figures
+from fswgen.io.files import atomic_write_text
+
+
+@click.command(name="design-force")
+@robot_option
+@click.option("--performance", type=click.Choice(["slow", "medium", "fast"]), default="medium", show_default=True)
+@click.option("--surface", type=click.Choice(["soft", "medium", "stiff"]), default="soft", show_default=True)
+@click.option(
+    "--process",
+    "process_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="The identified process model giving Ke, fe (default: the bundled Al6082 nonlinear model).",
+)
+@click.option(
+    "--fz", type=float, default=9000.0, show_default=True, help="Force at which a nonlinear model is linearised."
+)
+@click.option("--filter-time", type=click.FloatRange(min=0, min_open=True), default=0.01, show_default=True)
+@click.option("--delay", type=click.FloatRange(min=0), default=0.006, show_default=True, help="Digital delay (s).")
+@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+@click.option(
+    "--emit", "emit_dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Write C/numba here."
+)
+@click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+@click.option(
+    "--plant",
+    "plant_kind",
+    type=click.Choice(["cell", "lumped"]),
+    default="cell",
+    show_default=True,
+    help="Design on the linearised whole cell in contact, or on the thesis' lumped G_R G_Pc (whose "
+    "designs rise about 2x slower than designed: it lacks the joint servos' compliance in contact).",
+)
+def design_force(
+    robot_path,
+    performance,
+    surface,
+    process_path,
+    fz,
+    filter_time,
+    delay,
+    json_path,
+    plots_dir,
+    emit_dir,
+    model_dir,
+    plant_kind,
+) -> None:
+    """Design the axial-force controller by frequency response (§5.3–5.5) and check its margins."""
+    from fswgen.force.cell_design import design_force_controller
+    from fswgen.force.design import DesignSettings
+
+    robot = load_robot_with_warnings(robot_path)
+    settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
+    result = design_force_controller(robot, settings, process_path, fz, plant_kind, model_dir)
+    ctrl, margins, plant_z = result.controller, result.margins, result.lumped
+    for name, m in result.displacement.items():  # Tables 5.1-5.3
+        click.echo(
+            f"displacement model {name}: Kdis {m.Kdis:.4f}, TR {m.TR:.4f} s, xi {m.xi:.3f} (fit {m.fit_percent:.1f} %, "
+            f"RMS {m.rms * 1e6:.1f} um); third order fit {m.third_fit_percent:.1f} %, RMS {m.third_rms * 1e6:.1f} um"
+        )
+    click.echo(
+        f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
+        f"Ke {result.Ke:.4g} N/m, fe {result.fe:.4g} N s/m; design plant: {plant_kind}"
+    )
+    click.echo(
+        f"{performance}/{surface}: rise time {ctrl.rise_time:.3f} s, overshoot {result.overshoot:.1f} %, crossover "
+        f"{ctrl.crossover:.2f} rad/s, {ctrl.structure} controller; phase margin {margins[0].phase_margin:.2f} deg "
+        f"(continuous, delay {delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); "
+        f"required {ctrl.phase_margin:g} deg"
+    )
+    for case in result.robustness:
+        pm = f"{case.margins.phase_margin:.1f} deg" if case.margins else "no crossover"
+        click.echo(
+            f"robustness: Ke x{case.environment:g}, robot stiffness x{case.robot:g}: "
+            f"{'stable' if case.stable else 'UNSTABLE'} (pole radius {case.pole_radius:.4f}), phase margin {pm}"
+        )
+    if json_path is not None:
+        atomic_write_text(json_path, json.dumps(result.data, indent=2, sort_keys=True) + "\n")
+    if plots_dir is not None:
+        from fswgen import plots
+
+        write_figures(plots_dir, plots.force_design_figures(ctrl.continuous, result.loop, delay))
+    if emit_dir is not None:
+        from fswgen.emit.force_code import force_files
+
+        for name, text in force_files(robot.name, result.data).items():
+            atomic_write_text(Path(emit_dir) / name, text)

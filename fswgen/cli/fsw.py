@@ -1,0 +1,158 @@
+"""``fswgen filter``, ``identify`` and ``spectrum``: FSW logs, force-model identification (thesis ch. 4)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+import numpy as np
+
+from fswgen.cli.options import filter_options, filter_settings, load_robot_with_warnings, robot_option, write_figures
+from fswgen.errors import FswgenError
+from fswgen.io.files import atomic_write_text
+
+
+@click.command(name="filter")
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--columns", default=None, help="Comma-separated columns to filter (default: all but t).")
+@filter_options
+def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -> None:
+    """Zero-phase filtering of a log (§4.5): band-stops at Ω/60 and 2Ω/60, median, average, low-pass."""
+    from fswgen.fsw.filters import filter_log
+    from fswgen.io.tables import table_text
+
+    settings = filter_settings(rpm, median, average, lowpass)
+    chosen = None if columns is None else [c.strip() for c in columns.split(",") if c.strip()]
+    header, table, chosen = filter_log(log_path, chosen, settings)
+    atomic_write_text(out_path, table_text(header, table))
+    click.echo(f"filtered {len(chosen)} columns of {table.shape[0]} rows -> {out_path}")
+
+
+@click.command()
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--model", "kind", type=click.Choice(["linear", "nonlinear", "static"]), required=True)
+@click.option(
+    "--plunge",
+    "method",
+    type=click.Choice(["observer", "flexibility", "currents"]),
+    default="observer",
+    show_default=True,
+    help="Plunge-depth method (§4.5); dynamic models only.",
+)
+@robot_option
+@click.option(
+    "--contact-row",
+    type=int,
+    default=None,
+    help="Row where the pin touches the surface (default: the last row before Fzm rises above 0.5 % of its maximum).",
+)
+@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
+@click.option(
+    "--process-out",
+    "process_out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write the identified dynamic model as a process file (for simulate/design-force --process).",
+)
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+@click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+@click.option(
+    "--rate-lowpass",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="Low-pass cut-off (Hz) for the plunge rate alone (default: --lowpass, as the thesis).",
+)
+@filter_options
+def identify(
+    log_path,
+    kind,
+    method,
+    robot_path,
+    contact_row,
+    json_path,
+    process_out,
+    plots_dir,
+    model_dir,
+    rate_lowpass,
+    rpm,
+    median,
+    average,
+    lowpass,
+) -> None:
+    """Identify an FSW force model (§4.6–4.7): a robot log for linear/nonlinear, a test table for static."""
+    from fswgen.fsw.analysis import dynamic_report, identify_robot_log, identify_static_table, result_dict
+
+    if kind == "static" and process_out is not None:
+        raise FswgenError(
+            "--process-out: a static model (eq. 4.1-4.5) has no dynamics to simulate; identify linear or nonlinear"
+        )
+    if kind == "static":
+        results = identify_static_table(log_path)
+        report = {
+            "format": "fswgen-identification/1",
+            "table": str(log_path),
+            "models": {k: result_dict(v) for k, v in results.items()},
+        }
+        figures = {}
+        for name, r in results.items():
+            click.echo(_identified_line(f"{name} static", r))
+    else:
+        from fswgen import plots
+
+        robot = load_robot_with_warnings(robot_path)
+        filters = filter_settings(rpm, median, average, lowpass)
+        log, run = identify_robot_log(robot, log_path, kind, method, filters, contact_row, rate_lowpass, model_dir)
+        report = dynamic_report(run)
+        click.echo(_identified_line(f"{kind} (plunge depth: {method})", run.result))
+        figures = plots.identification_run_figures(log.t, run, kind, method)
+    if json_path is not None:
+        atomic_write_text(json_path, json.dumps(report, indent=2, sort_keys=True) + "\n")
+    if process_out is not None:
+        from fswgen.fsw.environment import process_text
+
+        atomic_write_text(
+            process_out, process_text(run.result.model, rpm, f"fswgen identify {log_path.name} ({method})")
+        )
+    if plots_dir is not None:
+        write_figures(plots_dir, figures)
+
+
+def _identified_line(label: str, r) -> str:
+    widen = float(np.sqrt(r.correlation_time))
+    parts = ", ".join(
+        f"{n} = {v:.6g} ± {s:.2g} ({100 * s / abs(v):.2f} %; ± {s * widen:.2g} for correlated residuals)"
+        for n, v, s in zip(r.names, r.values, r.std, strict=True)
+    )
+    verdict = "normal" if r.normality.normal else "not normal"
+    return (
+        f"{label}: {parts}; RMS error {r.errors.rms_percent:.2f} %, max {r.errors.max:.1f}, mean {r.errors.mean:.2f}; "
+        f"residuals {verdict} (Lilliefors p = {r.normality.pvalue:.3f})"
+    )
+
+
+@click.command()
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--column", default="Fzm", show_default=True, help="The column to analyse.")
+@click.option("--from", "t_from", type=float, default=0.0, show_default=True, help="Skip the rows before (s).")
+@click.option("--peaks", type=click.IntRange(min=1), default=5, show_default=True)
+@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
+    """Amplitude spectrum of a log column and its peaks (Fig. 5.28)."""
+    from fswgen.fsw.spectrum import amplitude_spectrum
+    from fswgen.io.tables import read_table, sampling_period
+
+    header, table = read_table(log_path)
+    for name in ("t", column):
+        if name not in header:
+            raise FswgenError(f"{log_path}: line 1: missing column {name}")
+    t, x = table[:, header.index("t")], table[:, header.index(column)]
+    keep = t >= t_from
+    result = amplitude_spectrum(x[keep], sampling_period(t[keep], log_path), peaks)
+    for f, a in result.peaks:
+        click.echo(f"peak {f:9.3f} Hz  amplitude {a:.6g}")
+    if plots_dir is not None:
+        from fswgen import plots
+
+        write_figures(plots_dir, {"spectrum.png": plots.spectrum_figure(result.frequency, result.amplitude, column)})

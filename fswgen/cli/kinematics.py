@@ -1,0 +1,187 @@
+"""``fswgen fk``, ``ik`` and ``trajectory``: the geometric models and the thesis' test trajectories."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import click
+
+from fswgen.cli.options import joint_out, load_robot_with_warnings, parse_vector, revolute_mask, robot_option
+from fswgen.errors import FswgenError
+from fswgen.io.files import atomic_write_text
+from fswgen.kinematics.inverse_geometry import inverse_geometric_model
+from fswgen.kinematics.transforms import direct_geometric_model, frame_transform
+
+
+@click.command()
+@robot_option
+@click.option("--q", "q_text", required=True, help="Joint values, comma separated (rad, m).")
+@click.option("--deg", is_flag=True, help="Revolute joints and output angles in degrees.")
+@click.option("--frame", type=int, default=None, help="Frame number (default: the tool frame).")
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_json: bool) -> None:
+    """Direct geometric model: X = [Px, Py, Pz, gamma, beta, alpha] of a frame (eq. 2.17-2.21)."""
+    robot = load_robot_with_warnings(robot_path)
+    q = parse_vector(q_text, "--q", robot.n, revolute_mask(robot) if deg else None)
+    target = robot.tool_frame if frame is None else frame
+    T = frame_transform(robot, q, target)
+    X = direct_geometric_model(robot, q, target)
+    angles = [math.degrees(a) for a in X[3:]] if deg else [float(a) for a in X[3:]]
+    if as_json:
+        click.echo(
+            json.dumps(
+                {
+                    "frame": target,
+                    "position": [float(v) for v in X[:3]],
+                    "angles": angles,
+                    "angle_unit": "deg" if deg else "rad",
+                    "transform": T.tolist(),
+                },
+                indent=2,
+            )
+        )
+        return
+    unit = "deg" if deg else "rad"
+    click.echo(f"frame {target}")
+    click.echo("position m        " + "  ".join(f"{v: .9f}" for v in X[:3]))
+    click.echo("gamma beta alpha  " + "  ".join(f"{v: .9f}" for v in angles) + f"  ({unit}, X-Y-Z fixed)")
+    click.echo("transform 0T" + str(target) + ":")
+    for row in T:
+        click.echo("  " + "  ".join(f"{v: .12f}" for v in row))
+
+
+@click.command()
+@robot_option
+@click.option(
+    "--pose",
+    "pose_text",
+    required=True,
+    help="Tool pose x,y,z,gamma,beta,alpha (m; rad, or deg with --deg; X-Y-Z fixed angles).",
+)
+@click.option("--near", "near_text", default=None, help="Reference joint values (default: middle of the limits).")
+@click.option("--deg", is_flag=True, help="Angles in and out in degrees.")
+@click.option(
+    "--method",
+    type=click.Choice(["auto", "closed", "numeric"]),
+    default="auto",
+    show_default=True,
+    help="Closed form (KR500 structure) or damped least squares.",
+)
+@click.option("--all", "show_all", is_flag=True, help="List every solution found.")
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+def ik(
+    robot_path: Path | None,
+    pose_text: str,
+    near_text: str | None,
+    deg: bool,
+    method: str,
+    show_all: bool,
+    as_json: bool,
+) -> None:
+    """Inverse geometric model: the solution inside the limits closest to --near (eq. 2.24-2.42)."""
+    robot = load_robot_with_warnings(robot_path)
+    pose = parse_vector(pose_text, "--pose", 6, [False, False, False, True, True, True] if deg else None)
+    near = (
+        None if near_text is None else parse_vector(near_text, "--near", robot.n, revolute_mask(robot) if deg else None)
+    )
+    chosen, solutions = inverse_geometric_model(robot, pose, near, method)
+    if as_json:
+        click.echo(
+            json.dumps(
+                {
+                    "q": joint_out(robot, chosen.q, deg),
+                    "unit": "deg" if deg else "rad",
+                    "solutions": [
+                        {"q": joint_out(robot, s.q, deg), "within_limits": s.within_limits, "residual": s.residual}
+                        for s in solutions
+                    ],
+                },
+                indent=2,
+            )
+        )
+        return
+    click.echo("q = " + "  ".join(f"{v: .9f}" for v in joint_out(robot, chosen.q, deg)))
+    if show_all:
+        click.echo(f"{len(solutions)} solutions:")
+        for s in solutions:
+            flag = "" if s.within_limits else "  (outside limits)"
+            click.echo("  " + "  ".join(f"{v: .9f}" for v in joint_out(robot, s.q, deg)) + flag)
+
+
+@click.command()
+@click.argument("kind", type=click.Choice(["identification", "linear", "circular", "plunge"]))
+@robot_option
+@click.option(
+    "--out",
+    "out_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="CSV file to write (t,q1..qn,qd1..qdn,qdd1..qddn).",
+)
+@click.option(
+    "--duration",
+    type=click.FloatRange(min=0.012, min_open=False),
+    default=None,
+    help="Seconds (default: 15 identification, 20 linear, 40 circular).",
+)
+@click.option("--start", "start_text", default=None, help="Linear seam start x,y,z (m). Default 1.95,0,0.9.")
+@click.option("--centre", "centre_text", default=None, help="Circle centre x,y,z (m). Default 2.0,0,0.9.")
+@click.option(
+    "--radius", type=click.FloatRange(min=0, min_open=True), default=0.15, show_default=True, help="Circle radius (m)."
+)
+@click.option(
+    "--speed",
+    type=click.FloatRange(min=0, min_open=True),
+    default=400.0,
+    show_default=True,
+    help="Linear seam speed (mm/min).",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Identification trajectory seed.")
+@click.option(
+    "--process",
+    "process_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="plunge: the force model that plans the depths (a --process file of fswgen simulate).",
+)
+def trajectory(
+    kind, robot_path, out_path, duration, start_text, centre_text, radius, speed, seed, process_path
+) -> None:
+    """The thesis' test trajectories at the 12 ms cycle: identification, linear or circular seam, and the
+    plunge-depth excitation of §4.5 (4000 -> 9000 N, a 16.7 mm/s z pulse at 4.1 s) for force identification."""
+    from fswgen.kinematics.reference_trajectories import (
+        SeamSettings,
+        circular_seam,
+        identification_trajectory,
+        linear_seam,
+    )
+    from fswgen.kinematics.trajectory import trajectory_csv
+
+    robot = load_robot_with_warnings(robot_path)
+    defaults = SeamSettings()
+    settings = SeamSettings(
+        start=tuple(parse_vector(start_text, "--start", 3)) if start_text else defaults.start,
+        centre=tuple(parse_vector(centre_text, "--centre", 3)) if centre_text else defaults.centre,
+        speed=speed / 60000.0,
+        radius=radius,
+        duration=duration,
+        near=defaults.near if robot.n == 6 else tuple(0.5 * (lo + hi) for lo, hi in robot.limits.q),
+    )
+    if kind == "plunge":
+        from fswgen.fsw.environment import load_process
+        from fswgen.fsw.excitation import ExcitationSettings, identification_seam
+
+        if process_path is None:
+            raise FswgenError("trajectory plunge: --process FILE is needed (the model that plans the depths)")
+        excitation = ExcitationSettings(duration=duration or 7.0)
+        traj = identification_seam(robot, load_process(process_path).model, settings, excitation)
+    elif kind == "identification":
+        traj = identification_trajectory(robot, duration or 15.0, seed=seed)
+    elif kind == "linear":
+        traj = linear_seam(robot, settings)
+    else:
+        traj = circular_seam(robot, settings)
+    atomic_write_text(out_path, trajectory_csv(traj))
+    click.echo(f"{kind} trajectory: {traj.t.size} samples over {traj.t[-1]:.3f} s -> {out_path}")

@@ -1,0 +1,170 @@
+"""``fswgen info`` and ``fswgen derive``: the robot description and its symbolic model."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import click
+
+from fswgen.cli.options import load_robot_with_warnings, robot_option, table
+from fswgen.dynamics.cache import model_for
+from fswgen.dynamics.model import SymbolicModel
+from fswgen.dynamics.model_json import model_to_json
+from fswgen.io.files import atomic_write_text, dump_json
+from fswgen.robot import Robot
+from fswgen.robot.summary import robot_summary
+
+
+@click.command()
+@robot_option
+@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+@click.option(
+    "--base",
+    "with_base",
+    is_flag=True,
+    help="Also list the base parameters (derives the model, or reads generated/<robot>/model.json).",
+)
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Folder of the model cache for --base (default generated/<robot>/).",
+)
+def info(robot_path: Path | None, as_json: bool, with_base: bool, out: Path | None) -> None:
+    """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
+    robot = load_robot_with_warnings(robot_path)
+    data = robot_summary(robot)
+    model = model_for(robot, out)[0] if with_base else None
+    if model is not None:
+        data["base_parameters"] = [
+            {"name": p.name, "expression": str(p.expression), "value": p.value} for p in model.base.parameters
+        ]
+    if as_json:
+        click.echo(json.dumps(data, indent=2, sort_keys=True))
+        return
+    click.echo(_format_info(robot, data))
+    if model is not None:
+        click.echo("")
+        click.echo(_format_base(model))
+
+
+def _format_base(model: SymbolicModel) -> str:
+    rows = [[p.name, f"{p.value:.10g}", str(p.expression)] for p in model.base.parameters]
+    lines = [f"base parameters ({len(rows)}; R = regrouped, expressions in standard parameters):"]
+    lines.append(table(["name", "value", "expression"], rows))
+    lines.append("eliminated: " + ", ".join(model.base.eliminated))
+    return "\n".join(lines)
+
+
+def _format_counts(model: SymbolicModel) -> str:
+    rows = []
+    totals = {"M": [0, 0], "H": [0, 0]}
+    for name, comp in model.components.items():
+        rows.append([name, str(comp.expanded), str(comp.compressed)])
+        if name[0] in totals:
+            totals[name[0]][0] += comp.expanded
+            totals[name[0]][1] += comp.compressed
+    lines = [table(["component", "expanded", "compressed"], rows)]
+    for key, (e, c) in totals.items():
+        lines.append(f"total {key}: expanded {e}, compressed {c}")
+    return "\n".join(lines)
+
+
+@click.command()
+@robot_option
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Output folder (default generated/<robot>/, relative to the working directory).",
+)
+@click.option(
+    "--json",
+    "json_copy",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also write a copy of model.json here.",
+)
+@click.option("--force", is_flag=True, help="Recompute even when the cached model matches the robot file.")
+@click.option("--quiet", is_flag=True, help="Print only where the model went.")
+def derive(robot_path: Path | None, out: Path | None, json_copy: Path | None, force: bool, quiet: bool) -> None:
+    """Symbolic M, H, G in harmonic form with base parameters -> generated/<robot>/model.json."""
+    robot = load_robot_with_warnings(robot_path)
+    start = time.perf_counter()
+    model, cached, path = model_for(robot, out, force)
+    elapsed = time.perf_counter() - start
+    if json_copy is not None:
+        atomic_write_text(json_copy, dump_json(model_to_json(model)))
+    if not quiet:
+        click.echo(_format_counts(model))
+        click.echo(f"base parameters: {len(model.base.parameters)}")
+    how = "read from cache" if cached else "derived"
+    click.echo(f"model {how} in {elapsed:.2f} s: {path}")
+
+
+def _format_info(robot: Robot, data: dict[str, Any]) -> str:
+    out = [
+        f"robot {robot.name}  ({robot.n} joints, tool frame {robot.tool_frame})",
+        f"file  {robot.source}",
+        f"sha256 {robot.sha256}",
+        f"gravity {list(robot.gravity)} m/s^2 in frame 0",
+        "",
+        "frames (modified DH, Khalil-Kleinfinger):",
+    ]
+    rows = [
+        [
+            str(f["j"]),
+            str(f["ant"]),
+            str(f["sigma"]),
+            str(f["mu"]),
+            f["gamma"],
+            f["b"],
+            f["alpha"],
+            f["d"],
+            f["theta"],
+            f["r"],
+        ]
+        for f in data["frames"]
+    ]
+    out.append(table(["j", "ant", "sigma", "mu", "gamma", "b", "alpha", "d", "theta", "r"], rows))
+    out += ["", "geometry:"] + [f"  {k} = {v:g}" for k, v in data["geometry"].items()]
+    out += ["", "bodies (standard parameters about O_j in frame j):"]
+    rows = []
+    for body in data["bodies"]:
+        p = body["parameters"]
+        com = "-" if body["com"] is None else "[" + ", ".join(f"{c:.4f}" for c in body["com"]) + "]"
+        rows.append(
+            [str(body["j"]), f"{p['M']:g}", com] + [f"{p[k]:g}" for k in ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "Ia")]
+        )
+    out.append(table(["j", "M kg", "CoM m (frame j)", "XX", "XY", "XZ", "YY", "YZ", "ZZ", "Ia"], rows))
+    out.append(f"total mass {data['total_mass']:g} kg")
+    out += ["", "limits:"]
+    rows = []
+    for i, f in enumerate(robot.joint_frames):
+        unit = ("deg", "deg/s", "deg/s^2") if f.sigma == 0 else ("m", "m/s", "m/s^2")
+        scale = math.degrees(1) if f.sigma == 0 else 1.0
+        cells = [f"q{i + 1}", f.kind]
+        for key, u in zip(("q", "qd", "qdd"), unit, strict=True):
+            lo, hi = getattr(robot.limits, key)[i]
+            cells.append(f"[{lo * scale:.6g}, {hi * scale:.6g}] {u}")
+        fr = robot.friction[i]
+        cells.append(f"Fc {fr.Fc:g}, Fv {fr.Fv:g}")
+        rows.append(cells)
+    out.append(table(["joint", "type", "q", "qd", "qdd", "friction"], rows))
+    if robot.drives is not None:
+        d = robot.drives
+        out += ["", "drives (theta_motor = N theta_l, Gamma = Kr (theta_l - q)):", "  N ="]
+        out += ["    [" + ", ".join(f"{v:8g}" for v in row) + "]" for row in d.ratio]
+        for name in ("rotor_inertia", "stiffness", "damping", "torque_constant"):
+            out.append(f"  {name} = [" + ", ".join(f"{v:g}" for v in getattr(d, name)) + "]")
+        out.append("  motor friction = [" + ", ".join(f"(Fc {f.Fc:g}, Fv {f.Fv:g})" for f in d.friction) + "]")
+    if robot.joint_torques:
+        out += ["", "joint torques (added to T):"]
+        out += [f"  {j}: {e}" for j, e in robot.joint_torques.items()]
+    out += ["", "warnings:" if robot.warnings else "warnings: none"]
+    out += [f"  {w}" for w in robot.warnings]
+    return "\n".join(out)

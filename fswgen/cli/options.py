@@ -1,0 +1,165 @@
+"""What the commands share: the robot option, option groups, argument parsing and output helpers."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+import numpy as np
+
+from fswgen.errors import FswgenError
+from fswgen.io.files import atomic_write_bytes
+from fswgen.io.text_table import text_table
+from fswgen.robot import Robot, bundled_robot_path, load_robot
+
+
+def robot_option(function):
+    return click.option(
+        "--robot",
+        "-r",
+        "robot_path",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=None,
+        help="Robot file (YAML). Default: the bundled KUKA KR500-2MT.",
+    )(function)
+
+
+def model_dir_option(function):
+    return click.option(
+        "--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder."
+    )(function)
+
+
+def load_robot_with_warnings(robot_path: Path | None) -> Robot:
+    """The robot file (default the bundled KR500), its warnings printed on stderr."""
+    robot = load_robot(robot_path if robot_path is not None else bundled_robot_path())
+    for warning in robot.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    return robot
+
+
+def parse_vector(text: str, option: str, count: int, degrees_mask: list[bool] | None = None) -> np.ndarray:
+    """``count`` finite numbers separated by commas or blanks; masked entries from degrees to radians."""
+    parts = [p for p in text.replace(",", " ").split() if p]
+    if len(parts) != count:
+        raise FswgenError(f"{option}: expected {count} values, got {len(parts)}")
+    values = []
+    for part in parts:
+        try:
+            value = float(part)
+        except ValueError:
+            raise FswgenError(f"{option}: '{part}' is not a number") from None
+        if not math.isfinite(value):
+            raise FswgenError(f"{option}: '{part}' is not finite")
+        values.append(value)
+    array = np.array(values)
+    if degrees_mask is not None:
+        array = np.where(degrees_mask, np.radians(array), array)
+    return array
+
+
+def revolute_mask(robot: Robot) -> list[bool]:
+    return [f.sigma == 0 for f in robot.joint_frames]
+
+
+def joint_out(robot: Robot, q, deg: bool) -> list[float]:
+    """Joint values for printing: revolute joints in degrees with ``deg``."""
+    return [math.degrees(v) if deg and rev else float(v) for v, rev in zip(q, revolute_mask(robot), strict=True)]
+
+
+def check_factor(name: str, value: float) -> float:
+    if not math.isfinite(value) or value < 0:
+        raise FswgenError(f"--{name}: must be a non-negative number, got {value}")
+    return value
+
+
+def float_list(text: str, option: str) -> list[float]:
+    values = []
+    for part in text.split(","):
+        try:
+            values.append(check_factor(option, float(part)))
+        except ValueError:
+            raise FswgenError(f"--{option}: '{part}' is not a number") from None
+    return values
+
+
+def table(headers: list[str], rows: list[list[str]]) -> str:
+    return "\n".join(text_table(headers, rows))
+
+
+def write_figures(folder: Path, figures: dict[str, bytes]) -> None:
+    for name, data in figures.items():
+        atomic_write_bytes(Path(folder) / name, data)
+
+
+def simplification_options(function):
+    """--kt --kp --kw --norm --trajectory --margin --points --seed --out --quiet (simplify, check)."""
+    for option in reversed(
+        [
+            click.option("--kt", type=float, default=None, help="Step 2 factor (eq. 3.31). Default 0.05."),
+            click.option("--kp", type=float, default=None, help="Step 3 factor (eq. 3.32). Default 0.01."),
+            click.option(
+                "--kw", type=float, default=None, help="Factor on the products M_ki qdd_i of T (eq. 3.40). Default 0."
+            ),
+            click.option(
+                "--norm",
+                type=click.Choice(["max", "sum", "rms"]),
+                default=None,
+                help="Mapping g of eq. 3.31. Default max.",
+            ),
+            click.option(
+                "--trajectory",
+                "trajectories",
+                multiple=True,
+                type=click.Path(dir_okay=False, path_type=Path),
+                help="Trajectory CSV (repeatable): the box becomes the union of their ranges; errors along each.",
+            ),
+            click.option(
+                "--margin",
+                type=float,
+                default=0.0,
+                show_default=True,
+                help="Widen the trajectories' box by this fraction of each interval's width on both sides.",
+            ),
+            click.option(
+                "--points",
+                type=click.IntRange(1),
+                default=100_000,
+                show_default=True,
+                help="Random states for the error analysis.",
+            ),
+            click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random states."),
+            click.option(
+                "--out",
+                type=click.Path(file_okay=False, path_type=Path),
+                default=None,
+                help="Output folder (default generated/<robot>/).",
+            ),
+            click.option("--quiet", is_flag=True, help="No progress display."),
+        ]
+    ):
+        function = option(function)
+    return function
+
+
+def filter_options(function):
+    """The zero-phase filter chain of §4.5 (filter, identify)."""
+    for option in reversed(
+        [
+            click.option("--rpm", type=float, default=1100.0, show_default=True, help="Spindle speed Ω (band-stops)."),
+            click.option("--median", type=int, default=5, show_default=True, help="Median window (samples, odd)."),
+            click.option("--average", type=int, default=5, show_default=True, help="Moving average (samples, odd)."),
+            click.option("--lowpass", type=float, default=8.3, show_default=True, help="Butterworth cut-off (Hz)."),
+        ]
+    ):
+        function = option(function)
+    return function
+
+
+def filter_settings(rpm, median, average, lowpass):
+    from fswgen.fsw.filters import FilterSettings
+
+    settings = FilterSettings(median=median, average=average, spindle_rpm=rpm, lowpass=lowpass)
+    settings.check()
+    return settings

@@ -1,0 +1,215 @@
+"""``fswgen simplify``, ``check`` and ``pareto``: the interval simplification and its errors."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from fswgen.cli.options import (
+    check_factor,
+    float_list,
+    load_robot_with_warnings,
+    robot_option,
+    simplification_options,
+    write_figures,
+)
+from fswgen.io.files import atomic_write_text, dump_json
+
+
+def run_analysis(robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, defaults=None):
+    """The robot, its model (cached in ``out``), the simplification over the box and its errors."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.kinematics.trajectory import read_trajectory
+    from fswgen.simplify.analysis import analyse, analysis_stages
+    from fswgen.simplify.box import box_from_limits, box_from_trajectories
+    from fswgen.simplify.steps import Settings
+
+    settings = Settings().updated(**(defaults or {})).updated(kt=kt, kp=kp, kw=kw, norm=norm)
+    for name in ("kt", "kp", "kw"):
+        check_factor(name, getattr(settings, name))
+    robot = load_robot_with_warnings(robot_path)
+    trajs = [read_trajectory(p, robot.n) for p in trajectories]
+    box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
+    stages = ["model", *analysis_stages(trajs)]
+    with click.progressbar(length=len(stages), label="fswgen", file=sys.stderr, hidden=quiet) as bar:
+        model = model_for(robot, out)[0]
+        bar.update(1)
+        analysis = analyse(model, box, settings, points, seed, trajs, progress=lambda stage: bar.update(1))
+    return robot, analysis
+
+
+@click.command(name="simplify")
+@robot_option
+@simplification_options
+@click.option(
+    "--json",
+    "json_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write the report (fswgen-report/1) here.",
+)
+@click.option(
+    "--markdown",
+    "markdown_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write a Markdown report here.",
+)
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write PNGs here: components along each trajectory, histogram of term-norm ratios.",
+)
+@click.option(
+    "--histogram",
+    "histogram_component",
+    default=None,
+    help="Component of the term-norm histogram (default M44, or M11 for robots with fewer joints).",
+)
+def simplify_command(
+    robot_path,
+    kt,
+    kp,
+    kw,
+    norm,
+    trajectories,
+    margin,
+    points,
+    seed,
+    out,
+    quiet,
+    json_path,
+    markdown_path,
+    plots_dir,
+    histogram_component,
+) -> None:
+    """Interval simplification (steps 1-3, kw) with its error analysis -> generated/<robot>/simplified.json."""
+    from fswgen.io.files import output_dir
+    from fswgen.simplify.report import console_table, markdown_report, report_json
+    from fswgen.simplify.simplified_json import simplified_json
+
+    robot, analysis = run_analysis(robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet)
+    result, errors, trajs = analysis.simplification, analysis.errors, analysis.trajectories
+    target = output_dir(robot, out) / "simplified.json"
+    atomic_write_text(target, dump_json(simplified_json(result)))
+    if json_path is not None:
+        atomic_write_text(json_path, dump_json(report_json(result, errors, points, seed, trajs)))
+    if markdown_path is not None:
+        atomic_write_text(markdown_path, markdown_report(result, errors, trajs))
+    if plots_dir is not None:
+        from fswgen import plots
+        from fswgen.kinematics.trajectory import read_trajectory
+
+        along = {Path(p).stem: read_trajectory(p, robot.n) for p in trajectories}
+        write_figures(plots_dir, plots.simplification_figures(result, along, histogram_component))
+    click.echo(console_table(result, errors, trajs))
+    click.echo(f"simplified model: {target}")
+    if plots_dir is not None:
+        click.echo(f"plots: {plots_dir}")
+    for label, path in (("report", json_path), ("markdown report", markdown_path)):
+        if path is not None:
+            click.echo(f"{label}: {path}")
+
+
+@click.command()
+@robot_option
+@click.option(
+    "--kt", "kt_text", default="0,0.01,0.03,0.05,0.1,0.15", show_default=True, help="kt values, comma separated."
+)
+@click.option("--kp", "kp_text", default="0.01", show_default=True, help="kp values, comma separated.")
+@click.option("--kw", type=float, default=0.0, show_default=True)
+@click.option("--norm", type=click.Choice(["max", "sum", "rms"]), default="max", show_default=True)
+@click.option(
+    "--trajectory",
+    "trajectories",
+    multiple=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Trajectory CSV (repeatable): box from their ranges.",
+)
+@click.option("--margin", type=float, default=0.0, show_default=True)
+@click.option("--points", type=click.IntRange(1), default=100_000, show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--out",
+    "out_dir",
+    required=True,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Folder for pareto.csv and pareto.png.",
+)
+@click.option("--quiet", is_flag=True)
+@click.option(
+    "--model-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Folder of the model cache (default generated/<robot>/).",
+)
+def pareto(
+    robot_path, kt_text, kp_text, kw, norm, trajectories, margin, points, seed, out_dir, quiet, model_dir
+) -> None:
+    """Terms of M and H vs global RMS error over a grid of (kt, kp) (Fig. 3.12)."""
+    from fswgen import plots
+    from fswgen.dynamics.cache import model_for
+    from fswgen.io.files import atomic_write_bytes
+    from fswgen.kinematics.trajectory import read_trajectory
+    from fswgen.simplify.analysis import pareto_csv, pareto_sweep
+    from fswgen.simplify.box import box_from_limits, box_from_trajectories
+
+    kts, kps = float_list(kt_text, "kt"), float_list(kp_text, "kp")
+    robot = load_robot_with_warnings(robot_path)
+    trajs = [read_trajectory(p, robot.n) for p in trajectories]
+    box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
+    model = model_for(robot, model_dir)[0]
+    states = box.sample(points, seed)
+    grid = [(kt, kp) for kp in kps for kt in kts]
+    with click.progressbar(length=len(grid), label="pareto", file=sys.stderr, hidden=quiet) as bar:
+        rows = pareto_sweep(model, box, grid, kw, norm, states, progress=lambda _: bar.update(1))
+    atomic_write_text(out_dir / "pareto.csv", pareto_csv(rows))
+    atomic_write_bytes(out_dir / "pareto.png", plots.pareto_figure(rows))
+    for r in rows:
+        click.echo(
+            f"kt {r['kt']:<6g} kp {r['kp']:<6g} terms M {r['terms_M']:4d} H {r['terms_H']:4d}  "
+            f"RMS M {100 * r['rms_M']:.3g} % H {100 * r['rms_H']:.3g} % T {100 * r['rms_T']:.3g} %"
+        )
+    click.echo(f"pareto: {out_dir / 'pareto.csv'}, {out_dir / 'pareto.png'}")
+
+
+@click.command()
+@robot_option
+@click.option(
+    "--budget",
+    "budget_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="Budget file (YAML): global / components / trajectories RMS limits, optional settings.",
+)
+@simplification_options
+def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet) -> None:
+    """CI gate: exit 0 when every RMS budget holds, 1 listing every violation, 2 on bad input."""
+    from fswgen.dynamics.model import component_names
+    from fswgen.simplify.budget import load_budget, violations
+
+    robot = load_robot_with_warnings(robot_path)
+    names = component_names(robot.n) + [f"T{i}" for i in range(1, robot.n + 1)]
+    budget = load_budget(budget_path, names)
+    paths = list(trajectories) + [Path(p) for p in budget.trajectories if Path(p) not in set(trajectories)]
+    _, analysis = run_analysis(
+        robot_path, kt, kp, kw, norm, tuple(paths), margin, points, seed, out, quiet, budget.settings
+    )
+    errors, trajs = analysis.errors, analysis.trajectories
+    trajs = {**trajs, **{p: trajs[str(Path(p))] for p in budget.trajectories if str(Path(p)) in trajs}}
+    found = violations(budget, errors, trajs)
+    s = analysis.simplification.settings
+    click.echo(
+        f"{robot.name}: kt {s.kt:g}, kp {s.kp:g}, kw {s.kw:g}, norm {s.norm}; global RMS error "
+        + ", ".join(f"{k} {100 * v:.4g} %" for k, v in errors.global_rms.items())
+    )
+    if found:
+        for line in found:
+            click.echo(f"VIOLATION {line}")
+        click.echo(f"{len(found)} budget(s) violated ({budget.path})")
+        sys.exit(1)
+    click.echo(f"all budgets hold ({budget.path})")

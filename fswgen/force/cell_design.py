@@ -1,0 +1,115 @@
+"""The pipeline of ``fswgen design-force``: the axial-force controller of a robot pressing on a
+process model, designed by frequency response (thesis §5.3–5.5) on the linearised cell or on the
+lumped robot–environment model, with its margins and its robustness cases."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from fswgen.dynamics.cache import model_for
+from fswgen.dynamics.numeric import NumericModel
+from fswgen.errors import FswgenError
+from fswgen.force.design import (
+    ROBUSTNESS_SCALES,
+    DesignSettings,
+    ForceController,
+    Margins,
+    RobustnessCase,
+    check_margins,
+    closed_loop_overshoot,
+    controller_json,
+    design,
+    loops,
+    plant_system,
+    robustness,
+)
+from fswgen.force.linearized import linear_cell
+from fswgen.force.plant import DisplacementModel, LumpedZ, displacement_steps, fit_displacement, lumped_z
+from fswgen.fsw.environment import load_process
+from fswgen.fsw.process import rates_at
+from fswgen.io.files import output_dir
+from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
+from fswgen.robot.description import Robot
+from fswgen.robot.robot_file import bundled_robot_path
+from fswgen.sim.cell import load_cell
+from fswgen.sim.controller import CascadeController
+from fswgen.sim.plant import Plant
+
+PLANTS = ("cell", "lumped")
+
+
+def default_process_path() -> Path:
+    """The bundled Al6082 nonlinear process model (eq. 4.52)."""
+    return bundled_robot_path("kr500_2mt").parent / "processes" / "al6082_nonlinear.yaml"
+
+
+@dataclass(frozen=True)
+class ForceDesign:
+    """A designed controller with everything ``design-force`` reports and writes."""
+
+    controller: ForceController
+    margins: tuple[Margins, Margins]  # continuous (with the delay), discrete (12 ms)
+    robustness: list[RobustnessCase]
+    overshoot: float  # %, of the 12 ms linear closed loop
+    displacement: dict[str, DisplacementModel]  # Tables 5.1-5.3
+    lumped: LumpedZ
+    Ke: float
+    fe: float
+    plant_kind: str
+    loop: Any  # the open loop on the design plant, for the Bode and Nichols figures
+    data: dict[str, Any]  # the controller file (fswgen-force-controller/1)
+
+
+def design_force_controller(
+    robot: Robot,
+    settings: DesignSettings,
+    process_path: Path | None = None,
+    fz: float = 9000.0,
+    plant_kind: str = "cell",
+    model_dir: Path | None = None,
+) -> ForceDesign:
+    """Design the force controller at the linear seam's start pose (§5.5).
+
+    The environment (Ke, fe) is the process model's tangent at ``fz`` (eq. 5.1); the displacement
+    models are fitted to simulated 2 mm steps of the tool position (eq. 5.26, Tables 5.1–5.3). On
+    ``plant_kind`` ``"cell"`` the plant is the whole cell linearised in contact; on ``"lumped"``
+    it is G_R G_Pc (eq. 5.7). Robustness: Ke and the joints' stiffness and damping scaled by 0.5
+    and 2.
+    """
+    if robot.drives is None:
+        raise FswgenError(f"{robot.source}: drives: the force-loop design needs the flexible joints")
+    if plant_kind not in PLANTS:
+        raise FswgenError(f"plant: '{plant_kind}' is not one of {', '.join(PLANTS)}")
+    process_file = process_path or default_process_path()
+    process = load_process(process_file)
+    Ke, fe = rates_at(process.model, fz)
+    model = model_for(robot, model_dir)[0]
+    numeric = NumericModel(model)
+    seam = SeamSettings()
+    q0 = linear_seam(robot, dataclasses.replace(seam, duration=0.012)).q[0]  # the seam's start pose
+    plant_z = lumped_z(robot, numeric, q0, Ke, fe)
+    cell = load_cell(model, None, output_dir(robot, model_dir), f"{robot.name}_cell")
+    cell_plant = Plant(numeric, cell)
+    steps = displacement_steps(cell_plant, CascadeController(numeric), seam.start, seam.near)
+    displacement = {name: fit_displacement(name, *data) for name, data in steps.items()}
+    z = displacement["z"]
+
+    def system_for(environment: float = 1.0, stiffness: float = 1.0):
+        if plant_kind == "cell":
+            # the linearised cell presses with the process model, which must be the one it is designed for
+            cell_model = linear_cell(cell_plant, CascadeController(numeric), q0, fz, process, environment, stiffness)
+            return cell_model.command_system()
+        return plant_system(plant_z.scaled(environment, stiffness), z)
+
+    system = system_for()
+    ctrl = design(system, z.TR, settings)
+    margins = check_margins(ctrl, system)
+    cases = robustness(ctrl, {(e, r): system_for(e, r) for e in ROBUSTNESS_SCALES for r in ROBUSTNESS_SCALES})
+    source = {"robot": robot.source, "process": str(process_file), "design_plant": plant_kind, "fz": fz}
+    overshoot = closed_loop_overshoot(ctrl, system)
+    data = controller_json(ctrl, plant_z, displacement, margins, source, cases, overshoot)
+    loop = loops(ctrl, system)[0]
+    return ForceDesign(ctrl, margins, cases, overshoot, displacement, plant_z, Ke, fe, plant_kind, loop, data)

@@ -1,0 +1,167 @@
+"""Robot descriptions: the frozen dataclasses every stage reads (parsed by :mod:`.robot_file`).
+
+The format (README, "Robot file format") is modified Denavit–Hartenberg in the
+Khalil–Kleinfinger convention (thesis §2.3, Table 2.1) with SYMORO standard inertial parameters
+(thesis §2.4). Every problem found is reported as a :class:`~fswgen.errors.RobotFileError`
+naming the file, the location (``frames[3].theta``, ``inertia.4.XY``, ``limits.qd[2]``) and what
+is wrong. Physically inconsistent inertia is a warning, kept in :attr:`Robot.warnings`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sp
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One MDH frame j, placed relative to frame ``ant`` (eq. 2.12).
+
+    ``ant T j = Rot(z, gamma) Trans(z, b) Rot(x, alpha) Trans(x, d) Rot(z, theta) Trans(z, r)``.
+    Symbolic fields keep geometry names and the joint variable; ``*_value`` fields are numeric
+    with the joint variable at zero. The joint slot (theta for sigma 0, r for sigma 1) equals
+    ``offset + slope * q_j``.
+    """
+
+    j: int
+    ant: int
+    sigma: int
+    mu: int
+    gamma: sp.Expr
+    b: sp.Expr
+    alpha: sp.Expr
+    d: sp.Expr
+    theta: sp.Expr
+    r: sp.Expr
+    gamma_value: float
+    b_value: float
+    alpha_value: float
+    d_value: float
+    theta_value: float
+    r_value: float
+    slope: int
+
+    @property
+    def is_joint(self) -> bool:
+        """True for revolute (sigma 0) and prismatic (sigma 1) frames."""
+        return self.sigma in (0, 1)
+
+    @property
+    def kind(self) -> str:
+        return ("revolute", "prismatic", "fixed")[self.sigma]
+
+
+@dataclass(frozen=True)
+class BodyInertia:
+    """SYMORO standard inertial parameters of body j, about O_j, in frame j."""
+
+    j: int
+    XX: float
+    XY: float
+    XZ: float
+    YY: float
+    YZ: float
+    ZZ: float
+    MX: float
+    MY: float
+    MZ: float
+    M: float
+    Ia: float = 0.0
+
+    def tensor(self) -> np.ndarray:
+        """Inertia tensor about O_j, [[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]]."""
+        return np.array([[self.XX, self.XY, self.XZ], [self.XY, self.YY, self.YZ], [self.XZ, self.YZ, self.ZZ]])
+
+    def first_moment(self) -> np.ndarray:
+        """M · (centre of mass), [MX, MY, MZ]."""
+        return np.array([self.MX, self.MY, self.MZ])
+
+    def center_of_mass(self) -> np.ndarray | None:
+        """Centre of mass in frame j, or None for a massless body."""
+        return self.first_moment() / self.M if self.M > 0 else None
+
+    def tensor_about_com(self) -> np.ndarray | None:
+        """I_C = J_O − M(|c|² 1 − c cᵀ), or None for a massless body."""
+        c = self.center_of_mass()
+        if c is None:
+            return None
+        return self.tensor() - self.M * (float(c @ c) * np.eye(3) - np.outer(c, c))
+
+
+@dataclass(frozen=True)
+class Friction:
+    """Ffr = Fc·sign(q̇) + Fv·q̇ (eq. 3.45)."""
+
+    Fc: float = 0.0
+    Fv: float = 0.0
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The interval box of the simplifier: one (lo, hi) per joint for q, q̇ and q̈."""
+
+    q: tuple[tuple[float, float], ...]
+    qd: tuple[tuple[float, float], ...]
+    qdd: tuple[tuple[float, float], ...]
+
+
+@dataclass(frozen=True)
+class Drives:
+    """Flexible joints and motors (eq. 2.52–2.58): θ = N θl, Γ = Kr(θl − q)."""
+
+    ratio: tuple[tuple[float, ...], ...]
+    rotor_inertia: tuple[float, ...]
+    stiffness: tuple[float, ...]
+    damping: tuple[float, ...]
+    torque_constant: tuple[float, ...]
+    friction: tuple[Friction, ...]
+
+    def ratio_matrix(self) -> np.ndarray:
+        return np.array(self.ratio, dtype=float)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A validated robot description. Immutable; every later stage reads it."""
+
+    name: str
+    source: str
+    sha256: str
+    gravity: tuple[float, float, float]
+    frames: tuple[Frame, ...]
+    geometry: Mapping[str, float] = field(hash=False)
+    geometry_expressions: Mapping[str, sp.Expr] = field(hash=False)
+    inertia: tuple[BodyInertia, ...] = ()
+    friction: tuple[Friction, ...] = ()
+    limits: Limits | None = None
+    drives: Drives | None = None
+    joint_torques: Mapping[int, sp.Expr] = field(default_factory=dict, hash=False)
+    warnings: tuple[str, ...] = ()
+
+    @property
+    def joint_frames(self) -> tuple[Frame, ...]:
+        return tuple(f for f in self.frames if f.is_joint)
+
+    @property
+    def n(self) -> int:
+        """Number of joints (moving bodies)."""
+        return len(self.joint_frames)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(f"q{j}" for j in range(1, self.n + 1))
+
+    @property
+    def tool_frame(self) -> int:
+        """The tool frame: the last fixed frame, or the last body when there is none."""
+        fixed = [f.j for f in self.frames if f.sigma == 2]
+        return fixed[-1] if fixed else self.n
+
+    def frame(self, j: int) -> Frame:
+        for f in self.frames:
+            if f.j == j:
+                return f
+        raise KeyError(j)

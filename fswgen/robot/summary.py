@@ -1,0 +1,60 @@
+"""A robot description as plain data (``fswgen info --json``): frames, parameters, limits, drives."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fswgen.robot.description import Robot
+
+
+def robot_summary(robot: Robot) -> dict[str, Any]:
+    """Every field of the description as JSON-ready values; expressions as text."""
+    bodies = []
+    for body in robot.inertia:
+        com = body.center_of_mass()
+        bodies.append(
+            {
+                "j": body.j,
+                "M": body.M,
+                "com": None if com is None else [float(c) for c in com],
+                "parameters": {
+                    k: getattr(body, k) for k in ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "Ia")
+                },
+            }
+        )
+    summary: dict[str, Any] = {
+        "name": robot.name,
+        "source": robot.source,
+        "sha256": robot.sha256,
+        "joints": robot.n,
+        "tool_frame": robot.tool_frame,
+        "gravity": list(robot.gravity),
+        "frames": [
+            {
+                "j": f.j,
+                "ant": f.ant,
+                "sigma": f.sigma,
+                "mu": f.mu,
+                **{k: str(getattr(f, k)) for k in ("gamma", "b", "alpha", "d", "theta", "r")},
+            }
+            for f in robot.frames
+        ],
+        "geometry": dict(sorted(robot.geometry.items())),
+        "bodies": bodies,
+        "total_mass": sum(b.M for b in robot.inertia),
+        "friction": [{"Fc": f.Fc, "Fv": f.Fv} for f in robot.friction],
+        "limits": {"q": robot.limits.q, "qd": robot.limits.qd, "qdd": robot.limits.qdd},
+        "joint_torques": {str(j): str(e) for j, e in robot.joint_torques.items()},
+        "warnings": list(robot.warnings),
+    }
+    if robot.drives is not None:
+        d = robot.drives
+        summary["drives"] = {
+            "ratio": d.ratio,
+            "rotor_inertia": d.rotor_inertia,
+            "stiffness": d.stiffness,
+            "damping": d.damping,
+            "torque_constant": d.torque_constant,
+            "friction": [{"Fc": f.Fc, "Fv": f.Fv} for f in d.friction],
+        }
+    return summary
