@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import ctypes
-import importlib.util
 import shutil
 import subprocess
 import sys
@@ -12,10 +11,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import ROBOTS, random_rates, random_states
 from pinocchio_reference import pinocchio_model
+from support import ROBOTS, random_rates, random_states
 
 from fswgen.dynamics.numeric import NumericModel
+from fswgen.emit.modules import import_generated
 from fswgen.emit.program import c_files, emit_model, numba_file
 from fswgen.simplify.box import box_from_limits
 from fswgen.simplify.steps import Settings, simplify
@@ -42,10 +42,7 @@ def emitted(models, tmp_path_factory):
             capture_output=True,
             text=True,
         )
-        spec = importlib.util.spec_from_file_location(f"{name}_model", folder / f"{name}_model.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = module
-        spec.loader.exec_module(module)
+        module = import_generated(folder / f"{name}_model.py", f"{name}_model")
         out[name] = (folder, result, ctypes.CDLL(str(lib)), module)
     return out
 

@@ -10,10 +10,10 @@ from pathlib import Path
 import control
 import numpy as np
 import pytest
-from conftest import import_file
 
 from fswgen.cli import main
 from fswgen.dynamics.numeric import NumericModel
+from fswgen.emit.modules import import_generated
 from fswgen.errors import FswgenError
 from fswgen.force.design import DesignSettings, check_margins, design, difference_equation, plant_system
 from fswgen.force.loop import DifferenceEquation
@@ -254,7 +254,7 @@ def test_design_command_and_emitted_controller(tmp_path, cell_dir, kr500_cell):
     c_lib.kr500_2mt_force_step.restype = ctypes.c_double
     state = (ctypes.c_double * 16)()
     c_lib.kr500_2mt_force_init(state, ctypes.c_double(2000.0))
-    module = import_file(tmp_path / "kr500_2mt_force.py", "kr500_2mt_force")
+    module = import_generated(tmp_path / "kr500_2mt_force.py", "kr500_2mt_force")
     nb_state = module.force_init(2000.0)
     d = data["discrete"]
     controller = DifferenceEquation(d["controller"]["b"], d["controller"]["a"])
@@ -411,7 +411,7 @@ def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cel
 def test_force_control_acts_along_a_tilted_tool(models, kr500_cell, cell_plant):
     """A tool tilted by 5° (FSW's tilt angle) holding still on the workpiece, 2000 → 9000 N: the
     force loop moves the tool along its own axis −z7 (force control in z of the tool frame), not
-    along base z, and the sensor's axial force settles on the reference."""
+    along the tool axis, and the sensor's axial force settles on the reference."""
     from fswgen.force.loop import ForceLoop, pressing_direction
     from fswgen.fsw.environment import load_process
     from fswgen.kinematics.inverse_geometry import inverse_geometric_model

@@ -10,6 +10,7 @@ need and counts the operations.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 Value = "float | Var"
 
@@ -33,7 +34,7 @@ class Function:
     name: str
     inputs: tuple[tuple[str, int], ...]
     ops: tuple[Op, ...]
-    outputs: tuple[tuple[str, int, object], ...]
+    outputs: tuple[tuple[str, int, Var | float], ...]
     doc: str
     calls: str | None = None  # another emitted function whose outputs this one adds constants to
     constants: tuple[tuple[int, float], ...] = ()  # (output element, constant) added after the call
@@ -150,7 +151,7 @@ class Builder:
             total = self.add(total, v)
         return total
 
-    def function(self, name: str, outputs: list[tuple[str, int, object]], doc: str) -> Function:
+    def function(self, name: str, outputs: list[tuple[str, int, Any]], doc: str) -> Function:
         """Keep the ops the outputs need (in order) and renumber them."""
         needed: set[int] = set()
         stack = [v.index for _, _, v in outputs if isinstance(v, Var)]
@@ -163,7 +164,7 @@ class Builder:
             if op.kind != "input":
                 stack += [a.index for a in op.args if isinstance(a, Var)]
         mapping: dict[int, Var] = {}
-        ops = []
+        ops: list[Op] = []
         for op in self.ops:
             if op.target.index not in needed:
                 continue

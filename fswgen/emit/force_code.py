@@ -2,7 +2,8 @@
 
 C (``<p>_force.h/.c``): a state struct, ``<p>_force_init(st, fz)`` (steady state at the measured
 force, no correction) and ``double <p>_force_step(st, fz_desired, fz_measured)`` returning the
-plunge correction (m, positive = deeper: send −value along base z), every 12 ms; no allocation.
+plunge correction (m, positive = deeper: send it along −z7, the tool's pressing direction), every
+12 ms; no allocation. The fixed text is in ``templates/force.{h,c,py}.tmpl``.
 numba (``<p>_force.py``): ``force_init(fz)`` → state array, ``force_step(state, fz_desired,
 fz_measured)`` → correction, state updated in place. Both are the direct-form-II-transposed
 difference equations of the filter and the controller of the design file.
@@ -14,6 +15,7 @@ from typing import Any
 
 from fswgen import __version__
 from fswgen.emit.printers import literal
+from fswgen.emit.templates_text import template
 
 
 def _arr(values) -> str:
@@ -31,101 +33,54 @@ def force_files(prefix: str, data: dict[str, Any]) -> dict[str, str]:
         f"Discrete axial-force loop, period {data['settings']['period']} s: {design['structure']} controller, "
         f"crossover {design['crossover']:.4g} rad/s, phase margin {design['phase_margin']:g} deg "
         f"({data['settings']['performance']} performance, {data['settings']['surface']} surface).\n"
-        "u = C(z) (Fd - F(z) Fzm); send -u along base z as the tool-position correction."
+        "u = C(z) (Fd - F(z) Fzm); send u along -z7 (the tool's pressing direction) as the tool-position correction."
     )
-    guard = f"{prefix.upper()}_FORCE_H"
-    header = f"""/*
-{chr(10).join(" * " + line for line in banner.splitlines())}
- */
-#ifndef {guard}
-#define {guard}
-
-typedef struct {{
-    double controller[{max(nc, 1)}];
-    double filter[{max(nf, 1)}];
-}} {prefix}_force;
-
-void {prefix}_force_init({prefix}_force *st, double fz_measured);
-double {prefix}_force_step({prefix}_force *st, double fz_desired, double fz_measured);
-
-#endif
-"""
-
-    def c_step(name: str, bs, as_, n: int, u: str, y: str) -> str:
-        lines = [f"    {y} = {literal(float(bs[0]))} * {u} + st->{name}[0];"]
-        for i in range(n):
-            after = f" + st->{name}[{i + 1}]" if i + 1 < n else ""
-            lines.append(
-                f"    st->{name}[{i}] = {literal(float(bs[i + 1]))} * {u} - {literal(float(as_[i + 1]))} * {y}{after};"
-            )
-        return "\n".join(lines)
-
-    def c_reset(name: str, bs, as_, n: int, u: str, y: str) -> str:
-        lines = []
-        for i in range(n - 1, -1, -1):
-            after = f" + st->{name}[{i + 1}]" if i + 1 < n else ""
-            lines.append(
-                f"    st->{name}[{i}] = {literal(float(bs[i + 1]))} * {u} - {literal(float(as_[i + 1]))} * {y}{after};"
-            )
-        return "\n".join(lines)
-
-    source = f"""/*
-{chr(10).join(" * " + line for line in banner.splitlines())}
- */
-#include "{prefix}_force.h"
-
-void {prefix}_force_init({prefix}_force *st, double fz_measured)
-{{
-{c_reset("filter", bf, af, nf, "fz_measured", "fz_measured")}
-{c_reset("controller", b, a, nc, "0.0", "0.0")}
-}}
-
-double {prefix}_force_step({prefix}_force *st, double fz_desired, double fz_measured)
-{{
-    double filtered, error, u;
-{c_step("filter", bf, af, nf, "fz_measured", "filtered")}
-    error = fz_desired - filtered;
-{c_step("controller", b, a, nc, "error", "u")}
-    return u;
-}}
-"""
-    py = f'''"""
-{banner}
-"""
-
-import numpy as np
-from numba import njit
-
-B = np.array({[float(v) for v in b]})
-A = np.array({[float(v) for v in a]})
-BF = np.array({[float(v) for v in bf]})
-AF = np.array({[float(v) for v in af]})
-
-
-@njit(cache=True)
-def _step(b, a, s, u):
-    y = b[0] * u + s[0]
-    n = s.shape[0]
-    for i in range(n):
-        after = s[i + 1] if i + 1 < n else 0.0
-        s[i] = b[i + 1] * u - a[i + 1] * y + after
-    return y
-
-
-@njit(cache=True)
-def force_init(fz_measured):
-    """State [filter ({nf}) | controller ({nc})]: steady state at the measured force, no correction."""
-    state = np.zeros({nf + nc})
-    for i in range({nf} - 1, -1, -1):
-        after = state[i + 1] if i + 1 < {nf} else 0.0
-        state[i] = BF[i + 1] * fz_measured - AF[i + 1] * fz_measured + after
-    return state
-
-
-@njit(cache=True)
-def force_step(state, fz_desired, fz_measured):
-    """The plunge correction u (m, positive = deeper) of this 12 ms cycle; state updated in place."""
-    filtered = _step(BF, AF, state[:{nf}], fz_measured)
-    return _step(B, A, state[{nf}:], fz_desired - filtered)
-'''
+    c_banner = "\n".join(" * " + line for line in banner.splitlines())
+    header = template("force.h.tmpl").substitute(
+        banner=c_banner,
+        GUARD=f"{prefix.upper()}_FORCE_H",
+        prefix=prefix,
+        controller_size=max(nc, 1),
+        filter_size=max(nf, 1),
+    )
+    source = template("force.c.tmpl").substitute(
+        banner=c_banner,
+        prefix=prefix,
+        filter_reset=_c_reset("filter", bf, af, nf, "fz_measured", "fz_measured"),
+        controller_reset=_c_reset("controller", b, a, nc, "0.0", "0.0"),
+        filter_step=_c_step("filter", bf, af, nf, "fz_measured", "filtered"),
+        controller_step=_c_step("controller", b, a, nc, "error", "u"),
+    )
+    py = template("force.py.tmpl").substitute(
+        banner=banner,
+        B=[float(v) for v in b],
+        A=[float(v) for v in a],
+        BF=[float(v) for v in bf],
+        AF=[float(v) for v in af],
+        nf=nf,
+        nc=nc,
+        nstate=nf + nc,
+    )
     return {f"{prefix}_force.h": header, f"{prefix}_force.c": source, f"{prefix}_force.py": py}
+
+
+def _c_step(name: str, bs, as_, n: int, u: str, y: str) -> str:
+    """y = b0 u + s0; s_i = b_(i+1) u - a_(i+1) y + s_(i+1) (direct form II transposed)."""
+    lines = [f"    {y} = {literal(float(bs[0]))} * {u} + st->{name}[0];"]
+    for i in range(n):
+        after = f" + st->{name}[{i + 1}]" if i + 1 < n else ""
+        lines.append(
+            f"    st->{name}[{i}] = {literal(float(bs[i + 1]))} * {u} - {literal(float(as_[i + 1]))} * {y}{after};"
+        )
+    return "\n".join(lines)
+
+
+def _c_reset(name: str, bs, as_, n: int, u: str, y: str) -> str:
+    """The states of the steady state with input u and output y."""
+    lines = []
+    for i in range(n - 1, -1, -1):
+        after = f" + st->{name}[{i + 1}]" if i + 1 < n else ""
+        lines.append(
+            f"    st->{name}[{i}] = {literal(float(bs[i + 1]))} * {u} - {literal(float(as_[i + 1]))} * {y}{after};"
+        )
+    return "\n".join(lines)

@@ -1,78 +1,145 @@
-"""Print builder functions as C99 and as numba Python (the same statements, the same order)."""
+"""Print builder functions as C99 and as numba Python (the same statements, the same order).
+
+What a reader audits against the book: each revolute joint's cos/sin is named ``c<j>``/``s<j>`` as
+in model.json and Khalil's notation; negations are folded into the statements that use them
+((−a)·b = −(a·b) and (−a)·(−b) = a·b are exact in IEEE arithmetic, so no temporary holds a bare
+negation); literals are the shortest decimal that reads back to the same double (``repr``).
+"""
 
 from __future__ import annotations
 
 from fswgen.emit.builder import Function, Var
 
+PARAMETER_DOCS = {
+    "q": "joint positions (rad; m for prismatic joints)",
+    "qd": "joint velocities (rad/s; m/s)",
+    "qdd": "joint accelerations (rad/s^2; m/s^2)",
+    "F": "tool wrench [Fx, Fy, Fz, Cx, Cy, Cz] in the tool frame (N, N m)",
+}
+OUTPUT_UNITS = "SI: kg m^2, kg m, kg for M; N m, N for torques and forces"
+
 
 def literal(value: float) -> str:
-    """A double literal with 17 significant digits (exact round trip), always with . or e."""
-    text = f"{value:.17g}"
-    if "e" not in text and "." not in text and "n" not in text:
-        text += ".0"
+    """The shortest double literal that reads back exactly (``repr``), negative ones in parentheses."""
+    text = repr(float(value))
     return f"({text})" if value < 0 else text
 
 
-def _arg(a, names: dict[int, str]) -> str:
-    return names[a.index] if isinstance(a, Var) else literal(a)
+class _Names:
+    """The printed name of every value: inputs ``q[j]``, joint trig ``c<j>``/``s<j>``, temporaries
+    ``v<k>``; a negation is its operand's name with a sign, never a temporary of its own."""
+
+    def __init__(self, function: Function, output: str | None = None, rename: str | None = None) -> None:
+        self.name: dict[int, str] = {}
+        self.negated: dict[int, int] = {}
+        ops = function.ops
+        count = 0
+        for op in ops:
+            i = op.target.index
+            if op.kind == "input":
+                array, element = op.args
+                self.name[i] = f"{array}[{element}]"
+            elif op.kind == "neg":
+                self.negated[i] = op.args[0].index
+            elif op.kind in ("cos", "sin") and isinstance(op.args[0], Var) and ops[op.args[0].index].kind == "input":
+                array, element = ops[op.args[0].index].args
+                if array == "q":
+                    self.name[i] = f"{op.kind[0]}{element + 1}"
+                else:
+                    self.name[i], count = f"v{count}", count + 1
+            else:
+                self.name[i], count = f"v{count}", count + 1
+        self.output, self.rename = output, rename
+
+    def signed(self, a) -> tuple[str, bool]:
+        """(name, negative) of a value: a literal, or a variable possibly negated."""
+        if not isinstance(a, Var):
+            return literal(a), False
+        if a.index in self.negated:
+            return self.name[self.negated[a.index]], True
+        return self.name[a.index], False
+
+    def text(self, a) -> str:
+        name, negative = self.signed(a)
+        return f"-{name}" if negative else name
+
+    def array(self, array: str) -> str:
+        return self.rename if self.rename is not None and array == self.output else array
 
 
-def _expr(op, names: dict[int, str], lang: str) -> str:
-    a = [_arg(x, names) for x in op.args]
+def _expr(op, names: _Names, lang: str) -> str:
     if op.kind == "add":
-        return f"{a[0]} + {a[1]}"
+        x, y = op.args
+        return f"{names.text(x)} + {_operand(y, names)}"
     if op.kind == "sub":
-        return f"{a[0]} - {a[1]}"
+        x, y = op.args
+        return f"{names.text(x)} - {_operand(y, names)}"
     if op.kind == "mul":
-        return f"{a[0]} * {a[1]}"
-    if op.kind == "neg":
-        return f"-{a[0]}"
+        (x, nx), (y, ny) = (names.signed(a) for a in op.args)
+        a, b = op.args
+        if not isinstance(a, Var) or not isinstance(b, Var):  # fold the sign into the literal
+            constant, var = (a, b) if not isinstance(a, Var) else (b, a)
+            name, negative = names.signed(var)
+            return f"{literal(-constant if negative else constant)} * {name}"
+        return f"{'-' if nx != ny else ''}{x} * {y}"
     if op.kind in ("cos", "sin", "sqrt"):
-        return f"{op.kind}({a[0]})" if lang == "c" else f"math.{op.kind}({a[0]})"
+        arg = names.text(op.args[0])
+        return f"{op.kind}({arg})" if lang == "c" else f"math.{op.kind}({arg})"
     if op.kind == "sign":
+        arg = _operand(op.args[0], names)
         if lang == "c":
-            return f"(double)(({a[0]} > 0.0) - ({a[0]} < 0.0))"
-        return f"float(({a[0]} > 0.0) - ({a[0]} < 0.0))"
+            return f"(double)(({arg} > 0.0) - ({arg} < 0.0))"
+        return f"float(({arg} > 0.0) - ({arg} < 0.0))"
     raise ValueError(op.kind)
 
 
-def _names(function: Function) -> dict[int, str]:
-    names = {}
-    count = 0
-    for op in function.ops:
-        if op.kind == "input":
-            array, element = op.args
-            names[op.target.index] = f"{array}[{element}]"
-        else:
-            names[op.target.index] = f"v{count}"
-            count += 1
-    return names
+def _operand(a, names: _Names) -> str:
+    """A value as the right operand of + or -, or inside a comparison: a negation in parentheses."""
+    name, negative = names.signed(a)
+    return f"(-{name})" if negative else name
 
 
-def c_function(function: Function, prefix: str, params: list[str]) -> str:
+def doc_lines(function: Function, params: list[str], n: int, out_size: int) -> list[str]:
+    """The function's doc block: what it computes, each argument with its shape and units, op counts."""
+    lines = function.doc.splitlines()
+    for p in params[:-1]:
+        size = 6 if p == "F" else n
+        lines.append(f"  {p:<4} [{size}] {PARAMETER_DOCS.get(p, '')}".rstrip())
+    layout = f"{n}x{n} row-major" if out_size == n * n else f"{out_size}"
+    lines.append(f"  {params[-1]:<4} [{out_size}] output, {layout} ({OUTPUT_UNITS})")
+    c = function.counts()
+    lines.append(
+        f"  ops: {c['adds']} adds, {c['multiplies']} multiplies, {c['negations']} negations (folded), "
+        f"{c['trig']} trig, {c['other']} other"
+    )
+    return lines
+
+
+def c_function(function: Function, prefix: str, params: list[str], n: int, out_size: int) -> str:
+    head = ["/* " + "\n * ".join(doc_lines(function, params, n, out_size)) + " */"]
     if function.calls is not None:
         out = params[-1]
-        lines = [f"/* {line} */" for line in function.doc.splitlines()]
-        lines += [
+        lines = [
+            *head,
             f"void {prefix}_{function.name}({_c_signature(params)})",
             "{",
             f"    {prefix}_{function.calls}({', '.join(params[:-1])}, {out});",
         ]
         lines += [f"    {out}[{element}] += {literal(value)};" for element, value in function.constants]
         return "\n".join([*lines, "}"])
-    names = _names(function)
+    names = _Names(function)
     used = {op.args[0] for op in function.ops if op.kind == "input"}
-    lines = [f"/* {line} */" for line in function.doc.splitlines()]
-    lines.append(f"void {prefix}_{function.name}({_c_signature(params)})")
-    lines.append("{")
+    lines = [*head, f"void {prefix}_{function.name}({_c_signature(params)})", "{"]
     for p in params[:-1]:
         if p not in used:
             lines.append(f"    (void){p};")
+    lines.append("    /* intermediates */")
     for op in function.ops:
-        if op.kind != "input":
-            lines.append(f"    const double {names[op.target.index]} = {_expr(op, names, 'c')};")
+        if op.kind not in ("input", "neg"):
+            lines.append(f"    const double {names.name[op.target.index]} = {_expr(op, names, 'c')};")
+    lines.append("    /* outputs */")
     for array, element, value in function.outputs:
-        lines.append(f"    {array}[{element}] = {_arg(value, names)};")
+        lines.append(f"    {array}[{element}] = {names.text(value)};")
     lines.append("}")
     return "\n".join(lines)
 
@@ -86,28 +153,26 @@ def c_prototype(function: Function, prefix: str, params: list[str]) -> str:
     return f"/* {doc} */\nvoid {prefix}_{function.name}({_c_signature(params)});"
 
 
-def numba_function(function: Function, params: list[str], out_size: int) -> str:
+def numba_function(function: Function, params: list[str], n: int, out_size: int, shape: str) -> str:
+    """The function as numba Python returning its output as an array of ``shape``."""
     out = params[-1]
-    if function.calls is not None:
-        lines = [
-            "@njit(cache=True)",
-            f"def {function.name}({', '.join(params[:-1])}):",
-            f'    """{function.doc.splitlines()[0]}"""',
-            f"    {out} = {function.calls}({', '.join(params[:-1])}).ravel().copy()",
-        ]
-        lines += [f"    {out}[{element}] += {literal(value)}" for element, value in function.constants]
-        return "\n".join([*lines, f"    return {out}"])
-    names = _names(function)
-    lines = [
+    doc = doc_lines(function, params, n, out_size)
+    doc[0] = f"{doc[0]}; returns an array of shape {shape}."
+    head = [
         "@njit(cache=True)",
         f"def {function.name}({', '.join(params[:-1])}):",
-        f'    """{function.doc.splitlines()[0]}"""',
-        f"    {out} = np.empty({out_size})",
+        '    """' + "\n    ".join(doc) + '\n    """',
     ]
+    if function.calls is not None:
+        lines = [*head, f"    out = {function.calls}({', '.join(params[:-1])}).ravel().copy()"]
+        lines += [f"    out[{element}] += {literal(value)}" for element, value in function.constants]
+        return "\n".join([*lines, f"    return out.reshape({shape})"])
+    names = _Names(function, out, "out")
+    lines = [*head, f"    out = np.empty({out_size})"]
     for op in function.ops:
-        if op.kind != "input":
-            lines.append(f"    {names[op.target.index]} = {_expr(op, names, 'py')}")
+        if op.kind not in ("input", "neg"):
+            lines.append(f"    {names.name[op.target.index]} = {_expr(op, names, 'py')}")
     for array, element, value in function.outputs:
-        lines.append(f"    {array}[{element}] = {_arg(value, names)}")
-    lines.append(f"    return {out}")
+        lines.append(f"    {names.array(array)}[{element}] = {names.text(value)}")
+    lines.append(f"    return out.reshape({shape})")
     return "\n".join(lines)

@@ -231,10 +231,10 @@ def wrench_torques(b: Builder, model: SymbolicModel, chain: Chain) -> list:
         P = Rz_g @ np.array([f.d_value, -f.r_value * sa, f.b_value + f.r_value * ca])
         P_t = P_t + R_t @ P
         R_t = R_t @ R
-    R_t = [[_snap(x) for x in row] for row in R_t]
-    P_t = [_snap(x) for x in P_t]
-    force = chain.matvec(R_t, F[:3])
-    moment = chain.vadd(chain.matvec(R_t, F[3:]), chain.cross(P_t, force))
+    R_snapped = [[_snap(x) for x in row] for row in R_t]
+    P_snapped = [_snap(x) for x in P_t]
+    force = chain.matvec(R_snapped, F[:3])
+    moment = chain.vadd(chain.matvec(R_snapped, F[3:]), chain.cross(P_snapped, force))
     torques = [0.0] * robot.n
     frames = robot.joint_frames
     for f in reversed(frames):

@@ -27,9 +27,6 @@ drop the compensator with ``extra_scale = 0``) without re-emitting the model.
 
 from __future__ import annotations
 
-import importlib.util
-import sys
-from importlib import resources
 from pathlib import Path
 from types import ModuleType
 from typing import NamedTuple
@@ -37,6 +34,8 @@ from typing import NamedTuple
 import numpy as np
 
 from fswgen.dynamics.model import SymbolicModel
+from fswgen.emit.modules import import_generated
+from fswgen.emit.templates_text import template
 from fswgen.io.files import atomic_write_text
 from fswgen.robot.description import Robot
 from fswgen.simplify.steps import Simplification
@@ -122,7 +121,7 @@ def cell_text(model: SymbolicModel, simplification: Simplification | None) -> st
     from fswgen.emit.program import emit_model, numba_file
 
     (text,) = numba_file(model, simplification, emit_model(model, simplification)).values()
-    kernel = resources.files("fswgen.emit").joinpath("templates", "cell.py.tmpl").read_text(encoding="utf-8")
+    kernel = template("cell.py.tmpl").template
     return text.rstrip("\n") + "\n\n\n" + kernel
 
 
@@ -133,8 +132,4 @@ def load_cell(model: SymbolicModel, simplification: Simplification | None, folde
     text = cell_text(model, simplification)
     if not path.exists() or path.read_text(encoding="utf-8") != text:
         atomic_write_text(path, text)
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
+    return import_generated(path, name)

@@ -8,16 +8,16 @@ crba + nonLinearEffects. Pinocchio is measured from C++ when its headers and Eig
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import shutil
 import subprocess
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from fswgen.emit.modules import import_generated
 
 DRIVER = r"""
 #define _POSIX_C_SOURCE 199309L
@@ -264,10 +264,7 @@ def bench_emitted() -> None:
         calls = 2000
         base = _callgrind(exe, 0, 2)
         ir = {m: _callgrind(exe, m, 2) for m in (1, 2)}
-        spec = importlib.util.spec_from_file_location("kr500_2mt_model_bench", folder / "kr500_2mt_model.py")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[spec.name] = module
-        spec.loader.exec_module(module)
+        module = import_generated(folder / "kr500_2mt_model.py", "kr500_2mt_model_bench")
         rng = np.random.default_rng(0)
         Q, QD = rng.uniform(-2, 2, (20000, 6)), rng.uniform(-1, 1, (20000, 6))
         (
