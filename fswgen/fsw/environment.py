@@ -36,10 +36,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from fswgen.errors import FswgenError
 from fswgen.fsw.process import LinearAxialModel, NonlinearAxialModel, SpindleOscillation
+from fswgen.io.yaml_file import as_number, read_yaml
 
 NO_OSCILLATION = SpindleOscillation(0.0, 1100.0)
 
@@ -85,12 +85,9 @@ class _Reader:
             if default is None:
                 raise self.fail(field, "missing")
             return default
-        value = data[key]
-        if isinstance(value, str):  # PyYAML reads 1.781e6 (no exponent sign) as a string
-            try:
-                value = float(value)
-            except ValueError:
-                raise self.fail(field, f"{value!r} is not a number") from None
+        value = as_number(data[key])
+        if isinstance(value, str):
+            raise self.fail(field, f"{value!r} is not a number")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise self.fail(field, f"{value!r} is not a finite number")
         if positive and value <= 0:
@@ -110,12 +107,7 @@ KNOWN = {"model", "A", "alpha", "beta", "Ke", "fe", "C", "surface", "spindle", "
 def load_process(path: Path) -> ProcessEnvironment:
     """Read and validate a process file; one-line errors naming the file and the field."""
     path = Path(path)
-    try:
-        data: Any = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FswgenError(f"{path}: no such file") from None
-    except yaml.YAMLError as exc:
-        raise FswgenError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+    data: Any = read_yaml(path, "process file")
     r = _Reader(path)
     if not isinstance(data, dict):
         raise FswgenError(f"{path}: the process file must be a mapping")

@@ -19,9 +19,9 @@ from typing import Any
 
 import numpy as np
 import sympy as sp
-import yaml
 
 from fswgen.errors import ExpressionError, RobotFileError
+from fswgen.io.yaml_file import YamlError, as_number, parse_yaml
 from fswgen.robot.description import BodyInertia, Drives, Frame, Friction, Limits, Robot
 from fswgen.robot.expressions import RESERVED, closest, parse_expression
 
@@ -41,29 +41,6 @@ _IDENTIFIER = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 # --------------------------------------------------------------------------------------------
 # Loading
 # --------------------------------------------------------------------------------------------
-
-
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A safe YAML loader that refuses duplicate mapping keys (PyYAML keeps the last one)."""
-
-
-def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False):
-    loader.flatten_mapping(node)
-    seen: dict[Any, int] = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None,
-                None,
-                f"duplicate key {key!r} (first at line {seen[key] + 1})",
-                key_node.start_mark,
-            )
-        seen[key] = key_node.start_mark.line
-    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
 def bundled_robot_path(name: str = "kr500_2mt") -> Path:
@@ -100,14 +77,10 @@ def parse_robot(text: str, source: str = "<string>", sha256: str | None = None) 
     if sha256 is None:
         sha256 = hashlib.sha256(text.encode("utf-8")).hexdigest()
     try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = f"line {mark.line + 1}" if mark is not None else "YAML"
-        problem = exc.problem or exc.context or "invalid YAML"
-        raise RobotFileError(source, line, f"YAML syntax error: {problem}") from None
-    except yaml.YAMLError as exc:
-        raise RobotFileError(source, None, f"YAML error: {exc}") from None
+        data = parse_yaml(text)
+    except YamlError as exc:
+        line = None if exc.line is None else f"line {exc.line}"
+        raise RobotFileError(source, line if line or "syntax" not in exc.problem else "YAML", exc.problem) from None
     if data is None:
         raise RobotFileError(source, None, "empty robot file")
     return _Parser(source, sha256).robot(data)
@@ -142,12 +115,9 @@ class _Parser:
                 raise self.fail(location or None, f"missing required key '{key}'")
 
     def real(self, value: Any, location: str) -> float:
+        value = as_number(value)
         if isinstance(value, str):
-            # YAML 1.1 reads 2.3e6 (no dot before the exponent sign) as a string: accept it.
-            try:
-                value = float(value)
-            except ValueError:
-                raise self.fail(location, f"expected a number, got the string {value!r}") from None
+            raise self.fail(location, f"expected a number, got the string {value!r}")
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.fail(location, f"expected a number, got {_type_name(value)}")
         result = float(value)

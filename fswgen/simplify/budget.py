@@ -17,9 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from fswgen.errors import FswgenError
+from fswgen.io.yaml_file import as_number, read_yaml
 from fswgen.robot.expressions import closest
 from fswgen.simplify.accuracy import ErrorReport
 
@@ -41,6 +40,7 @@ def _fail(path: str, where: str, what: str) -> FswgenError:
 
 
 def _limit(path: str, where: str, value: Any) -> float:
+    value = as_number(value)
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value) or value < 0:
         raise _fail(path, where, f"expected a non-negative number (a fraction: 0.05 = 5 %), got {value!r}")
     return float(value)
@@ -67,19 +67,7 @@ def _limits(path: str, where: str, raw: Any, valid: list[str]) -> dict[str, floa
 
 def load_budget(path: str | Path, component_names: list[str]) -> Budget:
     shown = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FswgenError(f"{shown}: no such file") from None
-    except OSError as exc:
-        raise FswgenError(f"{shown}: cannot read: {exc.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.MarkedYAMLError as exc:
-        line = exc.problem_mark.line + 1 if exc.problem_mark else "?"
-        raise FswgenError(f"{shown}: line {line}: YAML syntax error: {exc.problem}") from None
-    if data is None:
-        raise FswgenError(f"{shown}: empty budget file")
+    data = read_yaml(path, "budget file")
     data = _mapping(shown, "top level", data)
     valid_top = ["global", "components", "trajectories", "settings"]
     for key in data:
