@@ -2,9 +2,11 @@
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
+FSWGEN := $(VENV)/bin/fswgen
 STAMP  := $(VENV)/.fswgen-installed
+GOLDEN := generated/kr500_2mt
 
-.PHONY: setup test demo bench lint clean
+.PHONY: setup test test-fast demo bench lint regen clean
 
 setup: $(STAMP)
 
@@ -14,15 +16,19 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $(STAMP)
 
+# What CI runs: lint, then every test (the slow ones included).
 # pytest exit code 5 means "no tests collected": treat it as a failure, not a pass.
-test: setup
-	$(PY) -m ruff check fswgen tests
+test: lint
 	$(PY) -m pytest -q tests; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: no tests were collected" >&2; exit 1; fi; \
 	exit $$rc
 
+# The edit loop: every test but those marked slow (whole simulations, numba cells, sweeps).
+test-fast: setup
+	$(PY) -m pytest -q -m "not slow" tests
+
 demo: setup
-	$(VENV)/bin/fswgen simplify --kt 0.05 --kp 0.01 --json generated/kr500_2mt/report.json --markdown generated/kr500_2mt/report.md
+	$(FSWGEN) simplify --kt 0.05 --kp 0.01 --json $(GOLDEN)/report.json --markdown $(GOLDEN)/report.md
 
 bench: setup
 	$(PY) -m pip install --quiet --disable-pip-version-check cmeel-eigen || echo "cmeel-eigen unavailable: Pinocchio is timed through its Python API"
@@ -30,6 +36,16 @@ bench: setup
 
 lint: setup
 	$(PY) -m ruff check fswgen tests
+	$(PY) -m ruff format --check fswgen tests
+	$(PY) -m mypy
+
+# Regenerates every committed file under generated/ (the golden tests compare against them).
+regen: setup
+	$(FSWGEN) derive --force --quiet --out $(GOLDEN)
+	$(FSWGEN) simplify --kt 0.05 --kp 0.01 --json $(GOLDEN)/report.json --markdown $(GOLDEN)/report.md --out $(GOLDEN) --quiet
+	$(FSWGEN) emit --out $(GOLDEN)
+	$(FSWGEN) pareto --out $(GOLDEN) --model-dir $(GOLDEN) --quiet
+	cd tests/benchmarks && ../../$(PY) -c 'import os; os.chdir("../.."); from simulation import bench_simulation; bench_simulation()'
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
+from support import ROBOTS
 
 from fswgen.dynamics.model import SymbolicModel, derive_model
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_names, bundled_robot_path, load_robot
-
-ROBOTS = ("kr500_2mt", "puma560", "scara_rrpr")
 
 
 @pytest.fixture(scope="session")
@@ -26,33 +24,6 @@ def models(robots) -> dict[str, SymbolicModel]:
 @pytest.fixture(scope="session")
 def kr500(robots) -> Robot:
     return robots["kr500_2mt"]
-
-
-def random_states(robot: Robot, count: int, seed: int = 0) -> np.ndarray:
-    """Configurations uniform in limits.q."""
-    rng = np.random.default_rng(seed)
-    lo = np.array([a for a, _ in robot.limits.q])
-    hi = np.array([b for _, b in robot.limits.q])
-    return rng.uniform(lo, hi, size=(count, robot.n))
-
-
-def random_rates(robot: Robot, count: int, seed: int = 1) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    lo = np.array([a for a, _ in robot.limits.qd])
-    hi = np.array([b for _, b in robot.limits.qd])
-    return rng.uniform(lo, hi, size=(count, robot.n))
-
-
-def import_file(path, name: str):
-    """Import a generated module under its own file name (numba's cache keys on it)."""
-    import importlib.util
-    import sys
-
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="session")

@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import sympy as sp
-from conftest import ROBOTS, random_rates, random_states
 from pinocchio_reference import pinocchio_model
+from support import ROBOTS, random_rates, random_states
 
 from fswgen.dynamics.base_parameters import regrouping_rules
 from fswgen.dynamics.flexible import joint_torque, link_acceleration, motor_acceleration, motor_torque

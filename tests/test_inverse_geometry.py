@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import random_states
+from support import random_states
 
 from fswgen.errors import FswgenError, UnreachablePoseError
 from fswgen.kinematics.inverse_geometry import closed_form_solutions, closed_form_structure, inverse_geometric_model

@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import sympy as sp
-from conftest import ROBOTS, random_rates, random_states
 from pinocchio_reference import pinocchio_model
+from support import ROBOTS, random_rates, random_states
 
 from fswgen.errors import SingularConfigurationError
 from fswgen.kinematics.jacobians import (

@@ -21,6 +21,7 @@ A parameter whose final expression differs from itself gets the suffix R (ZZ4R =
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -161,10 +162,10 @@ def eliminate_dependencies(
     """
     basis: list[tuple[object, dict, dict[str, object]]] = []  # (pivot row, reduced vector, combination)
     independent, zero = [], []
-    dependencies: dict[str, dict[str, object]] = {}
+    dependencies: dict[str, dict[str, Any]] = {}
     for name in order:
         vec = dict(columns[name])
-        combo: dict[str, object] = {name: QQ(1)}
+        combo: dict[str, Any] = {name: QQ(1)}
         for pivot, bvec, bcombo in basis:
             factor = vec.get(pivot)
             if not factor:
@@ -268,7 +269,7 @@ def geometric_dependencies(
             residual = np.linalg.norm(v - basis @ beta)
         else:
             beta, residual = np.zeros(0), np.linalg.norm(v)
-        if residual > 1e-9 * max(np.linalg.norm(v), 1e-300):
+        if residual > 1e-9 * max(float(np.linalg.norm(v)), 1e-300):
             independent.append(name)
             basis = np.column_stack([basis, v])
             continue

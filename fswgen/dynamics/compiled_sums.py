@@ -75,7 +75,7 @@ def evaluate_arrays(arrays, q: np.ndarray, qd: np.ndarray | None, prismatic: np.
     qd_arr = np.zeros_like(q) if qd is None else np.ascontiguousarray(qd, dtype=float)
     # distinct (prismatic-q, q̇) exponent vectors
     table: dict[tuple, int] = {}
-    rows = []
+    rows: list[np.ndarray] = []
     midx = np.empty(arrays.A.size, dtype=np.int64)
     for t in range(arrays.A.size):
         key = (arrays.pidx[t], arrays.didx[t])

@@ -10,6 +10,7 @@ monomial of cos q_j / sin q_j and collecting powers of z gives the unique form
 from __future__ import annotations
 
 from functools import cache
+from typing import Any
 
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
@@ -50,7 +51,7 @@ _CONSTANT_SERIES = ((0, (QQ(1), _ZERO)),)
 def _canonical_products(series: list) -> list[tuple[tuple[int, ...], tuple]]:
     """All (k, Π C) of the product of 1-D series with k canonical, sharing prefix products."""
     # partial products: (k prefix, coefficient, whether a non-zero entry has been seen)
-    partial = [((), (QQ(1), _ZERO), False)]
+    partial: list[tuple[tuple[int, ...], tuple, bool]] = [((), (QQ(1), _ZERO), False)]
     for terms in series:
         grown = []
         for k, c, decided in partial:
@@ -64,7 +65,7 @@ def _canonical_products(series: list) -> list[tuple[tuple[int, ...], tuple]]:
 
 
 @cache
-def _trig_expansion(trig: tuple, revolute_mask: tuple) -> tuple[tuple[tuple[int, ...], object, object], ...]:
+def _trig_expansion(trig: tuple, revolute_mask: tuple) -> tuple[tuple[tuple[int, ...], Any, Any], ...]:
     """(k, cos scale, sin scale) of Π_j cos^a_j q_j sin^b_j q_j over canonical k (cached)."""
     series = [power_series(a, b) if rev else _CONSTANT_SERIES for (a, b), rev in zip(trig, revolute_mask, strict=True)]
     out = []
@@ -92,7 +93,7 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
     """
     n = table.n
     R = table.ring
-    state_pos = []  # per joint: (cos index, sin index) or (q index,)
+    state_pos: list[tuple[int, ...]] = []  # per joint: (cos index, sin index) or (q index,)
     for j in range(1, n + 1):
         if j in table.revolute:
             state_pos.append((table.index(f"c{j}"), table.index(f"s{j}")))
@@ -127,7 +128,7 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
         bucket[sub] = bucket.get(sub, _ZERO) + coeff
     n_states = max(len(state_ids), 1)
     k_ids: dict[tuple, int] = {}
-    acc = ({}, {})  # flat keys: (kid * n_states + sid) << 32 | rid
+    acc: tuple[dict, dict] = ({}, {})  # flat keys: (kid * n_states + sid) << 32 | rid
     for trig, entries in groups.items():
         for k, scale_cos, scale_sin in _trig_expansion(trig, revolute_mask):
             kid = k_ids.setdefault(k, len(k_ids))
@@ -153,8 +154,8 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
             slot = collected.setdefault((k_list[kid], qp, qd), ({}, {}))
             slot[part][rest_list[rid]] = value
     result: dict[Key, tuple[PolyElement, PolyElement]] = {}
-    for key, (cos_terms, sin_terms) in collected.items():
-        result[key] = (R.from_dict(cos_terms) if cos_terms else R(0), R.from_dict(sin_terms) if sin_terms else R(0))
+    for k_qp_qd, (cos_terms, sin_terms) in collected.items():
+        result[k_qp_qd] = (R.from_dict(cos_terms) if cos_terms else R(0), R.from_dict(sin_terms) if sin_terms else R(0))
     return result
 
 

@@ -114,7 +114,7 @@ def model_to_json(model: SymbolicModel) -> dict:
     for name, comp in model.components.items():
         terms = []
         for t in comp.terms:
-            entry = {"k": list(t.k), "qd": list(t.qd)}
+            entry: dict[str, list[int] | str] = {"k": list(t.k), "qd": list(t.qd)}
             if has_prismatic:
                 entry["q"] = list(t.qp)
             entry["cos"] = format_polynomial(t.cos, names)

@@ -181,8 +181,8 @@ class NumericModel:
 
             groups = []
             for i in range(self.n):
-                B, C = coriolis_centrifugal_terms(self.model, i)
-                groups += [B[p] for p in velocity_pairs(self.n)] + [C[a] for a in range(self.n)]
+                Bi, Ci = coriolis_centrifugal_terms(self.model, i)
+                groups += [Bi[p] for p in velocity_pairs(self.n)] + [Ci[a] for a in range(self.n)]
             self._BC = arrays_of_terms(groups, self.n, self.model, self._values)
         Q, single = self._batch(q, self.n)
         pairs = self.n * (self.n - 1) // 2

@@ -1,7 +1,7 @@
-"""The CLI's file layer: atomic writes and the derivation cache in ``generated/<robot>/``.
+"""Atomic writes, deterministic JSON and the default output folder ``generated/<robot>/``.
 
-Stages never touch files; the CLI calls these. A cached output is reused only when it was made
-by the same generator version from a robot file with the same sha256.
+Stages compute in memory; the CLI and the pipelines write through these, so that a file is either
+whole or absent.
 """
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ import json
 import os
 import tempfile
 from pathlib import Path
+from typing import Protocol
 
 from fswgen.errors import FswgenError
-from fswgen.robot.description import Robot
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -45,5 +45,11 @@ def dump_json(data: dict) -> str:
     return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
 
 
-def output_dir(robot: Robot, out: Path | None) -> Path:
+class Named(Protocol):
+    @property
+    def name(self) -> str: ...
+
+
+def output_dir(robot: Named, out: Path | None) -> Path:
+    """``out``, or ``generated/<robot name>/`` relative to the working directory."""
     return Path(out) if out is not None else Path("generated") / robot.name

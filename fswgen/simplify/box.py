@@ -36,6 +36,8 @@ class Box:
 
 def box_from_limits(robot: Robot) -> Box:
     lim = robot.limits
+    if lim is None:
+        raise ValueError(f"{robot.source}: no limits")
     return Box(np.array(lim.q), np.array(lim.qd), np.array(lim.qdd), "limits")
 
 

@@ -52,7 +52,8 @@ def load_simplification(path: Path, model: SymbolicModel) -> Simplification:
         simplified = model_from_json(data, model.robot)
         st = data["settings"]
         settings = Settings(float(st["kt"]), float(st["kp"]), float(st["kw"]), str(st["norm"]))
-        box = Box(*(np.array(st["box"][k], dtype=float) for k in ("q", "qd", "qdd")), st.get("box_source", "file"))
+        q, qd, qdd = (np.array(st["box"][k], dtype=float) for k in ("q", "qd", "qdd"))
+        box = Box(q, qd, qdd, st.get("box_source", "file"))
         kw_removed = {int(k[1:]) - 1: tuple(int(m[2:]) - 1 for m in v) for k, v in data.get("kw_removed", {}).items()}
     except (KeyError, ValueError, TypeError) as exc:
         raise FswgenError(f"{path}: malformed simplified model ({exc})") from None

@@ -183,8 +183,8 @@ def expanded_interval(component: Component, model: SymbolicModel, box: Box, valu
     for i in state:
         e = monoms[:, i]
         if np.any(e):
-            lo, hi = ranges[i]
-            value = iv.mul(value, iv.power((np.full(len(e), lo), np.full(len(e), hi)), e))
+            low, high = ranges[i]
+            value = iv.mul(value, iv.power((np.full(len(e), low), np.full(len(e), high)), e))
     return sum_interval(iv.scale(value, scale))
 
 
@@ -299,7 +299,7 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
         steps[name] = record
         simplified_units[name] = units
     simplified = _rebuild(model, simplified_units)
-    present = set()
+    present: set[int] = set()
     for units in simplified_units.values():
         for u in units:
             for poly in (u.cos, u.sin):

@@ -1,0 +1,24 @@
+"""Helpers shared by the tests (imported as ``support``; the fixtures are in conftest.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fswgen.robot import Robot
+
+ROBOTS = ("kr500_2mt", "puma560", "scara_rrpr")
+
+
+def random_states(robot: Robot, count: int, seed: int = 0) -> np.ndarray:
+    """Configurations uniform in limits.q."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([a for a, _ in robot.limits.q])
+    hi = np.array([b for _, b in robot.limits.q])
+    return rng.uniform(lo, hi, size=(count, robot.n))
+
+
+def random_rates(robot: Robot, count: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    lo = np.array([a for a, _ in robot.limits.qd])
+    hi = np.array([b for _, b in robot.limits.qd])
+    return rng.uniform(lo, hi, size=(count, robot.n))
