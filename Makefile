@@ -16,16 +16,18 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $(STAMP)
 
-# What CI runs: lint, then every test (the slow ones included).
-# pytest exit code 5 means "no tests collected": treat it as a failure, not a pass.
+# What CI runs: lint, then every test (the slow ones included), on two workers (one test module
+# per worker at a time, so module fixtures are built once). pytest exit code 5 means "no tests
+# collected": treat it as a failure, not a pass.
+PYTEST := $(PY) -m pytest -q -n 2 --dist loadscope
 test: lint
-	$(PY) -m pytest -q tests; rc=$$?; \
+	$(PYTEST) tests; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: no tests were collected" >&2; exit 1; fi; \
 	exit $$rc
 
 # The edit loop: every test but those marked slow (whole simulations, numba cells, sweeps).
 test-fast: setup
-	$(PY) -m pytest -q -m "not slow" tests
+	$(PYTEST) -m "not slow" tests
 
 demo: setup
 	$(FSWGEN) simplify --kt 0.05 --kp 0.01 --json $(GOLDEN)/report.json --markdown $(GOLDEN)/report.md

@@ -9,6 +9,16 @@ from fswgen.dynamics.model import SymbolicModel, derive_model
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_names, bundled_robot_path, load_robot
 
+CELL_FIXTURES = {"cell_dir", "kr500_cell", "kr500_simplified_cell", "cell_plant"}
+"""Tests that use these compile (once per run) and run the simulated cell: they are marked slow."""
+
+
+@pytest.hookimpl(tryfirst=True)  # before -m selects on the markers
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if CELL_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
+
 
 @pytest.fixture(scope="session")
 def robots() -> dict[str, Robot]:

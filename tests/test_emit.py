@@ -113,6 +113,7 @@ def test_c_simplified_model_matches_the_simplified_ir(robots, emitted, name):
         )
 
 
+@pytest.mark.slow  # compiles the numba module or derives in a fresh process
 @pytest.mark.parametrize("name", ROBOTS)
 def test_numba_module_equals_c(robots, emitted, name):
     robot = robots[name]
@@ -229,6 +230,7 @@ int main(void) {{
     assert np.isfinite(float(run.stdout))
 
 
+@pytest.mark.slow  # compiles the numba module or derives in a fresh process
 def test_committed_kr500_code_regenerates_byte_for_byte(tmp_path):
     committed = REPO / "generated" / "kr500_2mt"
     names = ["kr500_2mt_model.c", "kr500_2mt_model.h", "kr500_2mt_model.py"]
@@ -238,6 +240,7 @@ def test_committed_kr500_code_regenerates_byte_for_byte(tmp_path):
         assert (tmp_path / fname).read_bytes() == (committed / fname).read_bytes(), fname
 
 
+@pytest.mark.slow  # compiles the numba module or derives in a fresh process
 def test_emit_from_the_committed_simplified_model_gives_the_same_code(tmp_path):
     committed = REPO / "generated" / "kr500_2mt"
     exe = Path(sys.executable).with_name("fswgen")
@@ -277,6 +280,7 @@ def test_emit_bad_input(tmp_path, capsys, monkeypatch, args, words):
         main(["emit", "--out", str(tmp_path / "o"), *args])
     err = [line for line in capsys.readouterr().err.splitlines() if not line.startswith("warning: ")]
     assert exc.value.code == 2 and len(err) == 1 and err[0].startswith("fswgen: error: ") and words in err[0], err
+    assert not (tmp_path / "o").exists()  # checked before any work: nothing derived, nothing written
 
 
 class _ObserverState(ctypes.Structure):
@@ -291,6 +295,7 @@ class _ObserverState(ctypes.Structure):
     ]
 
 
+@pytest.mark.slow  # compiles the numba module or derives in a fresh process
 def test_emitted_observer_matches_the_python_observer(robots, emitted):
     """C observer_step and numba observer_step equal one step of fswgen.observer.DeflectionObserver."""
     from fswgen.observer import DeflectionObserver

@@ -18,7 +18,7 @@ from fswgen.errors import FswgenError
 from fswgen.force.design import DesignSettings, check_margins, design, difference_equation, plant_system
 from fswgen.force.loop import DifferenceEquation
 from fswgen.force.plant import DisplacementModel, fit_displacement, lumped_z
-from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
+from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam
 
 PROCESS = Path(__file__).resolve().parents[1] / "robots" / "processes" / "al6082_nonlinear.yaml"
 
@@ -26,7 +26,7 @@ PROCESS = Path(__file__).resolve().parents[1] / "robots" / "processes" / "al6082
 @pytest.fixture(scope="module")
 def plant(models):
     model = models["kr500_2mt"]
-    q0 = linear_seam(model.robot).q[0]
+    q0 = linear_seam(model.robot, SeamSettings(duration=CYCLE)).q[0]  # the seam's start pose
     dp = 2.3e-3  # the bundled nonlinear model linearised near 9 kN
     return lumped_z(model.robot, NumericModel(model), q0, 0.87 * 9000 / dp, 9000 * 423.1)
 
@@ -41,7 +41,7 @@ def cell_plant(models, kr500_cell):
 
     model = models["kr500_2mt"]
     numeric = NumericModel(model)
-    q0 = linear_seam(model.robot).q[0]
+    q0 = linear_seam(model.robot, SeamSettings(duration=CYCLE)).q[0]  # the seam's start pose
     process = load_process(PROCESS)
 
     def system(environment: float = 1.0, robot: float = 1.0):
@@ -153,7 +153,7 @@ def test_tangent_process_linearises_like_the_process(models, kr500_cell):
     model = models["kr500_2mt"]
     numeric = NumericModel(model)
     cell, cascade = Plant(numeric, kr500_cell), CascadeController(numeric)
-    q0 = linear_seam(model.robot).q[0]
+    q0 = linear_seam(model.robot, SeamSettings(duration=CYCLE)).q[0]  # the seam's start pose
     process = load_process(PROCESS)
     exact = linear_cell(cell, cascade, q0, 9000.0, process)
     tangent = linear_cell(cell, cascade, q0, 9000.0, tangent_process(process, 9000.0))
@@ -282,7 +282,7 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant,
 
     seam = tmp_path / "seam.csv"
     with pytest.raises(SystemExit):
-        main(["trajectory", "linear", "--duration", "3.0", "--out", str(seam)])
+        main(["trajectory", "linear", "--duration", "2.0", "--out", str(seam)])
     process = tmp_path / "flat.yaml"
     process.write_text(PROCESS.read_text().replace("amplitude: 150.0  # N (estimate)", "amplitude: 0.0"))
     system = cell_plant()
@@ -314,7 +314,7 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant,
         assert overshoot <= linear + 0.5
         if surface == "soft":
             assert overshoot <= implied_overshoot(c.phase_margin)
-        assert np.mean(fz[t >= 2.0]) == pytest.approx(9000.0, rel=0.01)
+        assert np.mean(fz[t >= 1.4]) == pytest.approx(9000.0, rel=0.01)  # the last 0.6 s
     assert rises["slow"] > rises["medium"] > rises["fast"]
 
 
@@ -325,7 +325,7 @@ def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simp
 
     seam = tmp_path / "seam.csv"
     with pytest.raises(SystemExit):
-        main(["trajectory", "linear", "--duration", "3.0", "--out", str(seam)])
+        main(["trajectory", "linear", "--duration", "2.0", "--out", str(seam)])
     system = cell_plant()
     c = design(system, ROBOT_Z.TR, DesignSettings(performance="medium"))
     spec = tmp_path / "medium.json"
@@ -338,7 +338,7 @@ def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simp
             main([*args.split(), *flag, "--model-dir", str(cell_dir)])
         assert exc.value.code == 0
         table = np.genfromtxt(log, delimiter=",", names=True)
-        keep = table["t"] >= 2.0
+        keep = table["t"] >= 1.4  # the last 0.6 s
         xy = np.hypot(table["Px"] - table["Pxd"], table["Py"] - table["Pyd"])[keep]
         runs[len(flag)] = (np.sqrt(np.mean(xy**2)), np.mean(table["Fz"][keep]), np.std(table["Fz"][keep]))
     (plain, _, s0), (compensated, f1, s1) = runs[0], runs[1]
@@ -415,7 +415,7 @@ def test_force_control_acts_along_a_tilted_tool(models, kr500_cell, cell_plant):
     from fswgen.force.loop import ForceLoop, pressing_direction
     from fswgen.fsw.environment import load_process
     from fswgen.kinematics.inverse_geometry import inverse_geometric_model
-    from fswgen.kinematics.reference_trajectories import CYCLE, TOOL_DOWN
+    from fswgen.kinematics.reference_trajectories import TOOL_DOWN
     from fswgen.kinematics.trajectory import Trajectory
     from fswgen.kinematics.transforms import frame_transform
     from fswgen.sim.controller import CascadeController

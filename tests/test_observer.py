@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fswgen.dynamics.numeric import NumericModel
-from fswgen.kinematics.reference_trajectories import linear_seam
+from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, observe
@@ -19,7 +19,7 @@ NOISE = SimSettings.realistic(seed=1)
 
 
 def _seam(robot) -> Trajectory:
-    return linear_seam(robot).until(0.8)
+    return linear_seam(robot, SeamSettings(duration=0.9)).until(0.8)  # the 20 s seam's first 0.8 s
 
 
 def _pressing(t: float) -> np.ndarray:

@@ -14,6 +14,8 @@ from fswgen.kinematics.reference_trajectories import (
 )
 from fswgen.kinematics.transforms import frame_transform
 
+pytestmark = pytest.mark.slow  # the 20 s and 40 s seams through the IGM, point by point
+
 
 @pytest.fixture(scope="module")
 def seams(robots):

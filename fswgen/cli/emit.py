@@ -39,7 +39,7 @@ def emit(robot_path, kt, kp, kw, norm, from_path, lang, out) -> None:
     from fswgen.emit.program import emitted_files
     from fswgen.io.files import output_dir
     from fswgen.simplify.box import box_from_limits
-    from fswgen.simplify.simplified_json import load_simplification
+    from fswgen.simplify.simplified_json import read_simplified, simplification_from
     from fswgen.simplify.steps import Settings, simplify
 
     languages = [x.strip() for x in lang.split(",") if x.strip()]
@@ -47,15 +47,17 @@ def emit(robot_path, kt, kp, kw, norm, from_path, lang, out) -> None:
         if x not in LANGUAGES:
             raise FswgenError(f"--lang: unknown language '{x}' (c, numba)")
     robot = load_robot_with_warnings(robot_path)
-    model = model_for(robot, out)[0]
-    if from_path is not None:
+    if from_path is not None:  # every input checked before the model is derived
         if any(v is not None for v in (kt, kp, kw, norm)):
             raise FswgenError("--from: give either --from or --kt/--kp/--kw/--norm, not both")
-        result = load_simplification(from_path, model)
+        data = read_simplified(from_path, robot)
+        model = model_for(robot, out)[0]
+        result = simplification_from(data, model, from_path)
     else:
         settings = Settings().updated(kt=kt, kp=kp, kw=kw, norm=norm)
         for name in ("kt", "kp", "kw"):
             check_factor(name, getattr(settings, name))
+        model = model_for(robot, out)[0]
         result = simplify(model, box_from_limits(robot), settings)
     files = emitted_files(model, result, languages)
     folder = output_dir(robot, out)

@@ -12,6 +12,7 @@ from fswgen.cli.options import joint_out, load_robot_with_warnings, parse_vector
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 from fswgen.kinematics.inverse_geometry import inverse_geometric_model
+from fswgen.kinematics.reference_trajectories import CYCLE
 from fswgen.kinematics.transforms import direct_geometric_model, frame_transform
 
 
@@ -122,7 +123,7 @@ def ik(
 )
 @click.option(
     "--duration",
-    type=click.FloatRange(min=0.012, min_open=False),
+    type=click.FloatRange(min=CYCLE, min_open=False),
     default=None,
     help="Seconds (default: 15 identification, 20 linear, 40 circular).",
 )

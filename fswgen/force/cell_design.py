@@ -31,7 +31,7 @@ from fswgen.force.plant import DisplacementModel, LumpedZ, displacement_steps, f
 from fswgen.fsw.environment import load_process
 from fswgen.fsw.process import rates_at
 from fswgen.io.files import output_dir
-from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
+from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_path
 from fswgen.sim.cell import load_cell
@@ -89,7 +89,7 @@ def design_force_controller(
     model = model_for(robot, model_dir)[0]
     numeric = NumericModel(model)
     seam = SeamSettings()
-    q0 = linear_seam(robot, dataclasses.replace(seam, duration=0.012)).q[0]  # the seam's start pose
+    q0 = linear_seam(robot, dataclasses.replace(seam, duration=CYCLE)).q[0]  # the seam's start pose
     plant_z = lumped_z(robot, numeric, q0, Ke, fe)
     cell = load_cell(model, None, output_dir(robot, model_dir), f"{robot.name}_cell")
     cell_plant = Plant(numeric, cell)

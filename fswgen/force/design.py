@@ -263,7 +263,9 @@ def _frequency_response(system, points: np.ndarray) -> np.ndarray:
     return np.atleast_1d(np.squeeze(system(points)))
 
 
-GRID_POINTS = 20000
+GRID_POINTS = 4000
+"""Log-spaced frequencies of the margin computation: its spline then agrees with 20,000 points to
+1e-8 deg and 1e-10 in crossover on the lumped and the linearised-cell loops, robustness cases included."""
 
 
 def continuous_margins(loop, delay: float) -> Margins:

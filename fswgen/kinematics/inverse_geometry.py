@@ -165,12 +165,13 @@ def closed_form_solutions(robot: Robot, target: np.ndarray, reference: np.ndarra
 
 
 def pose_error(robot: Robot, q: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """[P_target − P(q); rotation vector of R_target R(q)ᵀ], in the base frame."""
+    """[P_target − P(q); rotation vector of R_target R(q)ᵀ], in the base frame; for q of shape
+    (n,) a 6-vector, for (P, n) one row per configuration."""
     from scipy.spatial.transform import Rotation  # local: scipy is slow to import for the CLI
 
     T = frame_transform(robot, q)
-    rot = Rotation.from_matrix(target[:3, :3] @ T[:3, :3].T).as_rotvec()
-    return np.concatenate([target[:3, 3] - T[:3, 3], rot])
+    rot = Rotation.from_matrix(target[:3, :3] @ np.swapaxes(T[..., :3, :3], -1, -2)).as_rotvec()
+    return np.concatenate([target[:3, 3] - T[..., :3, 3], rot], axis=-1)
 
 
 def numeric_solution(
@@ -263,10 +264,11 @@ def inverse_geometric_model(
                 raw.append(q)
                 break
     solutions: list[IkSolution] = []
-    for q in raw:
-        wrapped, inside = _wrap_into_limits(robot, q, ref)
+    wraps = [_wrap_into_limits(robot, q, ref) for q in raw]
+    residuals = np.linalg.norm(pose_error(robot, np.array([w for w, _ in wraps]), target), axis=-1) if raw else []
+    for (wrapped, inside), residual in zip(wraps, residuals, strict=True):
         inside = bool(inside)
-        residual = float(np.linalg.norm(pose_error(robot, wrapped, target)))
+        residual = float(residual)
         if residual > 1e-6:
             continue
         if any(np.allclose(wrapped, s.q, atol=1e-9) for s in solutions):

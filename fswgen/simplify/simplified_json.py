@@ -12,6 +12,7 @@ import numpy as np
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.model_json import FORMAT, model_from_json, model_to_json
 from fswgen.errors import FswgenError
+from fswgen.robot.description import Robot
 from fswgen.simplify.box import Box
 from fswgen.simplify.steps import Settings, Simplification
 
@@ -36,8 +37,8 @@ def simplified_json(result: Simplification) -> dict:
     return doc
 
 
-def load_simplification(path: Path, model: SymbolicModel) -> Simplification:
-    """Read a ``simplified.json`` made from the same robot file as ``model`` (one-line errors)."""
+def read_simplified(path: Path, robot: Robot) -> dict:
+    """The data of a ``simplified.json`` made from ``robot``'s file, checked before any work."""
     try:
         data = json.loads(Path(path).read_text(encoding="utf-8"))
     except FileNotFoundError:
@@ -46,8 +47,13 @@ def load_simplification(path: Path, model: SymbolicModel) -> Simplification:
         raise FswgenError(f"{path}: not a readable JSON file ({exc})") from None
     if not isinstance(data, dict) or "settings" not in data or data.get("format") != FORMAT:
         raise FswgenError(f"{path}: not a simplified model (fswgen simplify writes simplified.json)")
-    if data.get("robot", {}).get("sha256") != model.robot.sha256:
-        raise FswgenError(f"{path}: robot.sha256: made from another robot file than {model.robot.source}")
+    if data.get("robot", {}).get("sha256") != robot.sha256:
+        raise FswgenError(f"{path}: robot.sha256: made from another robot file than {robot.source}")
+    return data
+
+
+def simplification_from(data: dict, model: SymbolicModel, path: Path) -> Simplification:
+    """The :class:`Simplification` of the data of :func:`read_simplified`, on the exact ``model``."""
     try:
         simplified = model_from_json(data, model.robot)
         st = data["settings"]
@@ -60,3 +66,8 @@ def load_simplification(path: Path, model: SymbolicModel) -> Simplification:
     return Simplification(
         model, simplified, settings, box, {}, tuple(data.get("negligible_parameters", [])), (), kw_removed
     )
+
+
+def load_simplification(path: Path, model: SymbolicModel) -> Simplification:
+    """Read a ``simplified.json`` made from the same robot file as ``model`` (one-line errors)."""
+    return simplification_from(read_simplified(path, model.robot), model, path)
