@@ -3,7 +3,7 @@
 #
 # Sources
 # - Geometry and joint ranges: KR 500 R2830 / KR 500-2 family, four public sources agree
-#   (../shared/reference/robot-data.md).  D4 = -0.055: at q = 0 the A4 axis lies 55 mm below A3.
+#   (docs/robot-data.md in the fswgen repository).  D4 = -0.055: at q = 0 the A4 axis lies 55 mm below A3.
 # - q are KUKA's axis angles A1..A6 (zero pose: arm stretched horizontally forward; A1 positive
 #   clockwise seen from above, as alpha1 = pi implies).
 # - Inertia: a public KR500 parameter set (a public Robotics-Toolbox script "Rigid Robot

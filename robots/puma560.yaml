@@ -1,7 +1,7 @@
 # PUMA 560, Armstrong / Corke consensus parameters as carried by the Robotics Toolbox for Python
 # (rtb.models.DH.Puma560, 26.45 in pedestal), converted from standard DH with CoM-referenced
 # inertia to Khalil-Kleinfinger modified DH with SYMORO origin-referenced parameters
-# (../shared/reference/robot-data.md).  Ia = Jm*G^2 (motor inertia reflected to the joint, on the
+# (docs/robot-data.md in the fswgen repository).  Ia = Jm*G^2 (motor inertia reflected to the joint, on the
 # link side); friction: Fv = B*G^2, Fc = |G|*(Tc+ - Tc-)/2 (the toolbox's Coulomb friction is
 # asymmetric; mean magnitude here).  Body 1 has M = 0 and only ZZ1 = 0.35 (as published); bodies 1
 # and 3 violate the triangle inequality as published -> expected warnings, harmless.

@@ -37,6 +37,21 @@ def test_the_command_table_renders_as_one_table():
     assert rows == list(range(header + 2, header + 2 + len(rows)))
 
 
+def test_no_file_of_the_repository_points_outside_it():
+    """A user's clone has only the repository: no reference to the developers' shared folders."""
+    import subprocess
+
+    files = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True).stdout.split()
+    offenders = []
+    for name in files:
+        path = REPO / name
+        if name == "tests/test_readme.py" or path.suffix not in {".py", ".md", ".yaml", ".tmpl", ".toml", ""}:
+            continue
+        if path.is_file() and ("../shared" in path.read_text(encoding="utf-8", errors="replace")):
+            offenders.append(name)
+    assert not offenders
+
+
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
 def test_links_resolve_inside_the_repository(page):
     text = page.read_text(encoding="utf-8")
