@@ -341,3 +341,43 @@ def test_bad_trajectory_files(tmp_path, text, words):
 
     with pytest.raises(FswgenError, match=words):
         read_trajectory(path, 4)
+
+
+def test_check_lists_every_budget_with_its_figure_and_reads_m_symmetrically(tmp_path, capsys, monkeypatch):
+    """Budgets that hold are shown with their figures too; M14 is M41 (M is symmetric); a budget
+    written in percent is refused with the hint."""
+    monkeypatch.chdir(tmp_path)
+    budget = tmp_path / "b.yaml"
+    budget.write_text(yaml.safe_dump({"global": {"M": 0.5}, "components": {"M12": 0.9}}))
+    code, out, _ = run(["check", "-r", str(_scara()), "--budget", str(budget), "--points", "2000", "--quiet"], capsys)
+    lines = out.splitlines()
+    assert code == 0 and any(line.startswith("ok ") and "global M: RMS error" in line for line in lines)
+    assert any(line.startswith("ok ") and line.split()[1] == "M21:" and "<= budget 90 %" in line for line in lines)
+    budget.write_text(yaml.safe_dump({"global": {"M": 5}}))
+    code, _, err = run(["check", "-r", str(_scara()), "--budget", str(budget), "--quiet"], capsys)
+    assert code == 2 and "global.M: 5 is more than 100 %" in err and "not percent" in err
+
+
+def test_budget_trajectories_are_extra_evaluations_relative_to_the_budget_file(tmp_path, capsys, monkeypatch):
+    """A trajectory named in the budget is read beside the budget file and evaluated along, but does
+    not become the simplification's box: the global errors equal those of a check without it."""
+    robot_dir, work = tmp_path / "ci", tmp_path / "elsewhere"
+    robot_dir.mkdir()
+    work.mkdir()
+    t = np.linspace(0, 2, 101)
+    q = np.column_stack([np.sin(t), 0.5 * np.cos(t), -0.1 - 0.05 * np.sin(2 * t), t])
+    qd = np.column_stack([np.cos(t), -0.5 * np.sin(t), -0.1 * np.cos(2 * t), np.ones_like(t)])
+    qdd = np.column_stack([-np.sin(t), -0.5 * np.cos(t), 0.2 * np.sin(2 * t), np.zeros_like(t)])
+    (robot_dir / "traj.csv").write_text(trajectory_csv(Trajectory("traj", t, q, qd, qdd)))
+    with_trajectory, without = robot_dir / "with.yaml", robot_dir / "without.yaml"
+    with_trajectory.write_text(
+        yaml.safe_dump({"global": {"M": 0.5}, "trajectories": {"traj.csv": {"global": {"T": 0.5}}}})
+    )
+    without.write_text(yaml.safe_dump({"global": {"M": 0.5}}))
+    monkeypatch.chdir(work)  # the budget's path is relative to its own folder, not to here
+    args = ["check", "-r", str(_scara()), "--points", "2000", "--quiet", "--budget"]
+    code_a, out_a, _ = run([*args, str(with_trajectory)], capsys)
+    code_b, out_b, _ = run([*args, str(without)], capsys)
+    assert code_a == 0 and code_b == 0, out_a
+    assert out_a.splitlines()[0] == out_b.splitlines()[0]  # same box, same settings, same global errors
+    assert any(line.startswith("ok ") and "traj.csv: global T" in line for line in out_a.splitlines())

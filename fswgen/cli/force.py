@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import load_robot_with_warnings, robot_option, write_figures
+from fswgen.cli.options import NON_NEGATIVE, POSITIVE, load_robot_with_warnings, robot_option, write_figures
 from fswgen.io.files import atomic_write_text
 
 
@@ -23,10 +23,10 @@ from fswgen.io.files import atomic_write_text
     help="The identified process model giving Ke, fe (default: the bundled Al6082 nonlinear model).",
 )
 @click.option(
-    "--fz", type=float, default=9000.0, show_default=True, help="Force at which a nonlinear model is linearised."
+    "--fz", type=POSITIVE, default=9000.0, show_default=True, help="Force at which a nonlinear model is linearised (N)."
 )
-@click.option("--filter-time", type=click.FloatRange(min=0, min_open=True), default=0.01, show_default=True)
-@click.option("--delay", type=click.FloatRange(min=0), default=0.006, show_default=True, help="Digital delay (s).")
+@click.option("--filter-time", type=POSITIVE, default=0.01, show_default=True, help="Force filter time constant (s).")
+@click.option("--delay", type=NON_NEGATIVE, default=0.006, show_default=True, help="Digital delay (s).")
 @click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
 @click.option(

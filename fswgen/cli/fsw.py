@@ -8,7 +8,15 @@ from pathlib import Path
 import click
 import numpy as np
 
-from fswgen.cli.options import filter_options, filter_settings, load_robot_with_warnings, robot_option, write_figures
+from fswgen.cli.options import (
+    POSITIVE,
+    Finite,
+    filter_options,
+    filter_settings,
+    load_robot_with_warnings,
+    robot_option,
+    write_figures,
+)
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 
@@ -23,6 +31,8 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     from fswgen.fsw.filters import filter_log
     from fswgen.io.tables import table_text
 
+    if Path(out_path).resolve() == Path(log_path).resolve():
+        raise FswgenError(f"--out: {out_path} is the input log; write the filtered log to another file")
     settings = filter_settings(rpm, median, average, lowpass)
     chosen = None if columns is None else [c.strip() for c in columns.split(",") if c.strip()]
     header, table, chosen = filter_log(log_path, chosen, settings)
@@ -60,7 +70,7 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
 @click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
 @click.option(
     "--rate-lowpass",
-    type=click.FloatRange(min=0, min_open=True),
+    type=POSITIVE,
     default=None,
     help="Low-pass cut-off (Hz) for the plunge rate alone (default: --lowpass, as the thesis).",
 )
@@ -135,7 +145,7 @@ def _identified_line(label: str, r) -> str:
 @click.command()
 @click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--column", default="Fzm", show_default=True, help="The column to analyse.")
-@click.option("--from", "t_from", type=float, default=0.0, show_default=True, help="Skip the rows before (s).")
+@click.option("--from", "t_from", type=Finite(), default=0.0, show_default=True, help="Skip the rows before (s).")
 @click.option("--peaks", type=click.IntRange(min=1), default=5, show_default=True)
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
 def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:

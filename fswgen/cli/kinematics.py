@@ -8,7 +8,15 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import joint_out, load_robot_with_warnings, parse_vector, revolute_mask, robot_option
+from fswgen.cli.options import (
+    POSITIVE,
+    Finite,
+    joint_out,
+    load_robot_with_warnings,
+    parse_vector,
+    revolute_mask,
+    robot_option,
+)
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 from fswgen.kinematics.inverse_geometry import inverse_geometric_model
@@ -46,11 +54,11 @@ def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_js
         return
     unit = "deg" if deg else "rad"
     click.echo(f"frame {target}")
-    click.echo("position m        " + "  ".join(f"{v: .9f}" for v in X[:3]))
-    click.echo("gamma beta alpha  " + "  ".join(f"{v: .9f}" for v in angles) + f"  ({unit}, X-Y-Z fixed)")
+    click.echo("position m        " + "  ".join(_fixed(v, 9) for v in X[:3]))
+    click.echo("gamma beta alpha  " + "  ".join(_fixed(v, 9) for v in angles) + f"  ({unit}, X-Y-Z fixed)")
     click.echo("transform 0T" + str(target) + ":")
     for row in T:
-        click.echo("  " + "  ".join(f"{v: .12f}" for v in row))
+        click.echo("  " + "  ".join(_fixed(v, 12) for v in row))
 
 
 @click.command()
@@ -103,12 +111,26 @@ def ik(
             )
         )
         return
-    click.echo("q = " + "  ".join(f"{v: .9f}" for v in joint_out(robot, chosen.q, deg)))
+    click.echo("q = " + "  ".join(_fixed(v, 9) for v in joint_out(robot, chosen.q, deg)))
     if show_all:
-        click.echo(f"{len(solutions)} solutions:")
+        click.echo(f"{len(solutions)} solution{'' if len(solutions) == 1 else 's'}:")
         for s in solutions:
             flag = "" if s.within_limits else "  (outside limits)"
-            click.echo("  " + "  ".join(f"{v: .9f}" for v in joint_out(robot, s.q, deg)) + flag)
+            click.echo("  " + "  ".join(_fixed(v, 9) for v in joint_out(robot, s.q, deg)) + flag)
+
+
+def _fixed(value: float, digits: int) -> str:
+    """A signed fixed-point number, without the minus of a value that rounds to zero."""
+    text = f"{value: .{digits}f}"
+    return f"{0.0: .{digits}f}" if float(text) == 0.0 else text
+
+
+TRAJECTORY_OPTIONS = {
+    "identification": {"duration", "seed"},
+    "linear": {"duration", "start_text", "speed"},
+    "circular": {"duration", "centre_text", "radius"},
+    "plunge": {"duration", "start_text", "speed", "process_path"},
+}
 
 
 @click.command()
@@ -123,18 +145,16 @@ def ik(
 )
 @click.option(
     "--duration",
-    type=click.FloatRange(min=CYCLE, min_open=False),
+    type=Finite(min=CYCLE),
     default=None,
     help="Seconds (default: 15 identification, 20 linear, 40 circular).",
 )
 @click.option("--start", "start_text", default=None, help="Linear seam start x,y,z (m). Default 1.95,0,0.9.")
 @click.option("--centre", "centre_text", default=None, help="Circle centre x,y,z (m). Default 2.0,0,0.9.")
-@click.option(
-    "--radius", type=click.FloatRange(min=0, min_open=True), default=0.15, show_default=True, help="Circle radius (m)."
-)
+@click.option("--radius", type=POSITIVE, default=0.15, show_default=True, help="Circle radius (m).")
 @click.option(
     "--speed",
-    type=click.FloatRange(min=0, min_open=True),
+    type=POSITIVE,
     default=400.0,
     show_default=True,
     help="Linear seam speed (mm/min).",
@@ -160,6 +180,16 @@ def trajectory(
     )
     from fswgen.kinematics.trajectory import trajectory_csv
 
+    given = {
+        name
+        for name in ("duration", "start_text", "centre_text", "radius", "speed", "seed", "process_path")
+        if click.get_current_context().get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
+    }
+    stray = sorted(given - TRAJECTORY_OPTIONS[kind])
+    if stray:
+        names = ", ".join("--" + n.removesuffix("_text").removesuffix("_path") for n in stray)
+        verb = "does" if len(stray) == 1 else "do"
+        raise FswgenError(f"trajectory {kind}: {names} {verb} not apply to this trajectory")
     robot = load_robot_with_warnings(robot_path)
     defaults = SeamSettings()
     settings = SeamSettings(

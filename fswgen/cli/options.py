@@ -14,6 +14,23 @@ from fswgen.io.text_table import text_table
 from fswgen.robot import Robot, bundled_robot_path, load_robot
 
 
+class Finite(click.FloatRange):
+    """A finite number, optionally within a range (click's FloatRange lets NaN through: every
+    comparison with NaN is false)."""
+
+    name = "number"
+
+    def convert(self, value, param, ctx):
+        result = super().convert(value, param, ctx)
+        if not math.isfinite(result):
+            self.fail(f"{value!r} is not a finite number.", param, ctx)
+        return result
+
+
+POSITIVE = Finite(min=0, min_open=True)
+NON_NEGATIVE = Finite(min=0)
+
+
 def robot_option(function):
     return click.option(
         "--robot",
@@ -117,7 +134,7 @@ def simplification_options(function):
             ),
             click.option(
                 "--margin",
-                type=float,
+                type=NON_NEGATIVE,
                 default=0.0,
                 show_default=True,
                 help="Widen the trajectories' box by this fraction of each interval's width on both sides.",
@@ -147,10 +164,24 @@ def filter_options(function):
     """The zero-phase filter chain of §4.5 (filter, identify)."""
     for option in reversed(
         [
-            click.option("--rpm", type=float, default=1100.0, show_default=True, help="Spindle speed Ω (band-stops)."),
-            click.option("--median", type=int, default=5, show_default=True, help="Median window (samples, odd)."),
-            click.option("--average", type=int, default=5, show_default=True, help="Moving average (samples, odd)."),
-            click.option("--lowpass", type=float, default=8.3, show_default=True, help="Butterworth cut-off (Hz)."),
+            click.option(
+                "--rpm", type=POSITIVE, default=1100.0, show_default=True, help="Spindle speed Ω (band-stops)."
+            ),
+            click.option(
+                "--median",
+                type=click.IntRange(min=1),
+                default=5,
+                show_default=True,
+                help="Median window (samples, odd).",
+            ),
+            click.option(
+                "--average",
+                type=click.IntRange(min=1),
+                default=5,
+                show_default=True,
+                help="Moving average (samples, odd).",
+            ),
+            click.option("--lowpass", type=POSITIVE, default=8.3, show_default=True, help="Butterworth cut-off (Hz)."),
         ]
     ):
         function = option(function)

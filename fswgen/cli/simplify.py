@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from fswgen.cli.options import (
+    NON_NEGATIVE,
     check_factor,
     float_list,
     load_robot_with_warnings,
@@ -15,11 +16,14 @@ from fswgen.cli.options import (
     simplification_options,
     write_figures,
 )
+from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text, dump_json
 
 
-def run_analysis(robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, defaults=None):
-    """The robot, its model (cached in ``out``), the simplification over the box and its errors."""
+def run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, defaults=None, extra=()):
+    """The robot's model (cached in ``out``), the simplification over the box (of the joint limits,
+    or of ``trajectories``) and its errors on random states, along ``trajectories`` and along the
+    ``extra`` trajectories, which do not change the box."""
     from fswgen.dynamics.cache import model_for
     from fswgen.kinematics.trajectory import read_trajectory
     from fswgen.simplify.analysis import analyse, analysis_stages
@@ -29,15 +33,15 @@ def run_analysis(robot_path, kt, kp, kw, norm, trajectories, margin, points, see
     settings = Settings().updated(**(defaults or {})).updated(kt=kt, kp=kp, kw=kw, norm=norm)
     for name in ("kt", "kp", "kw"):
         check_factor(name, getattr(settings, name))
-    robot = load_robot_with_warnings(robot_path)
     trajs = [read_trajectory(p, robot.n) for p in trajectories]
     box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
+    trajs += [read_trajectory(p, robot.n) for p in extra]
     stages = ["model", *analysis_stages(trajs)]
     with click.progressbar(length=len(stages), label="fswgen", file=sys.stderr, hidden=quiet) as bar:
         model = model_for(robot, out)[0]
         bar.update(1)
         analysis = analyse(model, box, settings, points, seed, trajs, progress=lambda stage: bar.update(1))
-    return robot, analysis
+    return analysis
 
 
 @click.command(name="simplify")
@@ -88,24 +92,35 @@ def simplify_command(
     histogram_component,
 ) -> None:
     """Interval simplification (steps 1-3, kw) with its error analysis -> generated/<robot>/simplified.json."""
+    from fswgen.dynamics.model import component_names
     from fswgen.io.files import output_dir
     from fswgen.simplify.report import console_table, markdown_report, report_json
     from fswgen.simplify.simplified_json import simplified_json
 
-    robot, analysis = run_analysis(robot_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet)
+    robot = load_robot_with_warnings(robot_path)
+    if histogram_component is not None:  # checked before any work
+        names = [c for c in component_names(robot.n) if not c.startswith("G")]
+        if histogram_component not in names:
+            raise FswgenError(f"--histogram: no component '{histogram_component}' (e.g. M11, M21, H1)")
+    analysis = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet)
     result, errors, trajs = analysis.simplification, analysis.errors, analysis.trajectories
-    target = output_dir(robot, out) / "simplified.json"
-    atomic_write_text(target, dump_json(simplified_json(result)))
+    outputs = {output_dir(robot, out) / "simplified.json": dump_json(simplified_json(result))}
     if json_path is not None:
-        atomic_write_text(json_path, dump_json(report_json(result, errors, points, seed, trajs)))
+        outputs[json_path] = dump_json(report_json(result, errors, points, seed, trajs))
     if markdown_path is not None:
-        atomic_write_text(markdown_path, markdown_report(result, errors, trajs))
+        outputs[markdown_path] = markdown_report(result, errors, trajs)
+    figures = {}
     if plots_dir is not None:
         from fswgen import plots
         from fswgen.kinematics.trajectory import read_trajectory
 
         along = {Path(p).stem: read_trajectory(p, robot.n) for p in trajectories}
-        write_figures(plots_dir, plots.simplification_figures(result, along, histogram_component))
+        figures = plots.simplification_figures(result, along, histogram_component)
+    for path, text in outputs.items():  # everything computed: now write
+        atomic_write_text(path, text)
+    if plots_dir is not None:
+        write_figures(plots_dir, figures)
+    target = output_dir(robot, out) / "simplified.json"
     click.echo(console_table(result, errors, trajs))
     click.echo(f"simplified model: {target}")
     if plots_dir is not None:
@@ -121,7 +136,7 @@ def simplify_command(
     "--kt", "kt_text", default="0,0.01,0.03,0.05,0.1,0.15", show_default=True, help="kt values, comma separated."
 )
 @click.option("--kp", "kp_text", default="0.01", show_default=True, help="kp values, comma separated.")
-@click.option("--kw", type=float, default=0.0, show_default=True)
+@click.option("--kw", type=NON_NEGATIVE, default=0.0, show_default=True, help="Factor on M_ki qdd_i (eq. 3.40).")
 @click.option("--norm", type=click.Choice(["max", "sum", "rms"]), default="max", show_default=True)
 @click.option(
     "--trajectory",
@@ -130,7 +145,7 @@ def simplify_command(
     type=click.Path(dir_okay=False, path_type=Path),
     help="Trajectory CSV (repeatable): box from their ranges.",
 )
-@click.option("--margin", type=float, default=0.0, show_default=True)
+@click.option("--margin", type=NON_NEGATIVE, default=0.0, show_default=True, help="Widen the trajectories' box.")
 @click.option("--points", type=click.IntRange(1), default=100_000, show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option(
@@ -190,26 +205,26 @@ def pareto(
 def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet) -> None:
     """CI gate: exit 0 when every RMS budget holds, 1 listing every violation, 2 on bad input."""
     from fswgen.dynamics.model import component_names
-    from fswgen.simplify.budget import load_budget, violations
+    from fswgen.simplify.budget import check_budget, load_budget
 
     robot = load_robot_with_warnings(robot_path)
     names = component_names(robot.n) + [f"T{i}" for i in range(1, robot.n + 1)]
     budget = load_budget(budget_path, names)
-    paths = list(trajectories) + [Path(p) for p in budget.trajectories if Path(p) not in set(trajectories)]
-    _, analysis = run_analysis(
-        robot_path, kt, kp, kw, norm, tuple(paths), margin, points, seed, out, quiet, budget.settings
+    extra = [p for p in budget.trajectory_paths.values() if p not in set(map(Path, trajectories))]
+    analysis = run_analysis(
+        robot, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, budget.settings, extra
     )
-    errors, trajs = analysis.errors, analysis.trajectories
-    trajs = {**trajs, **{p: trajs[str(Path(p))] for p in budget.trajectories if str(Path(p)) in trajs}}
-    found = violations(budget, errors, trajs)
+    along = {name: analysis.trajectories[str(path)] for name, path in budget.trajectory_paths.items()}
+    results = check_budget(budget, analysis.errors, along)
     s = analysis.simplification.settings
     click.echo(
         f"{robot.name}: kt {s.kt:g}, kp {s.kp:g}, kw {s.kw:g}, norm {s.norm}; global RMS error "
-        + ", ".join(f"{k} {100 * v:.4g} %" for k, v in errors.global_rms.items())
+        + ", ".join(f"{k} {100 * v:.4g} %" for k, v in analysis.errors.global_rms.items())
     )
+    for result in results:
+        click.echo(f"{'ok       ' if result.holds else 'VIOLATION'} {result.line()}")
+    found = [r for r in results if not r.holds]
     if found:
-        for line in found:
-            click.echo(f"VIOLATION {line}")
         click.echo(f"{len(found)} budget(s) violated ({budget.path})")
         sys.exit(1)
     click.echo(f"all budgets hold ({budget.path})")

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from fswgen.cli.options import load_robot_with_warnings, robot_option, write_figures
+from fswgen.cli.options import NON_NEGATIVE, POSITIVE, load_robot_with_warnings, robot_option, write_figures
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 
@@ -34,10 +34,10 @@ from fswgen.io.files import atomic_write_text
     help="Realistic sensors: 20-bit motor encoder through a ~150:1 gear, 20 mA current and 30 N force noise.",
 )
 @click.option(
-    "--encoder-resolution", type=float, default=None, help="Link-side encoder step [rad] (overrides --noise)."
+    "--encoder-resolution", type=NON_NEGATIVE, default=None, help="Link-side encoder step [rad] (overrides --noise)."
 )
-@click.option("--current-noise", type=float, default=None, help="Current noise std [A] (overrides --noise).")
-@click.option("--force-noise", type=float, default=None, help="Fz sensor noise std [N] (overrides --noise).")
+@click.option("--current-noise", type=NON_NEGATIVE, default=None, help="Current noise std [A] (overrides --noise).")
+@click.option("--force-noise", type=NON_NEGATIVE, default=None, help="Fz sensor noise std [N] (overrides --noise).")
 @click.option("--seed", type=int, default=1, show_default=True, help="Seed of the sensor noise.")
 @click.option(
     "--out",
@@ -75,9 +75,9 @@ from fswgen.io.files import atomic_write_text
     default=None,
     help="Axial-force control along the tool axis with this design (fswgen design-force --json); needs --process.",
 )
-@click.option("--fz", type=float, default=9000.0, show_default=True, help="Desired axial force (N).")
-@click.option("--fz-initial", type=float, default=2000.0, show_default=True, help="Force at the start (N).")
-@click.option("--fz-step", type=float, default=0.2, show_default=True, help="When the desired force steps (s).")
+@click.option("--fz", type=POSITIVE, default=9000.0, show_default=True, help="Desired axial force (N).")
+@click.option("--fz-initial", type=NON_NEGATIVE, default=2000.0, show_default=True, help="Force at the start (N).")
+@click.option("--fz-step", type=NON_NEGATIVE, default=0.2, show_default=True, help="When the desired force steps (s).")
 @click.option(
     "--compensate",
     is_flag=True,
@@ -129,11 +129,7 @@ def simulate(
         raise FswgenError("--compensate needs an observer (--observer simplified or full)")
     settings = SimSettings.realistic(seed) if noise else SimSettings(seed=seed)
     overrides = {"encoder_resolution": encoder_resolution, "current_noise": current_noise, "force_noise": force_noise}
-    for field_name, value in overrides.items():
-        if value is not None:
-            if not (np.isfinite(value) and value >= 0):
-                raise FswgenError(f"--{field_name.replace('_', '-')}: {value} must be finite and >= 0")
-            settings = dataclasses.replace(settings, **{field_name: value})
+    settings = dataclasses.replace(settings, **{k: v for k, v in overrides.items() if v is not None})
     force_loop, initial = None, None
     if force_path is not None:
         from fswgen.force.loop import seam_force_loop

@@ -37,8 +37,10 @@ class RobotLog:
 
 
 def read_robot_log(path: str | Path, n: int) -> RobotLog:
-    header, table = read_table(path)
+    """The columns identification reads (t, thetal1..n, I1..n, Fzm), which must be finite; the
+    log's other columns are kept as they are (they may hold NaN)."""
     needed = ["t"] + [f"thetal{j}" for j in range(1, n + 1)] + [f"I{j}" for j in range(1, n + 1)] + ["Fzm"]
+    header, table = read_table(path, finite=needed)
     missing = [c for c in needed if c not in header]
     if missing:
         raise FswgenError(f"{path}: line 1: missing column {missing[0]} (a robot log needs {', '.join(needed)})")

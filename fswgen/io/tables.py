@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
@@ -12,21 +13,29 @@ import numpy as np
 from fswgen.errors import FswgenError
 
 
-def read_table(path: str | Path) -> tuple[list[str], np.ndarray]:
-    """(header, rows) of a numeric CSV; one-line errors naming the file, the line and the column."""
+def read_table(path: str | Path, finite: Iterable[str] | None = None) -> tuple[list[str], np.ndarray]:
+    """(header, rows) of a numeric CSV; one-line errors naming the file, the line and the column.
+
+    Every value must be finite, or only those of the ``finite`` columns (the others may hold NaN
+    or inf, e.g. columns the reader ignores)."""
     path = Path(path)
     try:
-        with path.open(newline="", encoding="utf-8") as handle:
+        with path.open(newline="", encoding="utf-8-sig") as handle:  # -sig: a BOM as Excel writes
             rows = list(csv.reader(handle))
     except FileNotFoundError:
         raise FswgenError(f"{path}: no such file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise FswgenError(f"{path}: cannot read: {exc}") from None
+    except IsADirectoryError:
+        raise FswgenError(f"{path}: is a directory, not a CSV table") from None
+    except UnicodeDecodeError as exc:
+        raise FswgenError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise FswgenError(f"{path}: cannot read: {exc.strerror}") from None
     if not rows:
         raise FswgenError(f"{path}: empty file")
     header = [h.strip() for h in rows[0]]
     if len(set(header)) != len(header):
         raise FswgenError(f"{path}: line 1: duplicate column names")
+    checked = set(header) if finite is None else set(finite)
     data = []
     for i, row in enumerate(rows[1:], start=2):
         if not row:
@@ -39,7 +48,7 @@ def read_table(path: str | Path) -> tuple[list[str], np.ndarray]:
                 value = float(cell)
             except ValueError:
                 raise FswgenError(f"{path}: line {i}: column {name}: '{cell.strip()}' is not a number") from None
-            if not math.isfinite(value):
+            if name in checked and not math.isfinite(value):
                 raise FswgenError(f"{path}: line {i}: column {name}: non-finite value")
             values.append(value)
         data.append(values)

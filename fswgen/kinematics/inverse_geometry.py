@@ -279,7 +279,8 @@ def inverse_geometric_model(
     feasible = [s for s in solutions if s.within_limits]
     if not feasible:
         raise UnreachablePoseError(
-            f"the pose is reachable only outside the joint limits ({len(solutions)} solutions, none inside)"
+            f"the pose is reachable only outside the joint limits ({len(solutions)} "
+            f"solution{'' if len(solutions) == 1 else 's'}, none inside)"
         )
     chosen = min(feasible, key=lambda s: float(np.linalg.norm(np.array(s.q) - ref)))
     return chosen, solutions

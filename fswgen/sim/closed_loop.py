@@ -47,6 +47,8 @@ def simulate_cell(
     the force ``initial_force`` it starts from. The model and the compiled cell module
     ``<robot>_cell[_simplified].py`` are cached in ``model_dir`` (default ``generated/<robot>/``).
     """
+    if robot.drives is None:  # before any work: nothing compiled, nothing written
+        raise FswgenError(f"{robot.source}: drives: the simulator needs the flexible joints and motors")
     if observer not in OBSERVERS:
         raise FswgenError(f"observer: '{observer}' is not one of {', '.join(OBSERVERS)}")
     if compensate and observer == "none":

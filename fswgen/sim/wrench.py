@@ -8,7 +8,6 @@ Fe (the wrench the tool exerts on the environment, eq. 2.52) is its opposite.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from fswgen.errors import FswgenError
+from fswgen.io.tables import read_table
 
 COMPONENTS = ("Fx", "Fy", "Fz", "Cx", "Cy", "Cz")
 
@@ -57,19 +57,12 @@ def parse_wrench(spec: str) -> Callable[[float], np.ndarray]:
 
 
 def _from_csv(path: Path) -> Callable[[float], np.ndarray]:
-    try:
-        rows = list(csv.reader(path.open(encoding="utf-8")))
-    except FileNotFoundError:
-        raise FswgenError(f"{path}: no such file") from None
-    header = [c.strip() for c in rows[0]] if rows else []
+    """The wrench table t,Fx,Fy,Fz,Cx,Cy,Cz (read by the shared table reader: one-line errors)."""
+    header, data = read_table(path)
     if header != ["t", *COMPONENTS]:
         raise FswgenError(f"{path}: line 1: the header must be t,{','.join(COMPONENTS)}")
-    try:
-        data = np.array([[float(c) for c in r] for r in rows[1:] if r], dtype=float)
-    except ValueError as exc:
-        raise FswgenError(f"{path}: not a number ({exc})") from None
-    if data.ndim != 2 or data.shape[0] < 1 or not np.all(np.isfinite(data)):
-        raise FswgenError(f"{path}: needs at least one row of finite numbers")
+    if data.shape[0] < 1:
+        raise FswgenError(f"{path}: needs at least one row")
     if np.any(np.diff(data[:, 0]) <= 0):
         raise FswgenError(f"{path}: column t: time must increase")
 

@@ -1,0 +1,142 @@
+"""Bad input on the command line: one-line errors, exit code 2, no traceback and nothing written
+(the cases a new user met, issue 18); and inputs that must be accepted."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fswgen.cli import main
+from fswgen.robot.robot_file import bundled_robot_path
+
+PUMA = str(bundled_robot_path("puma560"))
+PROCESS = str(bundled_robot_path("kr500_2mt").parent / "processes" / "al6082_nonlinear.yaml")
+
+
+def run(args, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main([str(a) for a in args])
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+def one_line_error(code: int, err: str, words: str) -> bool:
+    lines = [line for line in err.splitlines() if not line.startswith("warning: ")]
+    return code == 2 and len(lines) == 1 and lines[0].startswith("fswgen: error: ") and words in lines[0]
+
+
+def files_below(folder: Path) -> set[Path]:
+    return {p.relative_to(folder) for p in folder.rglob("*") if p.is_file()}
+
+
+@pytest.fixture
+def work(tmp_path, monkeypatch):
+    """An empty working folder (outputs default to generated/<robot>/ below it)."""
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_simulate_a_robot_without_drives_fails_before_any_work(work, capsys):
+    code, _, _ = run(["trajectory", "identification", "-r", PUMA, "--duration", "0.5", "--out", "p.csv"], capsys)
+    assert code == 0
+    before = files_below(work)
+    for observer in ("simplified", "full", "none"):
+        args = ["simulate", "-r", PUMA, "--trajectory", "p.csv", "--out", "log.csv", "--observer", observer]
+        code, _, err = run(args, capsys)
+        assert one_line_error(code, err, "drives: the simulator needs"), err
+        assert files_below(work) == before  # no cell module, no model.json, no log
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["design-force", "--fz", "-9000"], "'--fz': -9000.0 is not in the range x>0"),
+        (["design-force", "--fz", "0"], "is not in the range x>0"),
+        (["design-force", "--fz", "nan"], "'nan' is not a finite number"),
+        (["design-force", "--delay", "inf"], "'inf' is not a finite number"),
+        (["simulate", "--trajectory", "t.csv", "--out", "l.csv", "--fz", "nan"], "'nan' is not a finite number"),
+        (["simulate", "--trajectory", "t.csv", "--out", "l.csv", "--fz", "-9000"], "is not in the range x>0"),
+        (["simulate", "--trajectory", "t.csv", "--out", "l.csv", "--fz-initial", "-100"], "is not in the range x>=0"),
+        (["simulate", "--trajectory", "t.csv", "--out", "l.csv", "--current-noise", "nan"], "not a finite number"),
+        (["filter", "log.csv", "--out", "f.csv", "--rpm", "0"], "'--rpm': 0.0 is not in the range x>0"),
+        (["filter", "log.csv", "--out", "f.csv", "--median", "0"], "'--median'"),
+        (["simplify", "--margin", "nan"], "not a finite number"),
+        (["trajectory", "linear", "--out", "x.csv", "--speed", "inf"], "not a finite number"),
+        (["trajectory", "identification", "--out", "x.csv", "--speed", "100", "--radius", "3"], "--radius, --speed do"),
+        (["trajectory", "circular", "--out", "x.csv", "--start", "1,2,3"], "--start does not apply"),
+        (["simplify", "--histogram", "M99", "--json", "r.json"], "--histogram: no component 'M99'"),
+    ],
+)
+def test_options_are_checked_before_any_work(work, capsys, args, words):
+    code, _, err = run(args, capsys)
+    assert one_line_error(code, err, words), err
+    assert files_below(work) == set()
+
+
+def _wrench_table(folder: Path, rows: str) -> Path:
+    path = folder / "w.csv"
+    path.write_bytes(("t,Fx,Fy,Fz,Cx,Cy,Cz\n" + rows).encode("latin-1"))
+    return path
+
+
+@pytest.mark.parametrize(
+    ("rows", "words"),
+    [
+        ("0,0,0,9000,0,0\n", "line 2: expected 7 values, got 6"),
+        ("0,0,0,nan,0,0,0\n", "line 2: column Fz: non-finite value"),
+        ("0,0,0,9000,0,0,0\n0,0,0,9000,0,0,0\n", "column t: time must increase"),
+        ("0,0,0,90\xe900,0,0,0\n", "not UTF-8 text"),
+    ],
+)
+def test_wrench_tables_are_read_by_the_shared_reader(work, capsys, rows, words):
+    from fswgen.sim.wrench import parse_wrench
+
+    with pytest.raises(Exception) as exc:
+        parse_wrench(str(_wrench_table(work, rows)))
+    assert words in str(exc.value) and "w.csv" in str(exc.value)
+
+
+def test_a_wrench_table_that_is_a_folder(work):
+    from fswgen.errors import FswgenError
+    from fswgen.sim.wrench import parse_wrench
+
+    (work / "w.csv").mkdir()
+    with pytest.raises(FswgenError, match="is a directory"):
+        parse_wrench("w.csv")
+
+
+def test_filter_refuses_to_overwrite_its_input(work, capsys):
+    log = work / "log.csv"
+    log.write_text("t,Fzm\n" + "".join(f"{0.012 * k},{k % 7}\n" for k in range(40)))
+    before = log.read_bytes()
+    code, _, err = run(["filter", "log.csv", "--out", "./log.csv"], capsys)
+    assert one_line_error(code, err, "--out: log.csv is the input log"), err
+    assert log.read_bytes() == before
+
+
+def test_tables_with_a_bom_and_nan_in_ignored_columns_are_read(work):
+    """Excel writes a UTF-8 BOM; a robot log may carry NaN in columns identification does not read."""
+    from fswgen.fsw.robot_log import read_robot_log
+    from fswgen.io.tables import read_table
+
+    (work / "bom.csv").write_bytes(b"\xef\xbb\xbft,x\n0,1\n")
+    header, table = read_table(work / "bom.csv")
+    assert header == ["t", "x"] and table.tolist() == [[0.0, 1.0]]
+    columns = ["t"] + [f"thetal{j}" for j in range(1, 7)] + [f"I{j}" for j in range(1, 7)] + ["Fzm", "note"]
+    rows = [[0.012 * k] + [0.0] * 13 + [float("nan")] for k in range(30)]
+    (work / "log.csv").write_text(",".join(columns) + "\n" + "".join(",".join(map(str, r)) + "\n" for r in rows))
+    log = read_robot_log(work / "log.csv", 6)
+    assert log.t.size == 30 and np.isnan(log.columns["note"]).all()
+    rows[3][5] = float("nan")  # a column it reads: still refused
+    (work / "log.csv").write_text(",".join(columns) + "\n" + "".join(",".join(map(str, r)) + "\n" for r in rows))
+    with pytest.raises(Exception, match="line 5: column thetal5: non-finite value"):
+        read_robot_log(work / "log.csv", 6)
+
+
+def test_fk_prints_no_negative_zero_and_ik_counts_in_the_singular(capsys):
+    code, out, _ = run(["fk", "--q", "0,0,0,0,0,0"], capsys)
+    assert code == 0 and "-0.000" not in out
+    code, _, err = run(["ik", "--pose", "2.0,0,0.9,180,0,0", "--deg", "--method", "numeric"], capsys)
+    assert one_line_error(code, err, "reachable only outside the joint limits (1 solution, none inside)"), err
