@@ -14,16 +14,35 @@ the command line calls; every stage is also importable from its own package.
 ['scara_rrpr_model.c', 'scara_rrpr_model.h']
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 __version__ = "0.2.0"
 
-from fswgen.dynamics.cache import model_for
-from fswgen.dynamics.model import SymbolicModel, derive_model
-from fswgen.dynamics.numeric import NumericModel
-from fswgen.emit.program import c_files, emit_model, emitted_files, numba_file
-from fswgen.robot import Robot, bundled_robot_names, bundled_robot_path, load_robot
-from fswgen.simplify.analysis import Analysis, analyse
-from fswgen.simplify.box import Box, box_from_limits, box_from_trajectories
-from fswgen.simplify.steps import Settings, Simplification, simplify
+_SOURCES = {
+    "Analysis": "fswgen.simplify.analysis",
+    "Box": "fswgen.simplify.box",
+    "NumericModel": "fswgen.dynamics.numeric",
+    "Robot": "fswgen.robot.description",
+    "Settings": "fswgen.simplify.steps",
+    "Simplification": "fswgen.simplify.steps",
+    "SymbolicModel": "fswgen.dynamics.model",
+    "analyse": "fswgen.simplify.analysis",
+    "box_from_limits": "fswgen.simplify.box",
+    "box_from_trajectories": "fswgen.simplify.box",
+    "bundled_robot_names": "fswgen.robot.robot_file",
+    "bundled_robot_path": "fswgen.robot.robot_file",
+    "c_files": "fswgen.emit.program",
+    "derive_model": "fswgen.dynamics.model",
+    "emit_model": "fswgen.emit.program",
+    "emitted_files": "fswgen.emit.program",
+    "load_robot": "fswgen.robot.robot_file",
+    "model_for": "fswgen.dynamics.cache",
+    "numba_file": "fswgen.emit.program",
+    "simplify": "fswgen.simplify.steps",
+}
 
 __all__ = [
     "Analysis",
@@ -48,3 +67,24 @@ __all__ = [
     "numba_file",
     "simplify",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """The library API, imported on first use (PEP 562), so that ``fswgen --help`` loads no sympy."""
+    if name in _SOURCES:
+        value = getattr(importlib.import_module(_SOURCES[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'fswgen' has no attribute {name!r}")
+
+
+if TYPE_CHECKING:
+    from fswgen.dynamics.cache import model_for
+    from fswgen.dynamics.model import SymbolicModel, derive_model
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.emit.program import c_files, emit_model, emitted_files, numba_file
+    from fswgen.robot.description import Robot
+    from fswgen.robot.robot_file import bundled_robot_names, bundled_robot_path, load_robot
+    from fswgen.simplify.analysis import Analysis, analyse
+    from fswgen.simplify.box import Box, box_from_limits, box_from_trajectories
+    from fswgen.simplify.steps import Settings, Simplification, simplify

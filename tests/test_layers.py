@@ -90,3 +90,15 @@ def test_the_rule_catches_an_upward_import(tmp_path):
     fake.write_text("def f():\n    from fswgen.cli.options import table\n")
     ((line, target, _),) = list(_imports(fake))
     assert line == 2 and _layer_of(target) > LAYER["dynamics"]
+
+
+def test_the_command_line_starts_without_the_heavy_libraries():
+    """``fswgen --help`` imports the CLI only: no sympy, numpy, scipy, numba, matplotlib or control
+    (they are imported by the commands that use them; make bench times the start-up)."""
+    import subprocess
+    import sys
+
+    heavy = ("sympy", "numpy", "scipy", "numba", "matplotlib", "control")
+    code = f"import sys, fswgen.cli; print(','.join(m for m in {heavy!r} if m in sys.modules))"
+    loaded = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+    assert loaded == ""

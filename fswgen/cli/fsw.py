@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 
 import click
-import numpy as np
 
 from fswgen.cli.options import (
     POSITIVE,
@@ -130,6 +129,8 @@ def identify(
 
 
 def _identified_line(label: str, r) -> str:
+    import numpy as np
+
     widen = float(np.sqrt(r.correlation_time))
     parts = ", ".join(
         f"{n} = {v:.6g} ± {s:.2g} ({100 * s / abs(v):.2f} %; ± {s * widen:.2g} for correlated residuals)"

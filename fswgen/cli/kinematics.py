@@ -19,9 +19,7 @@ from fswgen.cli.options import (
 )
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
-from fswgen.kinematics.inverse_geometry import inverse_geometric_model
-from fswgen.kinematics.reference_trajectories import CYCLE
-from fswgen.kinematics.transforms import direct_geometric_model, frame_transform
+from fswgen.kinematics.cycle import CYCLE
 
 
 @click.command()
@@ -32,6 +30,8 @@ from fswgen.kinematics.transforms import direct_geometric_model, frame_transform
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
 def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_json: bool) -> None:
     """Direct geometric model: X = [Px, Py, Pz, gamma, beta, alpha] of a frame (eq. 2.17-2.21)."""
+    from fswgen.kinematics.transforms import direct_geometric_model, frame_transform
+
     robot = load_robot_with_warnings(robot_path)
     q = parse_vector(q_text, "--q", robot.n, revolute_mask(robot) if deg else None)
     target = robot.tool_frame if frame is None else frame
@@ -90,6 +90,8 @@ def ik(
     as_json: bool,
 ) -> None:
     """Inverse geometric model: the solution inside the limits closest to --near (eq. 2.24-2.42)."""
+    from fswgen.kinematics.inverse_geometry import inverse_geometric_model
+
     robot = load_robot_with_warnings(robot_path)
     pose = parse_vector(pose_text, "--pose", 6, [False, False, False, True, True, True] if deg else None)
     near = (

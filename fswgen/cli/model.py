@@ -6,17 +6,16 @@ import json
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from fswgen.cli.options import load_robot_with_warnings, robot_option, table
-from fswgen.dynamics.cache import model_for
-from fswgen.dynamics.model import SymbolicModel
-from fswgen.dynamics.model_json import model_to_json
 from fswgen.io.files import atomic_write_text, dump_json
-from fswgen.robot import Robot
-from fswgen.robot.summary import robot_summary
+
+if TYPE_CHECKING:
+    from fswgen.dynamics.model import SymbolicModel
+    from fswgen.robot import Robot
 
 
 @click.command()
@@ -36,6 +35,9 @@ from fswgen.robot.summary import robot_summary
 )
 def info(robot_path: Path | None, as_json: bool, with_base: bool, out: Path | None) -> None:
     """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.robot.summary import robot_summary
+
     robot = load_robot_with_warnings(robot_path)
     data = robot_summary(robot)
     model = model_for(robot, out)[0] if with_base else None
@@ -93,6 +95,9 @@ def _format_counts(model: SymbolicModel) -> str:
 @click.option("--quiet", is_flag=True, help="Print only where the model went.")
 def derive(robot_path: Path | None, out: Path | None, json_copy: Path | None, force: bool, quiet: bool) -> None:
     """Symbolic M, H, G in harmonic form with base parameters -> generated/<robot>/model.json."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.dynamics.model_json import model_to_json
+
     robot = load_robot_with_warnings(robot_path)
     start = time.perf_counter()
     model, cached, path = model_for(robot, out, force)

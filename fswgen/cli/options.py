@@ -4,14 +4,18 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_bytes
 from fswgen.io.text_table import text_table
-from fswgen.robot import Robot, bundled_robot_path, load_robot
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from fswgen.robot import Robot
 
 
 class Finite(click.FloatRange):
@@ -50,6 +54,8 @@ def model_dir_option(function):
 
 def load_robot_with_warnings(robot_path: Path | None) -> Robot:
     """The robot file (default the bundled KR500), its warnings printed on stderr."""
+    from fswgen.robot import bundled_robot_path, load_robot
+
     robot = load_robot(robot_path if robot_path is not None else bundled_robot_path())
     for warning in robot.warnings:
         click.echo(f"warning: {warning}", err=True)
@@ -58,6 +64,8 @@ def load_robot_with_warnings(robot_path: Path | None) -> Robot:
 
 def parse_vector(text: str, option: str, count: int, degrees_mask: list[bool] | None = None) -> np.ndarray:
     """``count`` finite numbers separated by commas or blanks; masked entries from degrees to radians."""
+    import numpy as np
+
     parts = [p for p in text.replace(",", " ").split() if p]
     if len(parts) != count:
         raise FswgenError(f"{option}: expected {count} values, got {len(parts)}")

@@ -6,7 +6,6 @@ import dataclasses
 from pathlib import Path
 
 import click
-import numpy as np
 
 from fswgen.cli.options import NON_NEGATIVE, POSITIVE, load_robot_with_warnings, robot_option, write_figures
 from fswgen.errors import FswgenError
@@ -111,6 +110,8 @@ def simulate(
     plots_dir,
 ) -> None:
     """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
+    import numpy as np
+
     from fswgen.io.tables import table_text
     from fswgen.kinematics.trajectory import read_trajectory
     from fswgen.sim.closed_loop import simulate_cell

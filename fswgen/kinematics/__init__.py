@@ -5,28 +5,31 @@ inverse kinematic models), :mod:`.inverse_geometry` (IGM), :mod:`.trajectory` (j
 trajectories and their CSV) and :mod:`.reference_trajectories` (the thesis' test trajectories).
 """
 
-from fswgen.kinematics.jacobians import (
-    analytic_jacobian,
-    angle_rate_matrix,
-    inverse_kinematic_acceleration,
-    inverse_kinematic_velocity,
-    jacobian,
-    jacobian_dot_qd,
-)
-from fswgen.kinematics.transforms import (
-    SINGULAR_BETA,
-    SINGULAR_RATIO,
-    chain,
-    direct_geometric_model,
-    frame_transform,
-    frame_transforms,
-    pose_matrix,
-    pose_vector,
-    rotation_xyz_fixed,
-    symbolic_local_transform,
-    symbolic_transforms,
-    xyz_fixed_angles,
-)
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+_SOURCES = {
+    "SINGULAR_BETA": "fswgen.kinematics.transforms",
+    "SINGULAR_RATIO": "fswgen.kinematics.transforms",
+    "analytic_jacobian": "fswgen.kinematics.jacobians",
+    "angle_rate_matrix": "fswgen.kinematics.jacobians",
+    "chain": "fswgen.kinematics.transforms",
+    "direct_geometric_model": "fswgen.kinematics.transforms",
+    "frame_transform": "fswgen.kinematics.transforms",
+    "frame_transforms": "fswgen.kinematics.transforms",
+    "inverse_kinematic_acceleration": "fswgen.kinematics.jacobians",
+    "inverse_kinematic_velocity": "fswgen.kinematics.jacobians",
+    "jacobian": "fswgen.kinematics.jacobians",
+    "jacobian_dot_qd": "fswgen.kinematics.jacobians",
+    "pose_matrix": "fswgen.kinematics.transforms",
+    "pose_vector": "fswgen.kinematics.transforms",
+    "rotation_xyz_fixed": "fswgen.kinematics.transforms",
+    "symbolic_local_transform": "fswgen.kinematics.transforms",
+    "symbolic_transforms": "fswgen.kinematics.transforms",
+    "xyz_fixed_angles": "fswgen.kinematics.transforms",
+}
 
 __all__ = [
     "SINGULAR_BETA",
@@ -48,3 +51,37 @@ __all__ = [
     "symbolic_transforms",
     "xyz_fixed_angles",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Imported on first use (PEP 562), so that ``fswgen --help`` loads neither sympy nor numpy."""
+    if name in _SOURCES:
+        value = getattr(importlib.import_module(_SOURCES[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+if TYPE_CHECKING:
+    from fswgen.kinematics.jacobians import (
+        analytic_jacobian,
+        angle_rate_matrix,
+        inverse_kinematic_acceleration,
+        inverse_kinematic_velocity,
+        jacobian,
+        jacobian_dot_qd,
+    )
+    from fswgen.kinematics.transforms import (
+        SINGULAR_BETA,
+        SINGULAR_RATIO,
+        chain,
+        direct_geometric_model,
+        frame_transform,
+        frame_transforms,
+        pose_matrix,
+        pose_vector,
+        rotation_xyz_fixed,
+        symbolic_local_transform,
+        symbolic_transforms,
+        xyz_fixed_angles,
+    )

@@ -19,12 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from fswgen.errors import FswgenError
+from fswgen.kinematics.cycle import CYCLE
 from fswgen.kinematics.inverse_geometry import inverse_geometric_model
 from fswgen.kinematics.jacobians import inverse_kinematic_acceleration, inverse_kinematic_velocity
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.robot.description import Robot
 
-CYCLE = 0.012  # s, the KUKA controller's interpolation cycle
 TOOL_DOWN = np.column_stack([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
 """Tool frame orientation with z7 up (the tool points down) and x7 = −x0."""
 

@@ -62,6 +62,24 @@ def bench_derive() -> None:
     )
 
 
+HELP_BUDGET_S = 0.3
+
+
+def bench_startup() -> None:
+    """`fswgen --help` against a bare interpreter start in the same run (issue: under 0.3 s)."""
+    exe = Path(sys.executable).with_name("fswgen")
+
+    def run(args):
+        return lambda: subprocess.run(args, capture_output=True, check=True)
+
+    bare = best_of(run([sys.executable, "-c", "pass"]), 5)
+    helped = best_of(run([str(exe), "--help"]), 5)
+    print(
+        f"fswgen --help: {helped:.3f} s (a bare interpreter {bare:.3f} s, ratio {helped / bare:.1f}); "
+        f"budget {HELP_BUDGET_S} s, ratio {helped / HELP_BUDGET_S:.2f}"
+    )
+
+
 SIMPLIFY_BUDGET_S = 20.0
 
 
@@ -122,6 +140,7 @@ def main() -> None:
     from emitted import bench_emitted
     from simulation import bench_simulation
 
+    bench_startup()
     bench_emitted()
     bench_simulation()
     bench_derive()
