@@ -71,24 +71,33 @@ def components_along(pair: ModelPair, traj: Trajectory, names: list[str]) -> byt
 
 
 def pareto_figure(rows: list[dict]) -> bytes:
-    """Total number of terms of M and H vs global RMS error, one point per (kt, kp) (Fig. 3.12)."""
+    """Total number of terms of M and H vs global RMS error (Fig. 3.12): one line per kp and error
+    kind, its points ordered by kt, each labelled with its kt."""
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for key, marker in (("M", "o"), ("H", "s"), ("T", "^")):
-        x = [100 * r[f"rms_{key}"] for r in rows]
-        y = [r["terms_M"] + r["terms_H"] for r in rows]
-        ax.plot(x, y, marker=marker, linestyle="-", label=f"global RMS error of {key}")
-    for r in rows:
-        ax.annotate(
-            f"kt {100 * r['kt']:g} %, kp {100 * r['kp']:g} %",
-            (100 * r["rms_T"], r["terms_M"] + r["terms_H"]),
-            fontsize=7,
-            xytext=(4, 2),
-            textcoords="offset points",
-        )
+    kps = sorted({r["kp"] for r in rows})
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for c, kp in enumerate(kps):
+        line = sorted((r for r in rows if r["kp"] == kp), key=lambda r: r["kt"])
+        y = [r["terms_M"] + r["terms_H"] for r in line]
+        for i, (key, marker, style) in enumerate((("M", "o", "-"), ("H", "s", "--"), ("T", "^", ":"))):
+            x = [100 * r[f"rms_{key}"] for r in line]
+            if len(kps) > 1:  # a colour per kp, a line style per error
+                label, colour = f"{key}, kp {100 * kp:g} %", colours[c % len(colours)]
+            else:
+                label, colour = f"global RMS error of {key}", colours[i]
+            ax.plot(x, y, marker=marker, linestyle=style, color=colour, label=label)
+        for r in line:
+            ax.annotate(
+                f"kt {100 * r['kt']:g} %",
+                (100 * r["rms_T"], r["terms_M"] + r["terms_H"]),
+                fontsize=7,
+                xytext=(4, 2),
+                textcoords="offset points",
+            )
     ax.set_xlabel("global RMS error [%]")
     ax.set_ylabel("terms in M and H")
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return png_bytes(fig)
 

@@ -333,3 +333,29 @@ def test_emitted_observer_matches_the_python_observer(robots, emitted):
             scale = max(np.abs(py).max(), 1e-3)
             np.testing.assert_allclose(np.array(c_part), py, rtol=0, atol=1e-9 * scale)
             np.testing.assert_allclose(nb_part, py, rtol=0, atol=1e-9 * scale)
+
+
+def test_emit_exact_only_runs_no_simplification(tmp_path, capsys, monkeypatch):
+    """--exact-only: the exact functions alone (the observer on M, H), compiling cleanly; with a
+    simplification setting it is refused before any work."""
+    from fswgen.cli import main
+    from fswgen.robot.robot_file import bundled_robot_path
+
+    monkeypatch.chdir(tmp_path)
+    kr500 = str(bundled_robot_path("kr500_2mt"))
+    with pytest.raises(SystemExit) as exc:
+        main(["emit", "-r", kr500, "--exact-only", "--kt", "0.1", "--out", "o"])
+    assert exc.value.code == 2 and "--exact-only" in capsys.readouterr().err and not (tmp_path / "o").exists()
+    (tmp_path / "o").mkdir()
+    shutil.copy(REPO / "generated" / "kr500_2mt" / "model.json", tmp_path / "o")  # the committed model: no derivation
+    with pytest.raises(SystemExit) as exc:
+        main(["emit", "-r", kr500, "--exact-only", "--lang", "c", "--out", "o"])
+    assert exc.value.code == 0
+    header = (tmp_path / "o" / "kr500_2mt_model.h").read_text()
+    source = (tmp_path / "o" / "kr500_2mt_model.c").read_text()
+    assert "kr500_2mt_M(" in header and "_Ms(" not in header and "_Hs(" not in source
+    assert "kr500_2mt_M(obs->z1, M);" in source  # the observer runs on the exact model
+    assert "Simplification:" not in header
+    subprocess.run(
+        ["gcc", *FLAGS, "-c", "-o", str(tmp_path / "m.o"), str(tmp_path / "o" / "kr500_2mt_model.c")], check=True
+    )

@@ -89,6 +89,20 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots, 
     assert fz[0] == 0.0 and fz[-1] == 9000.0 and float(rows[-1]["Fzm"]) == 9000.0
     # the tool is pushed back (up, along +z0) by the 9 kN reaction: the true path leaves the desired one
     assert float(rows[-1]["Pz"]) > float(rows[-1]["Pzd"])
+    # the summary splits the tool-path error into its parts across and along the tool axis z7
+    import re
+
+    from fswgen.kinematics.transforms import frame_transform
+
+    out = capsys.readouterr().out
+    printed = re.search(r"across the tool axis RMS ([0-9.]+) mm.*along it RMS ([0-9.]+) mm", out)
+    table = np.array([[float(r[c]) for c in ("Px", "Py", "Pz", "Pxd", "Pyd", "Pzd")] for r in rows])
+    q = np.array([[float(r[f"q{j}"]) for j in range(1, 7)] for r in rows])
+    error, axis = table[:, :3] - table[:, 3:], frame_transform(robots["kr500_2mt"], q)[:, :3, 2]
+    along = np.sum(error * axis, axis=1)
+    across = np.linalg.norm(np.cross(error, axis), axis=1)  # |e x z7|: the distance from the axis
+    assert float(printed.group(1)) == pytest.approx(1000 * np.sqrt(np.mean(across**2)), abs=2e-3)
+    assert float(printed.group(2)) == pytest.approx(1000 * np.sqrt(np.mean(along**2)), abs=2e-3)
 
 
 @pytest.mark.parametrize(

@@ -26,6 +26,11 @@ LANGUAGES = ("c", "numba")
     default=None,
     help="Emit this simplified.json instead of simplifying again.",
 )
+@click.option(
+    "--exact-only",
+    is_flag=True,
+    help="Only the exact model (M, H, G, T, Me, JtF; the observer on M, H): no simplification is run.",
+)
 @click.option("--lang", default="c,numba", show_default=True, help="Comma-separated: c, numba.")
 @click.option(
     "--out",
@@ -33,7 +38,7 @@ LANGUAGES = ("c", "numba")
     default=None,
     help="Output folder (default generated/<robot>/).",
 )
-def emit(robot_path, kt, kp, kw, norm, from_path, lang, out) -> None:
+def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out) -> None:
     """C99 and numba code of the exact and the simplified model (M, H, G, T, Me, Ms, Hs, Ts)."""
     from fswgen.dynamics.cache import model_for
     from fswgen.emit.program import emitted_files
@@ -47,7 +52,11 @@ def emit(robot_path, kt, kp, kw, norm, from_path, lang, out) -> None:
         if x not in LANGUAGES:
             raise FswgenError(f"--lang: unknown language '{x}' (c, numba)")
     robot = load_robot_with_warnings(robot_path)
-    if from_path is not None:  # every input checked before the model is derived
+    if exact_only and (from_path is not None or any(v is not None for v in (kt, kp, kw, norm))):
+        raise FswgenError("--exact-only: no simplification is emitted; drop --from/--kt/--kp/--kw/--norm")
+    if exact_only:
+        model, result = model_for(robot, out)[0], None
+    elif from_path is not None:  # every input checked before the model is derived
         if any(v is not None for v in (kt, kp, kw, norm)):
             raise FswgenError("--from: give either --from or --kt/--kp/--kw/--norm, not both")
         data = read_simplified(from_path, robot)

@@ -115,6 +115,7 @@ def simulate(
     from fswgen.io.tables import table_text
     from fswgen.kinematics.trajectory import read_trajectory
     from fswgen.sim.closed_loop import simulate_cell
+    from fswgen.sim.metrics import rms, tool_path_errors
     from fswgen.sim.simulator import SimSettings
     from fswgen.sim.wrench import parse_wrench
 
@@ -146,8 +147,10 @@ def simulate(
         from fswgen import plots
 
         write_figures(plots_dir, plots.simulation_figures(log, log.estimate))
-    error = np.linalg.norm(log.tool - log.tool_desired, axis=1)
+    across, along = tool_path_errors(robot, log)
     click.echo(
         f"simulated {log.t[-1] - log.t[0]:.3f} s: {len(log.t)} log rows -> {log_path}; tool path error "
-        f"RMS {1000 * np.sqrt(np.mean(error**2)):.3f} mm, max {1000 * error.max():.3f} mm"
+        f"across the tool axis RMS {1000 * rms(across):.3f} mm, max {1000 * across.max():.3f} mm; "
+        f"along it RMS {1000 * rms(along):.3f} mm, max {1000 * np.abs(along).max():.3f} mm"
+        + (" (the force loop's plunge correction)" if force_path is not None else "")
     )

@@ -52,3 +52,19 @@ def tool_path_error(log: SimLog, after: float = -np.inf) -> float:
     """m, RMS distance between the true and the desired tool position for t ≥ ``after``."""
     keep = log.t >= after
     return rms_norm(log.tool[keep] - log.tool_desired[keep])
+
+
+def rms(values: np.ndarray) -> float:
+    """√(mean v²)."""
+    return float(np.sqrt(np.mean(np.square(values))))
+
+
+def tool_path_errors(robot: Robot, log: SimLog) -> tuple[np.ndarray, np.ndarray]:
+    """(across, along) per log row: the distance of the true tool position from the desired one
+    across the tool's axis z7, and its signed component along z7 (m). Under force control the
+    along-axis part is the plunge correction the loop commands, not a path error."""
+    error = log.tool - log.tool_desired
+    axis = frame_transform(robot, log.q)[:, :3, 2]
+    along = np.sum(error * axis, axis=1)
+    across = np.linalg.norm(error - along[:, None] * axis, axis=1)
+    return across, along
