@@ -381,3 +381,21 @@ def test_budget_trajectories_are_extra_evaluations_relative_to_the_budget_file(t
     assert code_a == 0 and code_b == 0, out_a
     assert out_a.splitlines()[0] == out_b.splitlines()[0]  # same box, same settings, same global errors
     assert any(line.startswith("ok ") and "traj.csv: global T" in line for line in out_a.splitlines())
+
+
+def test_component_warnings_name_large_errors_and_near_zero_components():
+    """A component over the threshold is named with its figure; one that is near zero over the
+    states is reported as near zero (its relative error means nothing); the others are silent."""
+    from fswgen.simplify.accuracy import ErrorReport
+    from fswgen.simplify.analysis import Analysis, component_warnings
+
+    rms = {"M11": 0.01, "M21": 0.5, "M22": 1.0, "H1": 0.2, "H2": 0.05, "T1": 0.0, "T2": 0.0}
+    scale = {"M11": 3.0, "M21": 1.0, "M22": 1e-12, "H1": 10.0, "H2": 4.0, "T1": 9.0, "T2": 8.0}
+    report = ErrorReport(100, rms, dict.fromkeys(rms, 0.0), {"M": 0.1, "H": 0.1, "T": 0.0}, scale)
+    warnings = component_warnings(Analysis(None, report, {"seam.csv": report}), threshold=0.1)
+    assert len(warnings) == 6  # M21, M22, H1, twice
+    assert warnings[0] == "M21: RMS error 50 % of the component on random states of the box (above 10 %)"
+    assert warnings[1].startswith("M22 is near zero on random states of the box (RMS 1e-12, the largest M 3)")
+    assert warnings[2].startswith("H1: RMS error 20 %") and warnings[5].startswith(
+        "H1: RMS error 20 % of the component along seam.csv"
+    )

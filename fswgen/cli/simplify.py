@@ -26,7 +26,7 @@ def run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, ou
     ``extra`` trajectories, which do not change the box."""
     from fswgen.dynamics.cache import model_for
     from fswgen.kinematics.trajectory import read_trajectory
-    from fswgen.simplify.analysis import analyse, analysis_stages
+    from fswgen.simplify.analysis import analyse, analysis_stages, component_warnings
     from fswgen.simplify.box import box_from_limits, box_from_trajectories
     from fswgen.simplify.steps import Settings
 
@@ -41,6 +41,8 @@ def run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, ou
         model = model_for(robot, out)[0]
         bar.update(1)
         analysis = analyse(model, box, settings, points, seed, trajs, progress=lambda stage: bar.update(1))
+    for warning in component_warnings(analysis):
+        click.echo(f"warning: {warning}", err=True)
     return analysis
 
 

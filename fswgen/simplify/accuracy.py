@@ -9,7 +9,7 @@ products removed by kw. Errors are fractions (0.01 = 1 %).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -25,6 +25,7 @@ class ErrorReport:
     component_rms: dict[str, float]  # M11.., H1.., T1..
     component_max: dict[str, float]
     global_rms: dict[str, float]  # "M", "H", "T"
+    component_scale: dict[str, float] = field(default_factory=dict)  # RMS of each exact component
 
 
 def _ratio(num: float, den: float) -> float:
@@ -58,18 +59,21 @@ class ModelPair:
         Ts = np.einsum("pij,pj->pi", Ms * self.kw_mask, qdd) + Hs + friction
         comp_rms: dict[str, float] = {}
         comp_max: dict[str, float] = {}
+        scale: dict[str, float] = {}
         glob: dict[str, float] = {}
         rm_full, rm_diff = rms(M), rms(Ms - M)
         for i in range(n):
             for j in range(i + 1):
                 name = f"M{i + 1}{j + 1}"
                 comp_rms[name] = _ratio(float(rm_diff[i, j]), float(rm_full[i, j]))
+                scale[name] = float(rm_full[i, j])
                 comp_max[name] = float(np.max(np.abs(Ms[:, i, j] - M[:, i, j])))
         glob["M"] = _ratio(float(np.sqrt(np.mean(rm_diff**2))), float(np.sqrt(np.mean(rm_full**2))))
         for key, full, simp in (("H", H, Hs), ("T", T, Ts)):
             r_full, r_diff = rms(full), rms(simp - full)
             for i in range(n):
                 comp_rms[f"{key}{i + 1}"] = _ratio(float(r_diff[i]), float(r_full[i]))
+                scale[f"{key}{i + 1}"] = float(r_full[i])
                 comp_max[f"{key}{i + 1}"] = float(np.max(np.abs(simp[:, i] - full[:, i])))
             glob[key] = _ratio(float(np.sqrt(np.mean(r_diff**2))), float(np.sqrt(np.mean(r_full**2))))
-        return ErrorReport(q.shape[0], comp_rms, comp_max, glob)
+        return ErrorReport(q.shape[0], comp_rms, comp_max, glob, scale)

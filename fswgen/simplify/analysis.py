@@ -92,3 +92,38 @@ def pareto_sweep(
 def pareto_csv(rows: list[dict]) -> str:
     """``pareto.csv``: one row per (kt, kp), 10 significant digits."""
     return table_text(PARETO_COLUMNS, [[r[h] for h in PARETO_COLUMNS] for r in rows], 10)
+
+
+LARGE_ERROR = 0.10
+"""A component whose own RMS error exceeds this fraction is warned about: the global figures can
+hide it (e.g. a component whose dominant term a trajectory's box removed)."""
+NEAR_ZERO = 1e-9
+"""A component whose RMS is below this fraction of the largest of its kind (M, H or T) is near zero
+over the states: its relative error says nothing, and it is reported as such."""
+
+
+def component_warnings(analysis: Analysis, threshold: float = LARGE_ERROR) -> list[str]:
+    """Warnings for the components whose own RMS error exceeds ``threshold``, on the random states
+    and along each trajectory; a component that is near zero there is reported as such instead."""
+    out = []
+    sets = [("on random states of the box", analysis.errors)]
+    sets += [(f"along {name}", report) for name, report in analysis.trajectories.items()]
+    for where, report in sets:
+        for kind in ("M", "H", "T"):
+            names = [c for c in report.component_rms if c[0] == kind]
+            largest = max((report.component_scale.get(c, 0.0) for c in names), default=0.0)
+            for c in names:
+                error = report.component_rms[c]
+                if not error > threshold:
+                    continue
+                scale = report.component_scale.get(c, 0.0)
+                if scale <= NEAR_ZERO * largest:
+                    out.append(
+                        f"{c} is near zero {where} (RMS {scale:.3g}, the largest {kind} {largest:.3g}): "
+                        f"its relative error ({100 * error:.3g} %) is not meaningful"
+                    )
+                else:
+                    out.append(
+                        f"{c}: RMS error {100 * error:.3g} % of the component {where} (above {100 * threshold:g} %)"
+                    )
+    return out
