@@ -201,12 +201,16 @@ def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
     return out
 
 
-def spectrum_figure(frequency: np.ndarray, amplitude: np.ndarray, column: str) -> bytes:
-    """The amplitude spectrum of a log column (Fig. 5.28)."""
+def spectrum_figure(result, column: str) -> bytes:
+    """The flat-top amplitude spectrum of a log column, the amplitudes ``spectrum`` prints, with
+    its peaks marked (Fig. 5.28)."""
     fig, ax = plt.subplots(figsize=(7.0, 3.4))
-    ax.plot(frequency, amplitude, color="#4477aa", linewidth=1.0)
+    ax.plot(result.frequency, result.flat_top, color="#4477aa", linewidth=1.0, label="flat-top amplitude")
+    for f, a in result.peaks:
+        ax.plot([f], [a], "v", color="#cc6677", markersize=5)
+        ax.annotate(f"{f:.2f} Hz", (f, a), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"amplitude of {column}")
+    ax.set_ylabel(f"amplitude of {column} (linear trend removed)")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return png_bytes(fig)

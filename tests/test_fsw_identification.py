@@ -178,3 +178,23 @@ def test_spectrum_command_finds_a_known_sinusoid(tmp_path, capsys):
     assert float(first[1]) == pytest.approx(1100 / 60, abs=0.02) and float(first[4]) == pytest.approx(1300, rel=0.02)
     assert float(second[1]) == pytest.approx(3.0, abs=0.02) and float(second[4]) == pytest.approx(200, rel=0.02)
     assert (tmp_path / "spectrum.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_spectrum_peaks_ignore_a_ramp_and_the_plot_shows_the_printed_amplitudes(monkeypatch):
+    """A force ramp (4 kN over the log) under a 1300 N spindle oscillation: the linear trend is
+    removed, so the top peak is the spindle's, not a low-frequency leak of the ramp; the plotted
+    curve is the flat-top spectrum whose peak values are the printed amplitudes."""
+    from fswgen import plots
+    from fswgen.fsw.spectrum import amplitude_spectrum
+
+    t = np.arange(0, 10, PERIOD)
+    fz = 5000 + 400 * t + 1300 * np.sin(2 * np.pi * spindle_frequency(1100) * t)
+    result = amplitude_spectrum(fz, PERIOD, 3)
+    (f0, a0), *_ = result.peaks
+    assert f0 == pytest.approx(1100 / 60, abs=0.02) and a0 == pytest.approx(1300, rel=0.01)
+    assert all(a < 0.05 * 1300 for f, a in result.peaks[1:])  # no ramp leakage left near 0 Hz
+    monkeypatch.setattr(plots, "png_bytes", lambda fig: fig)
+    fig = plots.spectrum_figure(result, "Fz")
+    curve = fig.axes[0].lines[0]
+    assert np.array_equal(curve.get_ydata(), result.flat_top)
+    assert max(curve.get_ydata()) == pytest.approx(a0, rel=1e-12)

@@ -166,4 +166,4 @@ def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
     if plots_dir is not None:
         from fswgen import plots
 
-        write_figures(plots_dir, {"spectrum.png": plots.spectrum_figure(result.frequency, result.amplitude, column)})
+        write_figures(plots_dir, {"spectrum.png": plots.spectrum_figure(result, column)})
