@@ -8,6 +8,7 @@ model of eq. 4.52 (and a linear model) in the loop, Ω = 1100 rpm with a 150 N s
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -186,7 +187,9 @@ def test_identify_and_filter_commands(logs, tmp_path, cell_dir, capsys):
     assert data["model"]["normality"]["test"].startswith("Lilliefors")
     assert "two_step" in data["model"]
     assert all((tmp_path / "p" / f).read_bytes().startswith(b"\x89PNG") for f in ("fit.png", "histogram.png"))
-    assert "beta =" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert re.search(r"^beta +[0-9.e+-]+ +[0-9.e+-]+ +[0-9.]+ % +[0-9.e+-]+ +s/m$", out, re.M), out
+    assert "fit: RMS error" in out and "Lilliefors p = " in out
     out = tmp_path / "filtered.csv"
     _run(["filter", str(log_path), "--out", str(out), "--columns", "Fzm,dp"])
     header = out.read_text().splitlines()[0].split(",")

@@ -14,6 +14,7 @@ from fswgen.cli.options import (
     filter_settings,
     load_robot_with_warnings,
     robot_option,
+    table,
     write_figures,
 )
 from fswgen.errors import FswgenError
@@ -128,19 +129,31 @@ def identify(
         write_figures(plots_dir, figures)
 
 
+UNITS = {
+    "linear": {"Ke": "N/m", "fe": "N s/m", "C": "N"},  # eq. 4.30
+    "nonlinear": {"A": "N/m^alpha", "alpha": "1", "beta": "s/m"},  # eq. 4.45
+    "static": {"K": "N/(units of the table)"},  # eq. 4.1: the exponents are dimensionless
+}
+"""The units of the identified parameters, by model kind (SI)."""
+
+
 def _identified_line(label: str, r) -> str:
+    """The identified parameters as a table (value, standard deviation, its widening for correlated
+    residuals, unit), then the fit's errors and the residuals' normality."""
     import numpy as np
 
     widen = float(np.sqrt(r.correlation_time))
-    parts = ", ".join(
-        f"{n} = {v:.6g} ± {s:.2g} ({100 * s / abs(v):.2f} %; ± {s * widen:.2g} for correlated residuals)"
+    rows = [
+        [n, f"{v:.6g}", f"{s:.3g}", f"{100 * s / abs(v):.2f} %", f"{s * widen:.3g}", UNITS[r.kind].get(n, "1")]
         for n, v, s in zip(r.names, r.values, r.std, strict=True)
-    )
+    ]
     verdict = "normal" if r.normality.normal else "not normal"
-    return (
-        f"{label}: {parts}; RMS error {r.errors.rms_percent:.2f} %, max {r.errors.max:.1f}, mean {r.errors.mean:.2f}; "
-        f"residuals {verdict} (Lilliefors p = {r.normality.pvalue:.3f})"
+    lines = [f"{label}:", table(["parameter", "value", "std", "std %", "std (correlated residuals)", "unit"], rows)]
+    lines.append(
+        f"fit: RMS error {r.errors.rms_percent:.2f} % of the force (eq. 4.35), max {r.errors.max:.1f} N, "
+        f"mean {r.errors.mean:.2f} N; residuals {verdict} (Lilliefors p = {r.normality.pvalue:.3f})"
     )
+    return "\n".join(lines)
 
 
 @click.command()
