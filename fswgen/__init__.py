@@ -8,7 +8,7 @@ the command line calls; every stage is also importable from its own package.
 >>> import fswgen
 >>> robot = fswgen.load_robot(fswgen.bundled_robot_path("scara_rrpr"))
 >>> model = fswgen.derive_model(robot)
->>> result = fswgen.simplify(model, fswgen.box_from_limits(robot), fswgen.Settings(kt=0.05, kp=0.01))
+>>> result = fswgen.simplify_model(model, fswgen.box_from_limits(robot), fswgen.Settings(kt=0.05, kp=0.01))
 >>> files = fswgen.emitted_files(model, result, ["c"])
 >>> sorted(files)
 ['scara_rrpr_model.c', 'scara_rrpr_model.h']
@@ -41,7 +41,7 @@ _SOURCES = {
     "load_robot": "fswgen.robot.robot_file",
     "model_for": "fswgen.dynamics.cache",
     "numba_file": "fswgen.emit.program",
-    "simplify": "fswgen.simplify.steps",
+    "simplify_model": "fswgen.simplify.steps",
 }
 
 __all__ = [
@@ -65,14 +65,15 @@ __all__ = [
     "load_robot",
     "model_for",
     "numba_file",
-    "simplify",
+    "simplify_model",
 ]
 
 
 def __getattr__(name: str) -> Any:
-    """The library API, imported on first use (PEP 562), so that ``fswgen --help`` loads no sympy."""
+    """The library API, imported on first use (PEP 562), so that ``fswgen --help`` loads no sympy.
+    ``simplify_model`` is :func:`fswgen.simplify.steps.simplify` (``fswgen.simplify`` is the package)."""
     if name in _SOURCES:
-        value = getattr(importlib.import_module(_SOURCES[name]), name)
+        value = getattr(importlib.import_module(_SOURCES[name]), "simplify" if name == "simplify_model" else name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'fswgen' has no attribute {name!r}")
@@ -87,4 +88,5 @@ if TYPE_CHECKING:
     from fswgen.robot.robot_file import bundled_robot_names, bundled_robot_path, load_robot
     from fswgen.simplify.analysis import Analysis, analyse
     from fswgen.simplify.box import Box, box_from_limits, box_from_trajectories
-    from fswgen.simplify.steps import Settings, Simplification, simplify
+    from fswgen.simplify.steps import Settings, Simplification
+    from fswgen.simplify.steps import simplify as simplify_model

@@ -93,3 +93,20 @@ def test_unwritable_output_is_a_one_line_error(workdir, capsys):
     code, _, err = run(["derive", "-r", str(SCARA), "--out", str(blocker / "sub")], capsys)
     assert code == 2 and err.startswith("fswgen: error: ") and len(err.strip().splitlines()) == 1
     assert Path(blocker).read_text() == "a file, not a folder"
+
+
+def test_long_commands_say_what_they_do_unless_quiet(workdir, capsys):
+    """Off a terminal, a long command writes one plain line per stage on stderr (no bar, no stray
+    label); --quiet silences them; stdout keeps only the results."""
+    code, out, err = run(["emit", "-r", str(SCARA), "--lang", "c", "--out", "o"], capsys)
+    assert code == 0 and out.startswith("wrote ")
+    stages = err.splitlines()
+    assert stages[0].startswith("fswgen: deriving the symbolic model of scara_rrpr")
+    assert stages[1] == "fswgen: simplifying over the joint limits (kt 0.05, kp 0.01)"
+    assert stages[2] == "fswgen: emitting c" and len(stages) == 3
+    code, out, err = run(["emit", "-r", str(SCARA), "--lang", "c", "--out", "o", "--quiet"], capsys)
+    assert code == 0 and err == "" and out.startswith("wrote ")
+    code, _, err = run(["simplify", "-r", str(SCARA), "--out", "o", "--points", "500"], capsys)
+    assert code == 0 and err.splitlines() == [
+        "fswgen: simplifying (steps 1-3), then the errors on 500 random states (2 steps)"
+    ]

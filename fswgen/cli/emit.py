@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import check_factor, load_robot_with_warnings, robot_option
+from fswgen.cli.options import Progress, check_factor, load_robot_with_warnings, quiet_option, robot_option
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 
@@ -38,7 +38,8 @@ LANGUAGES = ("c", "numba")
     default=None,
     help="Output folder (default generated/<robot>/).",
 )
-def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out) -> None:
+@quiet_option
+def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out, quiet) -> None:
     """C99 and numba code of the exact and the simplified model (M, H, G, T, Me, Ms, Hs, Ts)."""
     from fswgen.dynamics.cache import model_for
     from fswgen.emit.program import emitted_files
@@ -52,22 +53,25 @@ def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out) -> None
         if x not in LANGUAGES:
             raise FswgenError(f"--lang: unknown language '{x}' (c, numba)")
     robot = load_robot_with_warnings(robot_path)
+    progress = Progress(quiet)
     if exact_only and (from_path is not None or any(v is not None for v in (kt, kp, kw, norm))):
         raise FswgenError("--exact-only: no simplification is emitted; drop --from/--kt/--kp/--kw/--norm")
     if exact_only:
-        model, result = model_for(robot, out)[0], None
+        model, result = model_for(robot, out, progress=progress.stage)[0], None
     elif from_path is not None:  # every input checked before the model is derived
         if any(v is not None for v in (kt, kp, kw, norm)):
             raise FswgenError("--from: give either --from or --kt/--kp/--kw/--norm, not both")
         data = read_simplified(from_path, robot)
-        model = model_for(robot, out)[0]
+        model = model_for(robot, out, progress=progress.stage)[0]
         result = simplification_from(data, model, from_path)
     else:
         settings = Settings().updated(kt=kt, kp=kp, kw=kw, norm=norm)
         for name in ("kt", "kp", "kw"):
             check_factor(name, getattr(settings, name))
-        model = model_for(robot, out)[0]
+        model = model_for(robot, out, progress=progress.stage)[0]
+        progress.stage(f"simplifying over the joint limits (kt {settings.kt:g}, kp {settings.kp:g})")
         result = simplify(model, box_from_limits(robot), settings)
+    progress.stage("emitting " + " and ".join(languages))
     files = emitted_files(model, result, languages)
     folder = output_dir(robot, out)
     for name in sorted(files):

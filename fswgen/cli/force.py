@@ -7,7 +7,15 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import NON_NEGATIVE, POSITIVE, load_robot_with_warnings, robot_option, write_figures
+from fswgen.cli.options import (
+    NON_NEGATIVE,
+    POSITIVE,
+    Progress,
+    load_robot_with_warnings,
+    quiet_option,
+    robot_option,
+    write_figures,
+)
 from fswgen.io.files import atomic_write_text
 
 
@@ -42,6 +50,7 @@ from fswgen.io.files import atomic_write_text
     help="Design on the linearised whole cell in contact, or on the thesis' lumped G_R G_Pc (whose "
     "designs rise about 2x slower than designed: it lacks the joint servos' compliance in contact).",
 )
+@quiet_option
 def design_force(
     robot_path,
     performance,
@@ -55,6 +64,7 @@ def design_force(
     emit_dir,
     model_dir,
     plant_kind,
+    quiet,
 ) -> None:
     """Design the axial-force controller by frequency response (§5.3–5.5) and check its margins."""
     from fswgen.force.cell_design import design_force_controller
@@ -62,7 +72,7 @@ def design_force(
 
     robot = load_robot_with_warnings(robot_path)
     settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
-    result = design_force_controller(robot, settings, process_path, fz, plant_kind, model_dir)
+    result = design_force_controller(robot, settings, process_path, fz, plant_kind, model_dir, Progress(quiet).stage)
     ctrl, margins, plant_z = result.controller, result.margins, result.lumped
     for name, m in result.displacement.items():  # Tables 5.1-5.3
         click.echo(

@@ -10,9 +10,11 @@ import click
 from fswgen.cli.options import (
     POSITIVE,
     Finite,
+    Progress,
     filter_options,
     filter_settings,
     load_robot_with_warnings,
+    quiet_option,
     robot_option,
     table,
     write_figures,
@@ -75,6 +77,7 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     help="Low-pass cut-off (Hz) for the plunge rate alone (default: --lowpass, as the thesis).",
 )
 @filter_options
+@quiet_option
 def identify(
     log_path,
     kind,
@@ -90,6 +93,7 @@ def identify(
     median,
     average,
     lowpass,
+    quiet,
 ) -> None:
     """Identify an FSW force model (§4.6–4.7): a robot log for linear/nonlinear, a test table for static."""
     from fswgen.fsw.analysis import dynamic_report, identify_robot_log, identify_static_table, result_dict
@@ -113,7 +117,9 @@ def identify(
 
         robot = load_robot_with_warnings(robot_path)
         filters = filter_settings(rpm, median, average, lowpass)
-        log, run = identify_robot_log(robot, log_path, kind, method, filters, contact_row, rate_lowpass, model_dir)
+        log, run = identify_robot_log(
+            robot, log_path, kind, method, filters, contact_row, rate_lowpass, model_dir, Progress(quiet).stage
+        )
         report = dynamic_report(run)
         click.echo(_identified_line(f"{kind} (plunge depth: {method})", run.result))
         figures = plots.identification_run_figures(log.t, run, kind, method)

@@ -11,9 +11,11 @@ import click
 from fswgen.cli.options import (
     POSITIVE,
     Finite,
+    Progress,
     joint_out,
     load_robot_with_warnings,
     parse_vector,
+    quiet_option,
     revolute_mask,
     robot_option,
 )
@@ -169,8 +171,9 @@ TRAJECTORY_OPTIONS = {
     default=None,
     help="plunge: the force model that plans the depths (a --process file of fswgen simulate).",
 )
+@quiet_option
 def trajectory(
-    kind, robot_path, out_path, duration, start_text, centre_text, radius, speed, seed, process_path
+    kind, robot_path, out_path, duration, start_text, centre_text, radius, speed, seed, process_path, quiet
 ) -> None:
     """The thesis' test trajectories at the 12 ms cycle: identification, linear or circular seam, and the
     plunge-depth excitation of §4.5 (4000 -> 9000 N, a 16.7 mm/s z pulse at 4.1 s) for force identification."""
@@ -202,6 +205,9 @@ def trajectory(
         duration=duration,
         near=defaults.near if robot.n == 6 else tuple(0.5 * (lo + hi) for lo, hi in robot.limits.q),
     )
+    if kind != "identification":
+        seconds = duration or {"linear": 20.0, "circular": 40.0, "plunge": 7.0}[kind]
+        Progress(quiet).stage(f"{kind} trajectory: {seconds:g} s of 12 ms points through the inverse geometric model")
     if kind == "plunge":
         from fswgen.fsw.environment import load_process
         from fswgen.fsw.excitation import ExcitationSettings, identification_seam

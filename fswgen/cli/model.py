@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from fswgen.cli.options import load_robot_with_warnings, robot_option, table
+from fswgen.cli.options import Progress, load_robot_with_warnings, quiet_option, robot_option, table
 from fswgen.io.files import atomic_write_text, dump_json
 
 if TYPE_CHECKING:
@@ -33,14 +33,15 @@ if TYPE_CHECKING:
     default=None,
     help="Folder of the model cache for --base (default generated/<robot>/).",
 )
-def info(robot_path: Path | None, as_json: bool, with_base: bool, out: Path | None) -> None:
+@quiet_option
+def info(robot_path: Path | None, as_json: bool, with_base: bool, out: Path | None, quiet: bool) -> None:
     """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
     from fswgen.dynamics.cache import model_for
     from fswgen.robot.summary import robot_summary
 
     robot = load_robot_with_warnings(robot_path)
     data = robot_summary(robot)
-    model = model_for(robot, out)[0] if with_base else None
+    model = model_for(robot, out, progress=Progress(quiet).stage)[0] if with_base else None
     if model is not None:
         data["base_parameters"] = [
             {"name": p.name, "expression": str(p.expression), "value": p.value} for p in model.base.parameters
@@ -100,7 +101,7 @@ def derive(robot_path: Path | None, out: Path | None, json_copy: Path | None, fo
 
     robot = load_robot_with_warnings(robot_path)
     start = time.perf_counter()
-    model, cached, path = model_for(robot, out, force)
+    model, cached, path = model_for(robot, out, force, progress=Progress(quiet).stage)
     elapsed = time.perf_counter() - start
     if json_copy is not None:
         atomic_write_text(json_copy, dump_json(model_to_json(model)))

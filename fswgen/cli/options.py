@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -202,3 +203,40 @@ def filter_settings(rpm, median, average, lowpass):
     settings = FilterSettings(median=median, average=average, spindle_rpm=rpm, lowpass=lowpass)
     settings.check()
     return settings
+
+
+class Progress:
+    """What a long command is doing, on stderr: on a terminal a bar with an estimate of the time
+    left (when the number of steps is known), otherwise one plain line per stage; nothing with
+    ``--quiet``. Outputs go to stdout, so piping them stays clean."""
+
+    def __init__(self, quiet: bool, label: str = "fswgen") -> None:
+        self.quiet, self.label = quiet, label
+        self.terminal = sys.stderr.isatty()
+
+    def stage(self, text: str) -> None:
+        """One line: what starts now."""
+        if not self.quiet:
+            click.echo(f"{self.label}: {text}", err=True)
+
+    def steps(self, count: int, text: str):
+        """A context manager for ``count`` steps: ``.update(1)`` after each."""
+        if self.quiet or not self.terminal:
+            self.stage(f"{text} ({count} steps)")
+            return _NoBar()
+        return click.progressbar(length=count, label=f"{self.label}: {text}", file=sys.stderr, show_eta=True)
+
+
+class _NoBar:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        return None
+
+    def update(self, steps: int, current_item=None) -> None:
+        return None
+
+
+def quiet_option(function):
+    return click.option("--quiet", is_flag=True, help="No progress lines on stderr.")(function)

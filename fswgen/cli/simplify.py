@@ -9,6 +9,7 @@ import click
 
 from fswgen.cli.options import (
     NON_NEGATIVE,
+    Progress,
     check_factor,
     float_list,
     load_robot_with_warnings,
@@ -36,10 +37,10 @@ def run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, ou
     trajs = [read_trajectory(p, robot.n) for p in trajectories]
     box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
     trajs += [read_trajectory(p, robot.n) for p in extra]
-    stages = ["model", *analysis_stages(trajs)]
-    with click.progressbar(length=len(stages), label="fswgen", file=sys.stderr, hidden=quiet) as bar:
-        model = model_for(robot, out)[0]
-        bar.update(1)
+    progress = Progress(quiet)
+    model = model_for(robot, out, progress=progress.stage)[0]
+    stages = analysis_stages(trajs)
+    with progress.steps(len(stages), f"simplifying (steps 1-3), then the errors on {points} random states") as bar:
         analysis = analyse(model, box, settings, points, seed, trajs, progress=lambda stage: bar.update(1))
     for warning in component_warnings(analysis):
         click.echo(f"warning: {warning}", err=True)
@@ -179,10 +180,11 @@ def pareto(
     robot = load_robot_with_warnings(robot_path)
     trajs = [read_trajectory(p, robot.n) for p in trajectories]
     box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
-    model = model_for(robot, model_dir)[0]
+    progress = Progress(quiet)
+    model = model_for(robot, model_dir, progress=progress.stage)[0]
     states = box.sample(points, seed)
     grid = [(kt, kp) for kp in kps for kt in kts]
-    with click.progressbar(length=len(grid), label="pareto", file=sys.stderr, hidden=quiet) as bar:
+    with progress.steps(len(grid), "one simplification per (kt, kp)") as bar:
         rows = pareto_sweep(model, box, grid, kw, norm, states, progress=lambda _: bar.update(1))
     atomic_write_text(out_dir / "pareto.csv", pareto_csv(rows))
     atomic_write_bytes(out_dir / "pareto.png", plots.pareto_figure(rows))

@@ -7,7 +7,14 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import NON_NEGATIVE, POSITIVE, load_robot_with_warnings, robot_option, write_figures
+from fswgen.cli.options import (
+    NON_NEGATIVE,
+    POSITIVE,
+    load_robot_with_warnings,
+    quiet_option,
+    robot_option,
+    write_figures,
+)
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 
@@ -89,6 +96,7 @@ from fswgen.io.files import atomic_write_text
     default=None,
     help="Write force.png and tool_path.png (desired, true, estimated) here.",
 )
+@quiet_option
 def simulate(
     robot_path,
     trajectory_path,
@@ -108,6 +116,7 @@ def simulate(
     fz_step,
     compensate,
     plots_dir,
+    quiet,
 ) -> None:
     """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
     import numpy as np

@@ -7,10 +7,12 @@ model revision (:data:`fswgen.dynamics.model.MODEL_REVISION`).
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 from fswgen.dynamics.model import MODEL_REVISION, SymbolicModel, derive_model
 from fswgen.dynamics.model_json import FORMAT, model_from_json, model_to_json
+from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text, dump_json, output_dir
 from fswgen.robot.description import Robot
 
@@ -35,13 +37,22 @@ def load_cached_model(robot: Robot, path: Path) -> SymbolicModel | None:
         return None
 
 
-def model_for(robot: Robot, out: Path | None = None, force: bool = False) -> tuple[SymbolicModel, bool, Path]:
-    """(model, from_cache, path of model.json): read the cache or derive and write it."""
+def model_for(
+    robot: Robot, out: Path | None = None, force: bool = False, progress: Callable[[str], None] | None = None
+) -> tuple[SymbolicModel, bool, Path]:
+    """(model, from_cache, path of model.json): read the cache or derive and write it;
+    ``progress(message)`` before a derivation."""
     path = output_dir(robot, out) / "model.json"
     if not force:
         cached = load_cached_model(robot, path)
         if cached is not None:
             return cached, True, path
+    try:  # a folder it cannot write is found before the derivation, not after
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise FswgenError(f"{path}: cannot write: {exc.strerror}") from None
+    if progress is not None:
+        progress(f"deriving the symbolic model of {robot.name} (no current model.json in {path.parent})")
     model = derive_model(robot)
     atomic_write_text(path, dump_json(model_to_json(model)))
     return model, False, path

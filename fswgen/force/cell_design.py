@@ -5,6 +5,7 @@ lumped robot–environment model, with its margins and its robustness cases."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,7 +35,7 @@ from fswgen.io.files import output_dir
 from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_path
-from fswgen.sim.cell import load_cell
+from fswgen.sim.cell import load_cell_reporting
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 
@@ -70,6 +71,7 @@ def design_force_controller(
     fz: float = 9000.0,
     plant_kind: str = "cell",
     model_dir: Path | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> ForceDesign:
     """Design the force controller at the linear seam's start pose (§5.5).
 
@@ -77,8 +79,9 @@ def design_force_controller(
     models are fitted to simulated 2 mm steps of the tool position (eq. 5.26, Tables 5.1–5.3). On
     ``plant_kind`` ``"cell"`` the plant is the whole cell linearised in contact; on ``"lumped"``
     it is G_R G_Pc (eq. 5.7). Robustness: Ke and the joints' stiffness and damping scaled by 0.5
-    and 2.
+    and 2. ``progress(message)`` as each stage starts.
     """
+    say = progress or (lambda message: None)
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: the force-loop design needs the flexible joints")
     if plant_kind not in PLANTS:
@@ -86,13 +89,14 @@ def design_force_controller(
     process_file = process_path or default_process_path()
     process = load_process(process_file)
     Ke, fe = rates_at(process.model, fz)
-    model = model_for(robot, model_dir)[0]
+    model = model_for(robot, model_dir, progress=progress)[0]
     numeric = NumericModel(model)
     seam = SeamSettings()
     q0 = linear_seam(robot, dataclasses.replace(seam, duration=CYCLE)).q[0]  # the seam's start pose
     plant_z = lumped_z(robot, numeric, q0, Ke, fe)
-    cell = load_cell(model, None, output_dir(robot, model_dir), f"{robot.name}_cell")
+    cell = load_cell_reporting(model, None, output_dir(robot, model_dir), f"{robot.name}_cell", progress)
     cell_plant = Plant(numeric, cell)
+    say("simulating 2 mm steps of the tool position in x, y, z (the displacement models, Tables 5.1-5.3)")
     steps = displacement_steps(cell_plant, CascadeController(numeric), seam.start, seam.near)
     displacement = {name: fit_displacement(name, *data) for name, data in steps.items()}
     z = displacement["z"]
@@ -104,9 +108,11 @@ def design_force_controller(
             return cell_model.command_system()
         return plant_system(plant_z.scaled(environment, stiffness), z)
 
+    say(f"designing on the {'linearised cell in contact' if plant_kind == 'cell' else 'lumped plant'}")
     system = system_for()
     ctrl = design(system, z.TR, settings)
     margins = check_margins(ctrl, system)
+    say("robustness: Ke and the joints' stiffness scaled by 0.5 and 2")
     cases = robustness(ctrl, {(e, r): system_for(e, r) for e in ROBUSTNESS_SCALES for r in ROBUSTNESS_SCALES})
     source = {"robot": robot.source, "process": str(process_file), "design_plant": plant_kind, "fz": fz}
     overshoot = closed_loop_overshoot(ctrl, system)

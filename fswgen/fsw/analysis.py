@@ -10,6 +10,7 @@ K dp^α v^β Ω^λ (eq. 4.1), Fx and Fy as K Fz^α v^β Ω^λ and Cz as K Fz^α 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -175,6 +176,7 @@ def identify_robot_log(
     contact_row: int | None = None,
     rate_lowpass: float | None = None,
     model_dir: Path | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> tuple[RobotLog, DynamicIdentification]:
     """``fswgen identify`` on a robot log: the plunge depth by ``method`` on the simplified model
     (kt 5 %, kp 1 %, the thesis' observer model; the model cached in ``model_dir``), then the
@@ -187,7 +189,10 @@ def identify_robot_log(
 
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: identification from a robot log needs the drives section")
+    say = progress or (lambda message: None)
     log = read_robot_log(log_path, robot.n)
-    model = model_for(robot, model_dir)[0]
+    model = model_for(robot, model_dir, progress=progress)[0]
+    say("simplifying the model for the plunge-depth methods (kt 5 %, kp 1 %)")
     numeric = NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
+    say(f"plunge depth by the {method} method, then the {kind} model by least squares")
     return log, identify_dynamic(log, kind, method, numeric, filters, contact_row, rate_lowpass)

@@ -27,6 +27,7 @@ drop the compensator with ``extra_scale = 0``) without re-emitting the model.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 from typing import NamedTuple
@@ -123,6 +124,28 @@ def cell_text(model: SymbolicModel, simplification: Simplification | None) -> st
     (text,) = numba_file(model, simplification, emit_model(model, simplification)).values()
     kernel = template("cell.py.tmpl").template
     return text.rstrip("\n") + "\n\n\n" + kernel
+
+
+def is_compiled(folder: Path, name: str) -> bool:
+    """Whether numba's on-disk cache holds compiled code of the cell module ``folder/<name>.py``
+    (its index files in ``__pycache__``): loading it then takes seconds, not the first compile."""
+    return any((Path(folder) / "__pycache__").glob(f"{name}.*.nbi"))
+
+
+def load_cell_reporting(
+    model: SymbolicModel,
+    simplification: Simplification | None,
+    folder: Path,
+    name: str,
+    progress: Callable[[str], None] | None = None,
+) -> ModuleType:
+    """:func:`load_cell`, with ``progress(message)`` announcing the one-time numba compile."""
+    if progress is not None:
+        if is_compiled(folder, name):
+            progress(f"loading the compiled cell module {name}")
+        else:
+            progress(f"compiling the cell module {name} with numba (once per model and folder; about 30 s)")
+    return load_cell(model, simplification, folder, name)
 
 
 def load_cell(model: SymbolicModel, simplification: Simplification | None, folder: Path, name: str) -> ModuleType:

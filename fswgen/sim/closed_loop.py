@@ -16,7 +16,7 @@ from fswgen.io.files import output_dir
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.observer import EmittedObserver
 from fswgen.robot.description import Robot
-from fswgen.sim.cell import load_cell
+from fswgen.sim.cell import load_cell_reporting
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimLog, SimSettings, simulate
@@ -37,6 +37,7 @@ def simulate_cell(
     process: ProcessEnvironment | None = None,
     correction: Callable[[float, np.ndarray, float], np.ndarray] | None = None,
     initial_force: float | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> SimLog:
     """Simulate the flexible robot along ``traj`` under its cascaded joint controller.
 
@@ -45,7 +46,8 @@ def simulate_cell(
     ``compensate``: the observer-based deflection compensation (Fig. 3.23); ``process``: contact
     with a workpiece; ``correction``: a force loop (:func:`fswgen.force.loop.seam_force_loop`) with
     the force ``initial_force`` it starts from. The model and the compiled cell module
-    ``<robot>_cell[_simplified].py`` are cached in ``model_dir`` (default ``generated/<robot>/``).
+    ``<robot>_cell[_simplified].py`` are cached in ``model_dir`` (default ``generated/<robot>/``);
+    ``progress(message)`` as each stage starts.
     """
     if robot.drives is None:  # before any work: nothing compiled, nothing written
         raise FswgenError(f"{robot.source}: drives: the simulator needs the flexible joints and motors")
@@ -53,11 +55,16 @@ def simulate_cell(
         raise FswgenError(f"observer: '{observer}' is not one of {', '.join(OBSERVERS)}")
     if compensate and observer == "none":
         raise FswgenError("--compensate needs an observer (--observer simplified or full)")
-    model = model_for(robot, model_dir)[0]
-    simplification = simplify(model, box_from_limits(robot), Settings()) if observer == "simplified" else None
+    say = progress or (lambda message: None)
+    model = model_for(robot, model_dir, progress=progress)[0]
+    simplification = None
+    if observer == "simplified":
+        say("simplifying the model for the observer (kt 5 %, kp 1 %)")
+        simplification = simplify(model, box_from_limits(robot), Settings())
     # one compiled module: the emitted exact model for the plant, the emitted observer, the kernel
     name = f"{robot.name}_cell" + ("_simplified" if simplification is not None else "")
-    cell = load_cell(model, simplification, output_dir(robot, model_dir), name)
+    cell = load_cell_reporting(model, simplification, output_dir(robot, model_dir), name, progress)
+    say(f"simulating {traj.t[-1] - traj.t[0]:.3f} s ({traj.t.size} points of 12 ms)")
     numeric = NumericModel(model)
     fe = (lambda t: -on_tool(t)) if on_tool is not None else None
     estimator = EmittedObserver(cell, robot, traj.q[0]) if observer != "none" else None
