@@ -29,8 +29,9 @@ test: lint
 test-fast: setup
 	$(PYTEST) -m "not slow" tests
 
+# The main job on the bundled KR500; its reports go to build/demo/ (the committed ones: make regen).
 demo: setup
-	$(FSWGEN) simplify --kt 0.05 --kp 0.01 --json $(GOLDEN)/report.json --markdown $(GOLDEN)/report.md
+	$(FSWGEN) simplify --kt 0.05 --kp 0.01 --json build/demo/report.json --markdown build/demo/report.md --out build/demo
 
 bench: setup
 	$(PY) -m pip install --quiet --disable-pip-version-check cmeel-eigen || echo "cmeel-eigen unavailable: Pinocchio is timed through its Python API"
@@ -43,11 +44,11 @@ lint: setup
 
 # Regenerates every committed file under generated/ (the golden tests compare against them).
 regen: setup
-	$(FSWGEN) derive --force --quiet --out $(GOLDEN)
-	$(FSWGEN) simplify --kt 0.05 --kp 0.01 --json $(GOLDEN)/report.json --markdown $(GOLDEN)/report.md --out $(GOLDEN) --quiet
-	$(FSWGEN) emit --out $(GOLDEN)
+	$(FSWGEN) derive --force --quiet --model-dir $(GOLDEN)
+	$(FSWGEN) simplify --kt 0.05 --kp 0.01 --json $(GOLDEN)/report.json --markdown $(GOLDEN)/report.md --out $(GOLDEN) --model-dir $(GOLDEN) --quiet
+	$(FSWGEN) emit --out $(GOLDEN) --model-dir $(GOLDEN) --quiet
 	$(FSWGEN) pareto --out $(GOLDEN) --model-dir $(GOLDEN) --quiet
-	cd tests/benchmarks && ../../$(PY) -c 'import os; os.chdir("../.."); from simulation import bench_simulation; bench_simulation()'
+	$(PY) -c 'import sys; sys.path.insert(0, "tests/benchmarks"); from simulation import bench_simulation; bench_simulation()'
 
 clean:
 	rm -rf $(VENV) build *.egg-info

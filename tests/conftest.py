@@ -13,6 +13,22 @@ CELL_FIXTURES = {"cell_dir", "kr500_cell", "kr500_simplified_cell", "cell_plant"
 """Tests that use these compile (once per run) and run the simulated cell: they are marked slow."""
 
 
+@pytest.fixture(scope="session", autouse=True)
+def model_cache(tmp_path_factory):
+    """The user model cache of the commands (FSWGEN_CACHE) in the session's temporary folder:
+    nothing is read from or written to the real ~/.cache by the tests."""
+    import os
+
+    folder = tmp_path_factory.mktemp("fswgen-cache")
+    previous = os.environ.get("FSWGEN_CACHE")
+    os.environ["FSWGEN_CACHE"] = str(folder)
+    yield folder
+    if previous is None:
+        del os.environ["FSWGEN_CACHE"]
+    else:
+        os.environ["FSWGEN_CACHE"] = previous
+
+
 @pytest.hookimpl(tryfirst=True)  # before -m selects on the markers
 def pytest_collection_modifyitems(items):
     for item in items:

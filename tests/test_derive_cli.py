@@ -23,13 +23,22 @@ def run(args, capsys):
 
 @pytest.fixture
 def workdir(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    return tmp_path
+    """An empty working folder with a user model cache of its own (FSWGEN_CACHE=cache/)."""
+    (tmp_path / "work").mkdir()
+    monkeypatch.chdir(tmp_path / "work")
+    monkeypatch.setenv("FSWGEN_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "work"
+
+
+def cached_model(workdir: Path, robot_file: Path = SCARA) -> Path:
+    """Where the commands keep the robot file's model.json by default."""
+    digest = __import__("hashlib").sha256(robot_file.read_bytes()).hexdigest()[:12]
+    return workdir.parent / "cache" / f"scara_rrpr-{digest}" / "model.json"
 
 
 def test_derive_writes_model_json_and_reuses_it(workdir, capsys):
     code, out, _ = run(["derive", "-r", str(SCARA)], capsys)
-    path = workdir / "generated" / "scara_rrpr" / "model.json"
+    path = cached_model(workdir)
     assert code == 0 and "model derived" in out and path.exists()
     assert "total M: expanded" in out and "base parameters: 10" in out
     data = json.loads(path.read_text())
@@ -59,21 +68,21 @@ def _umask() -> int:
 def test_a_changed_robot_file_is_derived_again(workdir, capsys):
     robot = workdir / "scara.yaml"
     robot.write_text(SCARA.read_text())
-    run(["derive", "-r", str(robot), "--out", "out"], capsys)
+    run(["derive", "-r", str(robot), "--model-dir", "out"], capsys)
     robot.write_text(SCARA.read_text().replace("A2: 0.40", "A2: 0.42"))
-    code, out, _ = run(["derive", "-r", str(robot), "--out", "out"], capsys)
+    code, out, _ = run(["derive", "-r", str(robot), "--model-dir", "out"], capsys)
     assert code == 0 and "model derived" in out
     data = json.loads((workdir / "out" / "model.json").read_text())
     assert data["parameters"]["geometry"]["A2"] == 0.42
 
 
 def test_a_corrupt_cache_is_replaced(workdir, capsys):
-    out_dir = workdir / "generated" / "scara_rrpr"
-    out_dir.mkdir(parents=True)
-    (out_dir / "model.json").write_text("{not json")
+    path = cached_model(workdir)
+    path.parent.mkdir(parents=True)
+    path.write_text("{not json")
     code, out, _ = run(["derive", "-r", str(SCARA)], capsys)
     assert code == 0 and "model derived" in out
-    json.loads((out_dir / "model.json").read_text())
+    json.loads(path.read_text())
 
 
 def test_info_base_lists_expressions_and_values(workdir, capsys):
@@ -90,7 +99,7 @@ def test_info_base_lists_expressions_and_values(workdir, capsys):
 def test_unwritable_output_is_a_one_line_error(workdir, capsys):
     blocker = workdir / "blocker"
     blocker.write_text("a file, not a folder")
-    code, _, err = run(["derive", "-r", str(SCARA), "--out", str(blocker / "sub")], capsys)
+    code, _, err = run(["derive", "-r", str(SCARA), "--model-dir", str(blocker / "sub")], capsys)
     assert code == 2 and err.startswith("fswgen: error: ") and len(err.strip().splitlines()) == 1
     assert Path(blocker).read_text() == "a file, not a folder"
 
@@ -110,3 +119,20 @@ def test_long_commands_say_what_they_do_unless_quiet(workdir, capsys):
     assert code == 0 and err.splitlines() == [
         "fswgen: simplifying (steps 1-3), then the errors on 500 random states (2 steps)"
     ]
+
+
+def test_the_model_cache_is_the_users_not_the_working_folder(workdir, capsys):
+    """Without --model-dir the model goes to the robot file's folder of the user cache (here the
+    test's FSWGEN_CACHE), and the working folder gets only what the user asked for; the old
+    --out spelling of derive, info and check still names the model folder, with a warning."""
+    code, out, _ = run(["simplify", "-r", str(SCARA), "--points", "500", "--quiet"], capsys)
+    assert code == 0 and files_below(workdir) == set()
+    assert cached_model(workdir).is_file()
+    code, out, _ = run(["simplify", "-r", str(SCARA), "--points", "500", "--quiet", "--out", "kept"], capsys)
+    assert files_below(workdir) == {Path("kept/simplified.json")} and "simplified model: kept/simplified.json" in out
+    code, out, err = run(["derive", "-r", str(SCARA), "--out", "old", "--quiet"], capsys)
+    assert code == 0 and "deprecated" in err and (workdir / "old" / "model.json").is_file()
+
+
+def files_below(folder: Path) -> set[Path]:
+    return {p.relative_to(folder) for p in folder.rglob("*") if p.is_file()}

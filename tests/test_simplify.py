@@ -217,12 +217,28 @@ def _evaluate_component_strings(doc, name, Q, QD, names_values):
 def test_reported_rms_equals_a_recomputation_from_the_files(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code, out, _ = run(
-        ["simplify", "-r", str(_scara()), "--points", "3000", "--seed", "5", "--json", "report.json", "--quiet"], capsys
+        [
+            "simplify",
+            "-r",
+            str(_scara()),
+            "--points",
+            "3000",
+            "--seed",
+            "5",
+            "--json",
+            "report.json",
+            "--quiet",
+            "--model-dir",
+            "m",
+            "--out",
+            "m",
+        ],
+        capsys,
     )
     assert code == 0, out
     report = json.loads((tmp_path / "report.json").read_text())
-    model = json.loads((tmp_path / "generated/scara_rrpr/model.json").read_text())
-    simplified = json.loads((tmp_path / "generated/scara_rrpr/simplified.json").read_text())
+    model = json.loads((tmp_path / "m/model.json").read_text())
+    simplified = json.loads((tmp_path / "m/simplified.json").read_text())
     assert report["format"] == "fswgen-report/1" and simplified["settings"]["kt"] == 0.05
     values = {sp.Symbol(k): v["value"] for k, v in model["parameters"]["base"].items()}
     values.update({sp.Symbol(k): v for k, v in model["parameters"]["geometry"].items()})
@@ -265,12 +281,23 @@ def test_simplify_outputs_are_deterministic(tmp_path, capsys, monkeypatch):
     outputs = []
     for _ in range(2):
         run(
-            ["simplify", "-r", str(_scara()), "--points", "2000", "--json", "r.json", "--markdown", "r.md", "--quiet"],
+            [
+                "simplify",
+                "-r",
+                str(_scara()),
+                "--points",
+                "2000",
+                "--json",
+                "r.json",
+                "--markdown",
+                "r.md",
+                "--quiet",
+                "--out",
+                "s",
+            ],
             capsys,
         )
-        outputs.append(
-            [(tmp_path / f).read_bytes() for f in ("r.json", "r.md", "generated/scara_rrpr/simplified.json")]
-        )
+        outputs.append([(tmp_path / f).read_bytes() for f in ("r.json", "r.md", "s/simplified.json")])
     assert outputs[0] == outputs[1]
 
 

@@ -6,7 +6,14 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import Progress, check_factor, load_robot_with_warnings, quiet_option, robot_option
+from fswgen.cli.options import (
+    Progress,
+    check_factor,
+    load_robot_with_warnings,
+    model_dir_option,
+    quiet_option,
+    robot_option,
+)
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 
@@ -34,16 +41,16 @@ LANGUAGES = ("c", "numba")
 @click.option("--lang", default="c,numba", show_default=True, help="Comma-separated: c, numba.")
 @click.option(
     "--out",
+    required=True,
     type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Output folder (default generated/<robot>/).",
+    help="Folder of the generated code.",
 )
+@model_dir_option
 @quiet_option
-def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out, quiet) -> None:
+def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out, model_dir, quiet) -> None:
     """C99 and numba code of the exact and the simplified model (M, H, G, T, Me, Ms, Hs, Ts)."""
     from fswgen.dynamics.cache import model_for
     from fswgen.emit.program import emitted_files
-    from fswgen.io.files import output_dir
     from fswgen.simplify.box import box_from_limits
     from fswgen.simplify.simplified_json import read_simplified, simplification_from
     from fswgen.simplify.steps import Settings, simplify
@@ -57,23 +64,23 @@ def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out, quiet) 
     if exact_only and (from_path is not None or any(v is not None for v in (kt, kp, kw, norm))):
         raise FswgenError("--exact-only: no simplification is emitted; drop --from/--kt/--kp/--kw/--norm")
     if exact_only:
-        model, result = model_for(robot, out, progress=progress.stage)[0], None
+        model, result = model_for(robot, model_dir, progress=progress.stage)[0], None
     elif from_path is not None:  # every input checked before the model is derived
         if any(v is not None for v in (kt, kp, kw, norm)):
             raise FswgenError("--from: give either --from or --kt/--kp/--kw/--norm, not both")
         data = read_simplified(from_path, robot)
-        model = model_for(robot, out, progress=progress.stage)[0]
+        model = model_for(robot, model_dir, progress=progress.stage)[0]
         result = simplification_from(data, model, from_path)
     else:
         settings = Settings().updated(kt=kt, kp=kp, kw=kw, norm=norm)
         for name in ("kt", "kp", "kw"):
             check_factor(name, getattr(settings, name))
-        model = model_for(robot, out, progress=progress.stage)[0]
+        model = model_for(robot, model_dir, progress=progress.stage)[0]
         progress.stage(f"simplifying over the joint limits (kt {settings.kt:g}, kp {settings.kp:g})")
         result = simplify(model, box_from_limits(robot), settings)
     progress.stage("emitting " + " and ".join(languages))
     files = emitted_files(model, result, languages)
-    folder = output_dir(robot, out)
+    folder = Path(out)
     for name in sorted(files):
         atomic_write_text(folder / name, files[name])
         click.echo(f"wrote {folder / name}")

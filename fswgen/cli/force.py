@@ -12,6 +12,7 @@ from fswgen.cli.options import (
     POSITIVE,
     Progress,
     load_robot_with_warnings,
+    model_dir_option,
     quiet_option,
     robot_option,
     write_figures,
@@ -40,7 +41,7 @@ from fswgen.io.files import atomic_write_text
 @click.option(
     "--emit", "emit_dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Write C/numba here."
 )
-@click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+@model_dir_option
 @click.option(
     "--plant",
     "plant_kind",

@@ -14,6 +14,7 @@ from fswgen.cli.options import (
     filter_options,
     filter_settings,
     load_robot_with_warnings,
+    model_dir_option,
     quiet_option,
     robot_option,
     table,
@@ -69,7 +70,7 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     help="Write the identified dynamic model as a process file (for simulate/design-force --process).",
 )
 @click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
-@click.option("--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder.")
+@model_dir_option
 @click.option(
     "--rate-lowpass",
     type=POSITIVE,

@@ -10,7 +10,16 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from fswgen.cli.options import Progress, load_robot_with_warnings, quiet_option, robot_option, table
+from fswgen.cli.options import (
+    Progress,
+    load_robot_with_warnings,
+    model_dir_from,
+    model_dir_option,
+    old_out_option,
+    quiet_option,
+    robot_option,
+    table,
+)
 from fswgen.io.files import atomic_write_text, dump_json
 
 if TYPE_CHECKING:
@@ -25,23 +34,22 @@ if TYPE_CHECKING:
     "--base",
     "with_base",
     is_flag=True,
-    help="Also list the base parameters (derives the model, or reads generated/<robot>/model.json).",
+    help="Also list the base parameters (from the model cache; derived when needed).",
 )
-@click.option(
-    "--out",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Folder of the model cache for --base (default generated/<robot>/).",
-)
+@model_dir_option
+@old_out_option
 @quiet_option
-def info(robot_path: Path | None, as_json: bool, with_base: bool, out: Path | None, quiet: bool) -> None:
+def info(
+    robot_path: Path | None, as_json: bool, with_base: bool, model_dir: Path | None, old_out: Path | None, quiet: bool
+) -> None:
     """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
     from fswgen.dynamics.cache import model_for
     from fswgen.robot.summary import robot_summary
 
     robot = load_robot_with_warnings(robot_path)
     data = robot_summary(robot)
-    model = model_for(robot, out, progress=Progress(quiet).stage)[0] if with_base else None
+    model_dir = model_dir_from(model_dir, old_out)
+    model = model_for(robot, model_dir, progress=Progress(quiet).stage)[0] if with_base else None
     if model is not None:
         data["base_parameters"] = [
             {"name": p.name, "expression": str(p.expression), "value": p.value} for p in model.base.parameters
@@ -79,12 +87,8 @@ def _format_counts(model: SymbolicModel) -> str:
 
 @click.command()
 @robot_option
-@click.option(
-    "--out",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Output folder (default generated/<robot>/, relative to the working directory).",
-)
+@model_dir_option
+@old_out_option
 @click.option(
     "--json",
     "json_copy",
@@ -94,14 +98,22 @@ def _format_counts(model: SymbolicModel) -> str:
 )
 @click.option("--force", is_flag=True, help="Recompute even when the cached model matches the robot file.")
 @click.option("--quiet", is_flag=True, help="Print only where the model went.")
-def derive(robot_path: Path | None, out: Path | None, json_copy: Path | None, force: bool, quiet: bool) -> None:
-    """Symbolic M, H, G in harmonic form with base parameters -> generated/<robot>/model.json."""
+def derive(
+    robot_path: Path | None,
+    model_dir: Path | None,
+    old_out: Path | None,
+    json_copy: Path | None,
+    force: bool,
+    quiet: bool,
+) -> None:
+    """Symbolic M, H, G in harmonic form with base parameters -> model.json in the model cache."""
     from fswgen.dynamics.cache import model_for
     from fswgen.dynamics.model_json import model_to_json
 
     robot = load_robot_with_warnings(robot_path)
     start = time.perf_counter()
-    model, cached, path = model_for(robot, out, force, progress=Progress(quiet).stage)
+    model_dir = model_dir_from(model_dir, old_out)
+    model, cached, path = model_for(robot, model_dir, force, progress=Progress(quiet).stage)
     elapsed = time.perf_counter() - start
     if json_copy is not None:
         atomic_write_text(json_copy, dump_json(model_to_json(model)))

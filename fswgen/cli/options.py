@@ -49,8 +49,27 @@ def robot_option(function):
 
 def model_dir_option(function):
     return click.option(
-        "--model-dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Model cache folder."
+        "--model-dir",
+        type=click.Path(file_okay=False, path_type=Path),
+        default=None,
+        help="Folder of the model cache (model.json, compiled cells). Default: this robot file's folder "
+        "in the user cache (~/.cache/fswgen; FSWGEN_CACHE overrides).",
     )(function)
+
+
+def old_out_option(function):
+    """``--out`` where it named the model cache (info, derive, check): kept, with a warning."""
+    return click.option(
+        "--out", "old_out", type=click.Path(file_okay=False, path_type=Path), default=None, hidden=True
+    )(function)
+
+
+def model_dir_from(model_dir: Path | None, old_out: Path | None) -> Path | None:
+    """--model-dir, or the deprecated --out of the command line."""
+    if old_out is not None:
+        click.echo("warning: --out for the model folder is deprecated here: use --model-dir", err=True)
+        return model_dir if model_dir is not None else old_out
+    return model_dir
 
 
 def load_robot_with_warnings(robot_path: Path | None) -> Robot:
@@ -120,7 +139,7 @@ def write_figures(folder: Path, figures: dict[str, bytes]) -> None:
 
 
 def simplification_options(function):
-    """--kt --kp --kw --norm --trajectory --margin --points --seed --out --quiet (simplify, check)."""
+    """--kt --kp --kw --norm --trajectory --margin --points --seed --quiet (simplify, check)."""
     for option in reversed(
         [
             click.option("--kt", type=float, default=None, help="Step 2 factor (eq. 3.31). Default 0.05."),
@@ -156,13 +175,7 @@ def simplification_options(function):
                 help="Random states for the error analysis.",
             ),
             click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random states."),
-            click.option(
-                "--out",
-                type=click.Path(file_okay=False, path_type=Path),
-                default=None,
-                help="Output folder (default generated/<robot>/).",
-            ),
-            click.option("--quiet", is_flag=True, help="No progress display."),
+            click.option("--quiet", is_flag=True, help="No progress lines on stderr."),
         ]
     ):
         function = option(function)

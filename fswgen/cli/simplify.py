@@ -13,6 +13,10 @@ from fswgen.cli.options import (
     check_factor,
     float_list,
     load_robot_with_warnings,
+    model_dir_from,
+    model_dir_option,
+    old_out_option,
+    quiet_option,
     robot_option,
     simplification_options,
     write_figures,
@@ -21,8 +25,10 @@ from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text, dump_json
 
 
-def run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, defaults=None, extra=()):
-    """The robot's model (cached in ``out``), the simplification over the box (of the joint limits,
+def run_analysis(
+    robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, defaults=None, extra=()
+):
+    """The robot's model (cached in ``model_dir``), the simplification over the box (of the joint limits,
     or of ``trajectories``) and its errors on random states, along ``trajectories`` and along the
     ``extra`` trajectories, which do not change the box."""
     from fswgen.dynamics.cache import model_for
@@ -38,7 +44,7 @@ def run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, ou
     box = box_from_trajectories(robot, trajs, margin) if trajs else box_from_limits(robot)
     trajs += [read_trajectory(p, robot.n) for p in extra]
     progress = Progress(quiet)
-    model = model_for(robot, out, progress=progress.stage)[0]
+    model = model_for(robot, model_dir, progress=progress.stage)[0]
     stages = analysis_stages(trajs)
     with progress.steps(len(stages), f"simplifying (steps 1-3), then the errors on {points} random states") as bar:
         analysis = analyse(model, box, settings, points, seed, trajs, progress=lambda stage: bar.update(1))
@@ -77,6 +83,13 @@ def run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, ou
     default=None,
     help="Component of the term-norm histogram (default M44, or M11 for robots with fewer joints).",
 )
+@click.option(
+    "--out",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write simplified.json (the input of emit --from) into this folder.",
+)
+@model_dir_option
 def simplify_command(
     robot_path,
     kt,
@@ -87,16 +100,16 @@ def simplify_command(
     margin,
     points,
     seed,
-    out,
     quiet,
     json_path,
     markdown_path,
     plots_dir,
     histogram_component,
+    out,
+    model_dir,
 ) -> None:
-    """Interval simplification (steps 1-3, kw) with its error analysis -> generated/<robot>/simplified.json."""
+    """Interval simplification (steps 1-3, kw) with its error analysis; --out DIR keeps simplified.json."""
     from fswgen.dynamics.model import component_names
-    from fswgen.io.files import output_dir
     from fswgen.simplify.report import console_table, markdown_report, report_json
     from fswgen.simplify.simplified_json import simplified_json
 
@@ -105,9 +118,10 @@ def simplify_command(
         names = [c for c in component_names(robot.n) if not c.startswith("G")]
         if histogram_component not in names:
             raise FswgenError(f"--histogram: no component '{histogram_component}' (e.g. M11, M21, H1)")
-    analysis = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet)
+    analysis = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet)
     result, errors, trajs = analysis.simplification, analysis.errors, analysis.trajectories
-    outputs = {output_dir(robot, out) / "simplified.json": dump_json(simplified_json(result))}
+    target = None if out is None else Path(out) / "simplified.json"
+    outputs = {} if target is None else {target: dump_json(simplified_json(result))}
     if json_path is not None:
         outputs[json_path] = dump_json(report_json(result, errors, points, seed, trajs))
     if markdown_path is not None:
@@ -123,9 +137,9 @@ def simplify_command(
         atomic_write_text(path, text)
     if plots_dir is not None:
         write_figures(plots_dir, figures)
-    target = output_dir(robot, out) / "simplified.json"
     click.echo(console_table(result, errors, trajs))
-    click.echo(f"simplified model: {target}")
+    if target is not None:
+        click.echo(f"simplified model: {target}")
     if plots_dir is not None:
         click.echo(f"plots: {plots_dir}")
     for label, path in (("report", json_path), ("markdown report", markdown_path)):
@@ -158,13 +172,8 @@ def simplify_command(
     type=click.Path(file_okay=False, path_type=Path),
     help="Folder for pareto.csv and pareto.png.",
 )
-@click.option("--quiet", is_flag=True)
-@click.option(
-    "--model-dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Folder of the model cache (default generated/<robot>/).",
-)
+@quiet_option
+@model_dir_option
 def pareto(
     robot_path, kt_text, kp_text, kw, norm, trajectories, margin, points, seed, out_dir, quiet, model_dir
 ) -> None:
@@ -206,7 +215,11 @@ def pareto(
     help="Budget file (YAML): global / components / trajectories RMS limits, optional settings.",
 )
 @simplification_options
-def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet) -> None:
+@model_dir_option
+@old_out_option
+def check(
+    robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, points, seed, quiet, model_dir, old_out
+) -> None:
     """CI gate: exit 0 when every RMS budget holds, 1 listing every violation, 2 on bad input."""
     from fswgen.dynamics.model import component_names
     from fswgen.simplify.budget import check_budget, load_budget
@@ -215,8 +228,9 @@ def check(robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, point
     names = component_names(robot.n) + [f"T{i}" for i in range(1, robot.n + 1)]
     budget = load_budget(budget_path, names)
     extra = [p for p in budget.trajectory_paths.values() if p not in set(map(Path, trajectories))]
+    model_dir = model_dir_from(model_dir, old_out)
     analysis = run_analysis(
-        robot, kt, kp, kw, norm, trajectories, margin, points, seed, out, quiet, budget.settings, extra
+        robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, budget.settings, extra
     )
     along = {name: analysis.trajectories[str(path)] for name, path in budget.trajectory_paths.items()}
     results = check_budget(budget, analysis.errors, along)

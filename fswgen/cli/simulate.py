@@ -11,6 +11,7 @@ from fswgen.cli.options import (
     NON_NEGATIVE,
     POSITIVE,
     load_robot_with_warnings,
+    model_dir_option,
     quiet_option,
     robot_option,
     write_figures,
@@ -52,13 +53,7 @@ from fswgen.io.files import atomic_write_text
     type=click.Path(dir_okay=False, path_type=Path),
     help="Log CSV, one row per 12 ms.",
 )
-@click.option(
-    "--model-dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Folder of the model cache and the compiled cell module <robot>_cell[_simplified].py "
-    "(default generated/<robot>/).",
-)
+@model_dir_option
 @click.option(
     "--observer",
     type=click.Choice(["simplified", "full", "none"]),

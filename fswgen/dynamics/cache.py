@@ -1,20 +1,38 @@
-"""The derivation cache: ``model.json`` in the model folder, reused only when it matches.
+"""The derivation cache: ``model.json`` (and the compiled cell modules) in the model folder.
 
-A cached model is reused only when it was made from a robot file with the same sha256 by the same
-model revision (:data:`fswgen.dynamics.model.MODEL_REVISION`).
+The folder is ``--model-dir`` when given, else one per robot file in the user's cache:
+``$FSWGEN_CACHE``, or ``$XDG_CACHE_HOME/fswgen``, or ``~/.cache/fswgen``, then
+``<robot name>-<first 12 hex digits of the robot file's sha256>``. A cached model is reused only
+when it was made from a robot file with the same sha256 by the same model revision
+(:data:`fswgen.dynamics.model.MODEL_REVISION`).
 """
 
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Callable
 from pathlib import Path
 
 from fswgen.dynamics.model import MODEL_REVISION, SymbolicModel, derive_model
 from fswgen.dynamics.model_json import FORMAT, model_from_json, model_to_json
 from fswgen.errors import FswgenError
-from fswgen.io.files import atomic_write_text, dump_json, output_dir
+from fswgen.io.files import atomic_write_text, dump_json
 from fswgen.robot.description import Robot
+
+
+def default_model_dir(robot: Robot) -> Path:
+    """The robot file's folder in the user's cache (see the module docstring)."""
+    root = os.environ.get("FSWGEN_CACHE")
+    if not root:
+        base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        root = str(Path(base) / "fswgen")
+    return Path(root) / f"{robot.name}-{robot.sha256[:12]}"
+
+
+def model_dir_for(robot: Robot, model_dir: Path | None) -> Path:
+    """``model_dir``, or the robot file's folder in the user's cache."""
+    return Path(model_dir) if model_dir is not None else default_model_dir(robot)
 
 
 def load_cached_model(robot: Robot, path: Path) -> SymbolicModel | None:
@@ -38,11 +56,11 @@ def load_cached_model(robot: Robot, path: Path) -> SymbolicModel | None:
 
 
 def model_for(
-    robot: Robot, out: Path | None = None, force: bool = False, progress: Callable[[str], None] | None = None
+    robot: Robot, model_dir: Path | None = None, force: bool = False, progress: Callable[[str], None] | None = None
 ) -> tuple[SymbolicModel, bool, Path]:
-    """(model, from_cache, path of model.json): read the cache or derive and write it;
-    ``progress(message)`` before a derivation."""
-    path = output_dir(robot, out) / "model.json"
+    """(model, from_cache, path of model.json) in ``model_dir`` (default: the user's cache): read
+    the cache or derive and write it; ``progress(message)`` before a derivation."""
+    path = model_dir_for(robot, model_dir) / "model.json"
     if not force:
         cached = load_cached_model(robot, path)
         if cached is not None:

@@ -4,7 +4,7 @@ A component is Σ_terms (a·cos(k·q) + b·sin(k·q)) · Π q_p^e (prismatic joi
 b exact polynomials in the base parameters, geometry names and gravity G1..G3. The harmonic form
 is canonical (k's first non-zero entry positive), so term counts and comparisons are well
 defined. :func:`derive_model` builds it from a robot; :func:`model_to_json` /
-:func:`model_from_json` write and read ``generated/<robot>/model.json``.
+:func:`model_from_json` write and read ``model.json``.
 """
 
 from __future__ import annotations

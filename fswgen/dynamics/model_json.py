@@ -1,6 +1,6 @@
 """The model IR's text form: exact coefficient strings and ``model.json`` (format fswgen-model/1).
 
-:func:`model_to_json` / :func:`model_from_json` write and read ``generated/<robot>/model.json``;
+:func:`model_to_json` / :func:`model_from_json` write and read ``model.json``;
 coefficients are printed by :func:`format_polynomial` and read back exactly by
 :func:`parse_polynomial`.
 """

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from fswgen.dynamics.cache import model_for
+from fswgen.dynamics.cache import model_dir_for, model_for
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
 from fswgen.force.design import (
@@ -31,7 +31,6 @@ from fswgen.force.linearized import linear_cell
 from fswgen.force.plant import DisplacementModel, LumpedZ, displacement_steps, fit_displacement, lumped_z
 from fswgen.fsw.environment import load_process
 from fswgen.fsw.process import rates_at
-from fswgen.io.files import output_dir
 from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_path
@@ -94,7 +93,7 @@ def design_force_controller(
     seam = SeamSettings()
     q0 = linear_seam(robot, dataclasses.replace(seam, duration=CYCLE)).q[0]  # the seam's start pose
     plant_z = lumped_z(robot, numeric, q0, Ke, fe)
-    cell = load_cell_reporting(model, None, output_dir(robot, model_dir), f"{robot.name}_cell", progress)
+    cell = load_cell_reporting(model, None, model_dir_for(robot, model_dir), f"{robot.name}_cell", progress)
     cell_plant = Plant(numeric, cell)
     say("simulating 2 mm steps of the tool position in x, y, z (the displacement models, Tables 5.1-5.3)")
     steps = displacement_steps(cell_plant, CascadeController(numeric), seam.start, seam.near)

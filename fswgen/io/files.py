@@ -1,4 +1,4 @@
-"""Atomic writes, deterministic JSON and the default output folder ``generated/<robot>/``.
+"""Atomic writes and deterministic JSON.
 
 Stages compute in memory; the CLI and the pipelines write through these, so that a file is either
 whole or absent.
@@ -10,7 +10,6 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Protocol
 
 from fswgen.errors import FswgenError
 
@@ -43,13 +42,3 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 def dump_json(data: dict) -> str:
     """Deterministic JSON text (sorted keys, fixed indentation, trailing newline)."""
     return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
-
-
-class Named(Protocol):
-    @property
-    def name(self) -> str: ...
-
-
-def output_dir(robot: Named, out: Path | None) -> Path:
-    """``out``, or ``generated/<robot name>/`` relative to the working directory."""
-    return Path(out) if out is not None else Path("generated") / robot.name

@@ -8,11 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from fswgen.dynamics.cache import model_for
+from fswgen.dynamics.cache import model_dir_for, model_for
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
 from fswgen.fsw.environment import ProcessEnvironment
-from fswgen.io.files import output_dir
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.observer import EmittedObserver
 from fswgen.robot.description import Robot
@@ -46,7 +45,7 @@ def simulate_cell(
     ``compensate``: the observer-based deflection compensation (Fig. 3.23); ``process``: contact
     with a workpiece; ``correction``: a force loop (:func:`fswgen.force.loop.seam_force_loop`) with
     the force ``initial_force`` it starts from. The model and the compiled cell module
-    ``<robot>_cell[_simplified].py`` are cached in ``model_dir`` (default ``generated/<robot>/``);
+    ``<robot>_cell[_simplified].py`` are cached in ``model_dir`` (default: the robot file's folder in the user's cache);
     ``progress(message)`` as each stage starts.
     """
     if robot.drives is None:  # before any work: nothing compiled, nothing written
@@ -63,7 +62,7 @@ def simulate_cell(
         simplification = simplify(model, box_from_limits(robot), Settings())
     # one compiled module: the emitted exact model for the plant, the emitted observer, the kernel
     name = f"{robot.name}_cell" + ("_simplified" if simplification is not None else "")
-    cell = load_cell_reporting(model, simplification, output_dir(robot, model_dir), name, progress)
+    cell = load_cell_reporting(model, simplification, model_dir_for(robot, model_dir), name, progress)
     say(f"simulating {traj.t[-1] - traj.t[0]:.3f} s ({traj.t.size} points of 12 ms)")
     numeric = NumericModel(model)
     fe = (lambda t: -on_tool(t)) if on_tool is not None else None
