@@ -102,11 +102,14 @@ def pareto_figure(rows: list[dict]) -> bytes:
     return png_bytes(fig)
 
 
-def simulation_figures(log, estimate) -> dict[str, bytes]:
-    """Fig. 5.22–5.26 style: axial force (true, measured, estimated) and the tool path
-    (desired, true, estimated) of a simulation log; ``estimate`` may be None."""
+def simulation_figures(log, estimate, reference: np.ndarray | None = None) -> dict[str, bytes]:
+    """Fig. 5.22–5.26 style: axial force (true, measured, estimated, and the desired force
+    ``reference`` under force control) and the tool path (desired, true, estimated) of a
+    simulation log; ``estimate`` may be None."""
     out = {}
     fig, ax = plt.subplots(figsize=(7.0, 3.4))
+    if reference is not None:
+        ax.plot(log.t, reference, color="#117733", linestyle=":", linewidth=1.2, label="Fz desired")
     ax.plot(log.t, -log.wrench[:, 2], color="#222222", linewidth=1.2, label="Fz true")
     ax.plot(log.t, log.fz_measured, color="#999999", linewidth=0.8, label="Fz measured")
     if estimate is not None:
@@ -168,9 +171,10 @@ def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarr
     return out
 
 
-def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
+def force_design_figures(controller, loop, delay: float, margins=None) -> dict[str, bytes]:
     """Bode diagrams of the force controller and of the open loop (Fig. 5.14–5.15) and the open
-    loop's Nichols plot (Fig. 5.13), the delay included in the loop's phase."""
+    loop's Nichols plot (Fig. 5.13), the delay included in the loop's phase; with ``margins``
+    (the continuous loop's) the crossover and the phase margin are marked."""
     w = np.logspace(-2, 3, 600)
     out = {}
     fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.4), sharex=True)
@@ -178,6 +182,17 @@ def force_design_figures(controller, loop, delay: float) -> dict[str, bytes]:
         h = np.array([complex(np.squeeze(system(1j * x))) for x in w])
         axes[0].semilogx(w, 20 * np.log10(np.abs(h)), label=label)
         axes[1].semilogx(w, np.degrees(np.unwrap(np.angle(h)) - w * extra), label=label)
+    if margins is not None:
+        wc, pm = margins.crossover, margins.phase_margin
+        for ax in axes:
+            ax.axvline(wc, color="#999999", linewidth=0.8, linestyle=":")
+        axes[0].axhline(0.0, color="#999999", linewidth=0.8)
+        axes[1].axhline(-180.0, color="#999999", linewidth=0.8)
+        axes[1].plot([wc, wc], [-180.0, pm - 180.0], color="#cc3311", linewidth=2.0, label=f"phase margin {pm:.1f} deg")
+        axes[1].annotate(
+            f"{pm:.1f} deg at {wc:.2f} rad/s", (wc, pm - 180.0), fontsize=7, xytext=(4, 4), textcoords="offset points"
+        )
+        axes[1].legend(fontsize=8)
     axes[0].set_ylabel("magnitude [dB]")
     axes[1].set_ylabel("phase [deg]")
     axes[1].set_xlabel("frequency [rad/s]")
@@ -245,3 +260,23 @@ def identification_run_figures(t: np.ndarray, run, kind: str, method: str) -> di
     return identification_figures(
         t[keep], run.fz[keep], run.result.fitted, f"{kind} model, plunge depth by the {method} method"
     )
+
+
+def static_identification_figures(results: dict) -> dict[str, bytes]:
+    """Per force column of a static test table: measured against fitted, one point per test, with
+    the line of equality (``static_<column>.png``; Fig. 4.3-4.6 style)."""
+    out = {}
+    for name, r in results.items():
+        fig, ax = plt.subplots(figsize=(4.8, 4.4))
+        ax.plot(r.measured, r.fitted, "o", color="#4477aa", markersize=4, label="tests")
+        low = float(min(np.min(r.measured), np.min(r.fitted)))
+        high = float(max(np.max(r.measured), np.max(r.fitted)))
+        ax.plot([low, high], [low, high], color="#cc3311", linewidth=1.0, label="fitted = measured")
+        ax.set_xlabel(f"measured {name} (units of the table)")
+        ax.set_ylabel(f"fitted {name} (units of the table)")
+        ax.set_title(f"{name}: static power model, RMS error {r.errors.rms_percent:.2f} %", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        out[f"static_{name}.png"] = png_bytes(fig)
+    return out

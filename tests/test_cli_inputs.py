@@ -140,3 +140,27 @@ def test_fk_prints_no_negative_zero_and_ik_counts_in_the_singular(capsys):
     assert code == 0 and "-0.000" not in out
     code, _, err = run(["ik", "--pose", "2.0,0,0.9,180,0,0", "--deg", "--method", "numeric"], capsys)
     assert one_line_error(code, err, "reachable only outside the joint limits (1 solution, none inside)"), err
+
+
+def test_static_identification_plots_are_written(work, capsys):
+    """identify --model static --plots writes a measured-against-fitted figure per force column."""
+    rows = []
+    for dp in (2.0, 3.0, 4.0):
+        for v in (5.0, 6.67, 8.0):
+            for rpm in (900.0, 1100.0, 1300.0):
+                fz = 131.0 * dp**2.207 * v**0.097 * rpm**-0.23 * (1 + 0.01 * np.sin(dp + v + rpm))
+                rows.append(f"{dp},{v},{rpm},{fz},{0.3 * fz}")
+    (work / "tests.csv").write_text("dp,v,rpm,Fz,Fx\n" + "\n".join(rows) + "\n")
+    code, out, _ = run(["identify", "tests.csv", "--model", "static", "--plots", "p"], capsys)
+    assert code == 0 and "plots: p/static_Fx.png, p/static_Fz.png" in out
+    assert all((work / "p" / f).read_bytes().startswith(b"\x89PNG") for f in ("static_Fz.png", "static_Fx.png"))
+
+
+def test_an_unreachable_seam_says_when_and_where(work, capsys):
+    code, _, err = run(
+        ["trajectory", "linear", "--start", "3.5,0,0.9", "--duration", "0.5", "--out", "x.csv", "--quiet"], capsys
+    )
+    assert one_line_error(
+        code, err, "linear: at t = 0.000 s, tool at [3.5000, 0.0000, 0.9000] m: the pose is not reachable"
+    )
+    assert files_below(work) == set()

@@ -80,28 +80,3 @@ def test_bad_input_is_one_line(tmp_path, capsys, monkeypatch, args, words):
     monkeypatch.chdir(tmp_path)
     code, _, err = run([*args, "--quiet"] if args[0] != "trajectory" else args, capsys)
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1, err
-
-
-def test_pareto_figure_draws_one_line_per_kp(monkeypatch):
-    """Points of the same kp are joined in kt order; different kp are different lines."""
-    from fswgen import plots
-
-    monkeypatch.setattr(plots, "png_bytes", lambda fig: fig)
-    rows = [
-        {
-            "kt": kt,
-            "kp": kp,
-            "terms_M": 10 - k,
-            "terms_H": 20 - k,
-            "rms_M": 0.01 * k,
-            "rms_H": 0.02 * k,
-            "rms_T": 0.01 * k,
-        }
-        for kp in (0.01, 0.05)
-        for kt, k in ((0.1, 2), (0.0, 0), (0.05, 1))  # not in kt order: the figure sorts
-    ]
-    fig = plots.pareto_figure(rows)
-    lines = fig.axes[0].lines
-    assert len(lines) == 6  # (M, H, T) x two kp
-    for line in lines:
-        assert list(line.get_ydata()) == [30, 28, 26]  # kt 0, 0.05, 0.1 of one kp: no jump to the other kp

@@ -101,7 +101,7 @@ def design_force(
     if plots_dir is not None:
         from fswgen import plots
 
-        write_figures(plots_dir, plots.force_design_figures(ctrl.continuous, result.loop, delay))
+        write_figures(plots_dir, plots.force_design_figures(ctrl.continuous, result.loop, delay, margins[0]))
     if emit_dir is not None:
         from fswgen.emit.force_code import force_files
 

@@ -110,9 +110,13 @@ def identify(
             "table": str(log_path),
             "models": {k: result_dict(v) for k, v in results.items()},
         }
-        figures = {}
         for name, r in results.items():
             click.echo(_identified_line(f"{name} static", r))
+        figures = {}
+        if plots_dir is not None:
+            from fswgen import plots
+
+            figures = plots.static_identification_figures(results)
     else:
         from fswgen import plots
 
@@ -134,6 +138,7 @@ def identify(
         )
     if plots_dir is not None:
         write_figures(plots_dir, figures)
+        click.echo(f"plots: {', '.join(str(Path(plots_dir) / name) for name in sorted(figures))}")
 
 
 UNITS = {

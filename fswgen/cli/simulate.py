@@ -150,7 +150,8 @@ def simulate(
     if plots_dir is not None:
         from fswgen import plots
 
-        write_figures(plots_dir, plots.simulation_figures(log, log.estimate))
+        reference = None if force_loop is None else np.array([force_loop.reference(t) for t in log.t])
+        write_figures(plots_dir, plots.simulation_figures(log, log.estimate, reference))
     across, along = tool_path_errors(robot, log)
     click.echo(
         f"simulated {log.t[-1] - log.t[0]:.3f} s: {len(log.t)} log rows -> {log_path}; tool path error "

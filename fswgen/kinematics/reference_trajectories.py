@@ -14,6 +14,7 @@ applies, nearest to the previous sample), q̇ = J⁻¹Ẋ (eq. 2.48) and q̈ = J
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,8 +41,9 @@ class SeamSettings:
 
 
 def sample_times(duration: float) -> np.ndarray:
-    """0, CYCLE, 2 CYCLE, … up to the duration rounded to whole cycles."""
-    count = round(duration / CYCLE)
+    """0, CYCLE, 2 CYCLE, … covering the duration: the last sample at the first whole number of
+    cycles at or after it (4 s gives 334 cycles, 4.008 s; a multiple of 12 ms is kept exactly)."""
+    count = math.ceil(duration / CYCLE - 1e-9)
     return np.arange(count + 1) * CYCLE
 
 
@@ -55,13 +57,17 @@ def cartesian_trajectory(
         T = np.eye(4)
         T[:3, :3] = rotation
         T[:3, 3] = position(tk)
-        chosen, _ = inverse_geometric_model(robot, T, near=q_prev)
-        q = np.array(chosen.q)
-        if k and np.max(np.abs(q - q_prev)) > 0.2:
-            raise FswgenError(f"{name}: the inverse geometric model jumps at t = {tk:.3f} s (branch change)")
-        twist = np.concatenate([velocity(tk), np.zeros(3)])
-        qd = inverse_kinematic_velocity(robot, q, twist)
-        qdd = inverse_kinematic_acceleration(robot, q, qd, np.concatenate([acceleration(tk), np.zeros(3)]))
+        where = f"{name}: at t = {tk:.3f} s, tool at [{', '.join(f'{x:.4f}' for x in T[:3, 3])}] m"
+        try:
+            chosen, _ = inverse_geometric_model(robot, T, near=q_prev)
+            q = np.array(chosen.q)
+            if k and np.max(np.abs(q - q_prev)) > 0.2:
+                raise FswgenError("the inverse geometric model jumps (branch change)")
+            twist = np.concatenate([velocity(tk), np.zeros(3)])
+            qd = inverse_kinematic_velocity(robot, q, twist)
+            qdd = inverse_kinematic_acceleration(robot, q, qd, np.concatenate([acceleration(tk), np.zeros(3)]))
+        except FswgenError as exc:  # say where on the path: the time and the tool position
+            raise FswgenError(f"{where}: {exc}") from None
         Q.append(q)
         QD.append(qd)
         QDD.append(qdd)
