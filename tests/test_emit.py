@@ -359,3 +359,33 @@ def test_emit_exact_only_runs_no_simplification(tmp_path, capsys, monkeypatch):
     subprocess.run(
         ["gcc", *FLAGS, "-c", "-o", str(tmp_path / "m.o"), str(tmp_path / "o" / "kr500_2mt_model.c")], check=True
     )
+
+
+@pytest.mark.slow  # configures and builds with CMake
+@pytest.mark.skipif(shutil.which("cmake") is None or shutil.which("g++") is None, reason="needs cmake and g++")
+def test_emitted_cmake_library_links_into_a_cpp_program(tmp_path, capsys, monkeypatch):
+    """emit --cmake: the CMakeLists.txt builds the C as a static library, and a C++ program that
+    includes the header (extern "C") links against it and gets the same M as the numba module."""
+    from fswgen.cli import main
+    from fswgen.robot.robot_file import bundled_robot_path
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exc:
+        main(["emit", "-r", str(bundled_robot_path("scara_rrpr")), "--cmake", "--out", "gen", "--quiet"])
+    assert exc.value.code == 0
+    (tmp_path / "CMakeLists.txt").write_text(
+        "cmake_minimum_required(VERSION 3.10)\nproject(user LANGUAGES C CXX)\nadd_subdirectory(gen)\n"
+        "add_executable(user main.cpp)\ntarget_link_libraries(user PRIVATE scara_rrpr_model)\n"
+    )
+    (tmp_path / "main.cpp").write_text(
+        '#include <cstdio>\n#include "scara_rrpr_model.h"\nint main() {\n'
+        "    const double q[4] = {0.3, -0.7, 0.1, 0.2};\n    double M[16];\n"
+        '    scara_rrpr_M(q, M);\n    for (double m : M) std::printf("%.17g\\n", m);\n}\n'
+    )
+    build = tmp_path / "build"
+    subprocess.run(["cmake", "-S", str(tmp_path), "-B", str(build)], check=True, capture_output=True)
+    subprocess.run(["cmake", "--build", str(build)], check=True, capture_output=True)
+    printed = subprocess.run([str(build / "user")], check=True, capture_output=True, text=True).stdout.split()
+    module = import_generated(tmp_path / "gen" / "scara_rrpr_model.py", "scara_rrpr_model_cmake")
+    expected = module.M(np.array([0.3, -0.7, 0.1, 0.2])).ravel()
+    np.testing.assert_allclose([float(v) for v in printed], expected, rtol=1e-13, atol=1e-13)

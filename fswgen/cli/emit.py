@@ -39,6 +39,7 @@ LANGUAGES = ("c", "numba")
     help="Only the exact model (M, H, G, T, Me, JtF; the observer on M, H): no simplification is run.",
 )
 @click.option("--lang", default="c,numba", show_default=True, help="Comma-separated: c, numba.")
+@click.option("--cmake", is_flag=True, help="Also write a CMakeLists.txt building the C code as a static library.")
 @click.option(
     "--out",
     required=True,
@@ -47,10 +48,10 @@ LANGUAGES = ("c", "numba")
 )
 @model_dir_option
 @quiet_option
-def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out, model_dir, quiet) -> None:
+def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, cmake, out, model_dir, quiet) -> None:
     """C99 and numba code of the exact and the simplified model (M, H, G, T, Me, Ms, Hs, Ts)."""
     from fswgen.dynamics.cache import model_for
-    from fswgen.emit.program import emitted_files
+    from fswgen.emit.program import cmake_file, emitted_files
     from fswgen.simplify.box import box_from_limits
     from fswgen.simplify.simplified_json import read_simplified, simplification_from
     from fswgen.simplify.steps import Settings, simplify
@@ -59,6 +60,8 @@ def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out, model_d
     for x in languages:
         if x not in LANGUAGES:
             raise FswgenError(f"--lang: unknown language '{x}' (c, numba)")
+    if cmake and "c" not in languages:
+        raise FswgenError("--cmake: builds the C code; add c to --lang")
     robot = load_robot_with_warnings(robot_path)
     progress = Progress(quiet)
     if exact_only and (from_path is not None or any(v is not None for v in (kt, kp, kw, norm))):
@@ -80,6 +83,8 @@ def emit(robot_path, kt, kp, kw, norm, from_path, exact_only, lang, out, model_d
         result = simplify(model, box_from_limits(robot), settings)
     progress.stage("emitting " + " and ".join(languages))
     files = emitted_files(model, result, languages)
+    if cmake:
+        files["CMakeLists.txt"] = cmake_file(robot.name)
     folder = Path(out)
     for name in sorted(files):
         atomic_write_text(folder / name, files[name])

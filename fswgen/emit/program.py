@@ -281,3 +281,8 @@ def emitted_files(model: SymbolicModel, simplification: Simplification | None, l
     if "numba" in languages:
         files.update(numba_file(model, simplification, emitted))
     return files
+
+
+def cmake_file(prefix: str) -> str:
+    """``CMakeLists.txt``: the emitted C of robot ``prefix`` as a static C99 library (``<prefix>_model``)."""
+    return template("CMakeLists.txt.tmpl").substitute(version=__version__, robot=prefix)
