@@ -234,3 +234,27 @@ def test_fk_and_ik_commands(capsys):
 def test_cli_input_errors_are_one_line(capsys, args, words):
     code, _, err = run_cli(args, capsys)
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.slow  # derives the PUMA twice
+def test_float_angles_that_are_multiples_of_pi_over_12_are_read_exactly():
+    """alpha: 1.5707963267948966 (as URDF and DH tools write pi/2) is read as pi/2, with a note:
+    the frames and the derived model equal those of the symbolic file; other decimals are kept."""
+    import sympy as sp
+
+    from fswgen.dynamics.model import derive_model
+
+    text = bundled_robot_path("puma560").read_text()
+    floats = text.replace("alpha: -pi/2", "alpha: -1.5707963267948966").replace(
+        "alpha: pi/2", "alpha: 1.5707963267948966"
+    )
+    assert floats != text
+    exact, snapped = parse_robot(text, "puma.yaml"), parse_robot(floats, "puma_floats.yaml")
+    assert [f.alpha for f in snapped.frames] == [f.alpha for f in exact.frames]
+    assert any(f.alpha == -sp.pi / 2 for f in snapped.frames)
+    notes = [w for w in snapped.warnings if "note: read" in w]
+    assert notes and all("1.5707963267948966 as" in w for w in notes)
+    a, b = derive_model(exact), derive_model(snapped)
+    assert {k: c.compressed for k, c in a.components.items()} == {k: c.compressed for k, c in b.components.items()}
+    near = parse_robot(text.replace("alpha: pi/2", "alpha: 1.5708", 1), "puma_rounded.yaml")
+    assert sp.Rational("1.5708") in [f.alpha for f in near.frames]  # not within 1e-12: taken literally

@@ -152,6 +152,24 @@ class _Parser:
         except ExpressionError as exc:
             raise self.fail(location, str(exc)) from None
 
+    def angle(self, value: Any, location: str, names: set[str]) -> sp.Expr:
+        """An angle expression whose decimal constants within 1e-12 of a multiple of pi/12 are
+        read as that multiple (1.5707963267948966 is pi/2), with a note: a float pi/2 kept
+        literally makes cos and sin irrational coefficients, a larger and slower model."""
+        expr = self.expression(value, location, names)
+        snapped = {}
+        for atom in expr.atoms(sp.Rational):
+            if atom.is_Integer and abs(atom) <= 1:
+                continue  # a slope or 0, not a written angle
+            k = round(float(atom) / (math.pi / 12))
+            if k and abs(float(atom) - k * math.pi / 12) <= 1e-12:
+                snapped[atom] = sp.pi * sp.Rational(k, 12)
+        if snapped:
+            expr = expr.xreplace(snapped)
+            read = ", ".join(f"{float(a)!r} as {v}" for a, v in sorted(snapped.items(), key=lambda x: float(x[0])))
+            self.warnings.append(f"{self.source}: {location}: note: read {read} (write it so to silence this note)")
+        return expr
+
     # -- sections -----------------------------------------------------------------------------
 
     def robot(self, data: Any) -> Robot:
@@ -270,7 +288,8 @@ class _Parser:
                 )
             slots = {}
             for key in ("gamma", "b", "alpha", "d", "theta", "r"):
-                slots[key] = self.expression(f.get(key, 0), f"{loc}.{key}", names)
+                read = self.angle if key in ("gamma", "alpha", "theta") else self.expression
+                slots[key] = read(f.get(key, 0), f"{loc}.{key}", names)
             slope = self.joint_slot(slots, loc, j, sigma, joint_names)
             numeric = {}
             q_zero = {sp.Symbol(q, real=True): sp.Integer(0) for q in joint_names}
