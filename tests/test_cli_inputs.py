@@ -164,3 +164,15 @@ def test_an_unreachable_seam_says_when_and_where(work, capsys):
         code, err, "linear: at t = 0.000 s, tool at [3.5000, 0.0000, 0.9000] m: the pose is not reachable"
     )
     assert files_below(work) == set()
+
+
+def test_a_robot_files_warnings_are_shown_once_per_cache(work, capsys, monkeypatch):
+    """The PUMA's inconsistent-inertia warnings: on the first command with a fresh user cache, not
+    on the next ones; info shows them every time."""
+    monkeypatch.setenv("FSWGEN_CACHE", str(work / "cache"))
+    args = ["fk", "-r", PUMA, "--q", "0,0,0,0,0,0"]
+    _, _, first = run(args, capsys)
+    _, _, second = run(args, capsys)
+    assert "warning:" in first and "triangle inequality" in first and second == ""
+    _, _, again = run(["info", "-r", PUMA], capsys)
+    assert "triangle inequality" in again

@@ -46,7 +46,7 @@ def info(
     from fswgen.dynamics.cache import model_for
     from fswgen.robot.summary import robot_summary
 
-    robot = load_robot_with_warnings(robot_path)
+    robot = load_robot_with_warnings(robot_path, always=True)
     data = robot_summary(robot)
     model_dir = model_dir_from(model_dir, old_out)
     model = model_for(robot, model_dir, progress=Progress(quiet).stage)[0] if with_base else None

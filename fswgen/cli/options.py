@@ -72,13 +72,25 @@ def model_dir_from(model_dir: Path | None, old_out: Path | None) -> Path | None:
     return model_dir
 
 
-def load_robot_with_warnings(robot_path: Path | None) -> Robot:
-    """The robot file (default the bundled KR500), its warnings printed on stderr."""
+def load_robot_with_warnings(robot_path: Path | None, always: bool = False) -> Robot:
+    """The robot file (default the bundled KR500), its warnings printed on stderr the first time
+    this robot file is used with this user cache (``always``: every time); ``fswgen info`` lists
+    them in its output as well."""
+    from fswgen.dynamics.cache import default_model_dir
     from fswgen.robot import bundled_robot_path, load_robot
 
     robot = load_robot(robot_path if robot_path is not None else bundled_robot_path())
-    for warning in robot.warnings:
-        click.echo(f"warning: {warning}", err=True)
+    if not robot.warnings:
+        return robot
+    marker = default_model_dir(robot) / "warnings-shown"
+    if always or not marker.exists():
+        for warning in robot.warnings:
+            click.echo(f"warning: {warning}", err=True)
+        try:
+            marker.parent.mkdir(parents=True, exist_ok=True)
+            marker.write_text("\n".join(robot.warnings) + "\n", encoding="utf-8")
+        except OSError:
+            pass  # a cache that cannot be written: the warnings come again next time
     return robot
 
 
