@@ -176,3 +176,11 @@ def test_a_robot_files_warnings_are_shown_once_per_cache(work, capsys, monkeypat
     assert "warning:" in first and "triangle inequality" in first and second == ""
     _, _, again = run(["info", "-r", PUMA], capsys)
     assert "triangle inequality" in again
+
+
+def test_old_option_spellings_still_work_with_a_warning(work, capsys):
+    """design-force --emit is now --out (as in emit): the old spelling warns and is used."""
+    code, _, err = run(["design-force", "-r", PUMA, "--emit", "code"], capsys)
+    lines = [line for line in err.splitlines() if "triangle inequality" not in line and "first moment" not in line]
+    assert lines[0] == "warning: design-force --emit is deprecated: use --out (the folder of the code, as in emit)"
+    assert one_line_error(code, "\n".join(lines[1:]), "drives: the force-loop design needs the flexible joints")

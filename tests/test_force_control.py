@@ -239,7 +239,7 @@ def test_design_command_and_emitted_controller(tmp_path, cell_dir, kr500_cell):
     """`fswgen design-force` end to end; the emitted C and numba steps equal the difference equations."""
     out = tmp_path / "fast.json"
     with pytest.raises(SystemExit) as exc:
-        args = f"design-force --performance fast --surface soft --json {out} --emit {tmp_path} --plots {tmp_path}"
+        args = f"design-force --performance fast --surface soft --json {out} --out {tmp_path} --plots {tmp_path}"
         main([*args.split(), "--model-dir", str(cell_dir)])
     assert exc.value.code == 0
     data = json.loads(out.read_text())

@@ -22,8 +22,20 @@ from fswgen.io.files import atomic_write_text
 
 @click.command(name="design-force")
 @robot_option
-@click.option("--performance", type=click.Choice(["slow", "medium", "fast"]), default="medium", show_default=True)
-@click.option("--surface", type=click.Choice(["soft", "medium", "stiff"]), default="soft", show_default=True)
+@click.option(
+    "--performance",
+    type=click.Choice(["slow", "medium", "fast"]),
+    default="medium",
+    show_default=True,
+    help="Rise time 7, 5 or 3 times the robot's TR (Table 5.4).",
+)
+@click.option(
+    "--surface",
+    type=click.Choice(["soft", "medium", "stiff"]),
+    default="soft",
+    show_default=True,
+    help="Phase margin 55, 60 or 65 deg (Table 5.4).",
+)
 @click.option(
     "--process",
     "process_path",
@@ -36,11 +48,28 @@ from fswgen.io.files import atomic_write_text
 )
 @click.option("--filter-time", type=POSITIVE, default=0.01, show_default=True, help="Force filter time constant (s).")
 @click.option("--delay", type=NON_NEGATIVE, default=0.006, show_default=True, help="Digital delay (s).")
-@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
-@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
 @click.option(
-    "--emit", "emit_dir", type=click.Path(file_okay=False, path_type=Path), default=None, help="Write C/numba here."
+    "--json",
+    "json_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write the controller file (fswgen-force-controller/1, the input of simulate --force-control).",
 )
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write bode.png and nichols.png into this folder.",
+)
+@click.option(
+    "--out",
+    "emit_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write the force loop's C and numba code (<robot>_force.h/.c/.py) into this folder.",
+)
+@click.option("--emit", "old_emit", type=click.Path(file_okay=False, path_type=Path), default=None, hidden=True)
 @model_dir_option
 @click.option(
     "--plant",
@@ -66,11 +95,17 @@ def design_force(
     model_dir,
     plant_kind,
     quiet,
+    old_emit,
 ) -> None:
     """Design the axial-force controller by frequency response (§5.3–5.5) and check its margins."""
     from fswgen.force.cell_design import design_force_controller
     from fswgen.force.design import DesignSettings
 
+    if old_emit is not None:
+        click.echo(
+            "warning: design-force --emit is deprecated: use --out (the folder of the code, as in emit)", err=True
+        )
+        emit_dir = emit_dir if emit_dir is not None else old_emit
     robot = load_robot_with_warnings(robot_path)
     settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
     result = design_force_controller(robot, settings, process_path, fz, plant_kind, model_dir, Progress(quiet).stage)
@@ -98,12 +133,15 @@ def design_force(
         )
     if json_path is not None:
         atomic_write_text(json_path, json.dumps(result.data, indent=2, sort_keys=True) + "\n")
+        click.echo(f"controller: {json_path}")
     if plots_dir is not None:
         from fswgen import plots
 
         write_figures(plots_dir, plots.force_design_figures(ctrl.continuous, result.loop, delay, margins[0]))
+        click.echo(f"plots: {Path(plots_dir) / 'bode.png'}, {Path(plots_dir) / 'nichols.png'}")
     if emit_dir is not None:
         from fswgen.emit.force_code import force_files
 
         for name, text in force_files(robot.name, result.data).items():
             atomic_write_text(Path(emit_dir) / name, text)
+            click.echo(f"wrote {Path(emit_dir) / name}")

@@ -26,7 +26,9 @@ from fswgen.io.files import atomic_write_text
 
 @click.command(name="filter")
 @click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="The filtered log (CSV)."
+)
 @click.option("--columns", default=None, help="Comma-separated columns to filter (default: all but t).")
 @filter_options
 def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -> None:
@@ -45,7 +47,13 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
 
 @click.command()
 @click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--model", "kind", type=click.Choice(["linear", "nonlinear", "static"]), required=True)
+@click.option(
+    "--model",
+    "kind",
+    type=click.Choice(["linear", "nonlinear", "static"]),
+    required=True,
+    help="linear (eq. 4.30) or nonlinear (eq. 4.45) from a robot log; static (eq. 4.1, 4.5) from a test table.",
+)
 @click.option(
     "--plunge",
     "method",
@@ -61,7 +69,13 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     default=None,
     help="Row where the pin touches the surface (default: the last row before Fzm rises above 0.5 % of its maximum).",
 )
-@click.option("--json", "json_path", type=click.Path(dir_okay=False, path_type=Path), default=None)
+@click.option(
+    "--json",
+    "json_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Write the identification report (fswgen-identification/1).",
+)
 @click.option(
     "--process-out",
     "process_out",
@@ -69,7 +83,13 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     default=None,
     help="Write the identified dynamic model as a process file (for simulate/design-force --process).",
 )
-@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write the fit and residual figures into this folder.",
+)
 @model_dir_option
 @click.option(
     "--rate-lowpass",
@@ -130,12 +150,14 @@ def identify(
         figures = plots.identification_run_figures(log.t, run, kind, method)
     if json_path is not None:
         atomic_write_text(json_path, json.dumps(report, indent=2, sort_keys=True) + "\n")
+        click.echo(f"report: {json_path}")
     if process_out is not None:
         from fswgen.fsw.environment import process_text
 
         atomic_write_text(
             process_out, process_text(run.result.model, rpm, f"fswgen identify {log_path.name} ({method})")
         )
+        click.echo(f"process file: {process_out}")
     if plots_dir is not None:
         write_figures(plots_dir, figures)
         click.echo(f"plots: {', '.join(str(Path(plots_dir) / name) for name in sorted(figures))}")
@@ -172,8 +194,14 @@ def _identified_line(label: str, r) -> str:
 @click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
 @click.option("--column", default="Fzm", show_default=True, help="The column to analyse.")
 @click.option("--from", "t_from", type=Finite(), default=0.0, show_default=True, help="Skip the rows before (s).")
-@click.option("--peaks", type=click.IntRange(min=1), default=5, show_default=True)
-@click.option("--plots", "plots_dir", type=click.Path(file_okay=False, path_type=Path), default=None)
+@click.option("--peaks", type=click.IntRange(min=1), default=5, show_default=True, help="How many peaks to list.")
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write spectrum.png into this folder.",
+)
 def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
     """Amplitude spectrum of a log column and its peaks (Fig. 5.28)."""
     from fswgen.fsw.spectrum import amplitude_spectrum
@@ -192,3 +220,4 @@ def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
         from fswgen import plots
 
         write_figures(plots_dir, {"spectrum.png": plots.spectrum_figure(result, column)})
+        click.echo(f"plots: {Path(plots_dir) / 'spectrum.png'}")

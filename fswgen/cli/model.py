@@ -117,6 +117,7 @@ def derive(
     elapsed = time.perf_counter() - start
     if json_copy is not None:
         atomic_write_text(json_copy, dump_json(model_to_json(model)))
+        click.echo(f"copy of the model: {json_copy}")
     if not quiet:
         click.echo(_format_counts(model))
         click.echo(f"base parameters: {len(model.base.parameters)}")

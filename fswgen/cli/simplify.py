@@ -154,7 +154,9 @@ def simplify_command(
 )
 @click.option("--kp", "kp_text", default="0.01", show_default=True, help="kp values, comma separated.")
 @click.option("--kw", type=NON_NEGATIVE, default=0.0, show_default=True, help="Factor on M_ki qdd_i (eq. 3.40).")
-@click.option("--norm", type=click.Choice(["max", "sum", "rms"]), default="max", show_default=True)
+@click.option(
+    "--norm", type=click.Choice(["max", "sum", "rms"]), default="max", show_default=True, help="Mapping g of eq. 3.31."
+)
 @click.option(
     "--trajectory",
     "trajectories",
@@ -163,8 +165,10 @@ def simplify_command(
     help="Trajectory CSV (repeatable): box from their ranges.",
 )
 @click.option("--margin", type=NON_NEGATIVE, default=0.0, show_default=True, help="Widen the trajectories' box.")
-@click.option("--points", type=click.IntRange(1), default=100_000, show_default=True)
-@click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--points", type=click.IntRange(1), default=100_000, show_default=True, help="Random states for the errors."
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random states.")
 @click.option(
     "--out",
     "out_dir",
