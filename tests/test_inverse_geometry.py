@@ -110,3 +110,19 @@ def test_numeric_igm_round_trip(robots, name):
         start = q + 0.2
         chosen, _ = inverse_geometric_model(robot, X, near=start, method="numeric")
         np.testing.assert_allclose(frame_transform(robot, np.array(chosen.q)), pose_matrix(X), atol=1e-9)
+
+
+def test_numeric_igm_from_every_start_finds_the_closed_form_solutions(robots):
+    """ik --all with the numeric method: the distinct solutions of all its starts, each one of
+    Paul's closed-form solutions (here all four of them), not just the first that converges."""
+    from fswgen.kinematics.inverse_geometry import inverse_geometric_model
+    from fswgen.kinematics.transforms import frame_transform
+
+    kr = robots["kr500_2mt"]
+    target = frame_transform(kr, np.radians([10, -70, 95, 20, 40, 30]))
+    _, closed = inverse_geometric_model(kr, target, method="closed")
+    _, first = inverse_geometric_model(kr, target, method="numeric")
+    _, every = inverse_geometric_model(kr, target, method="numeric", every_start=True)
+    assert len(first) == 1 and len(every) == len(closed) == 4
+    for s in every:
+        assert min(np.max(np.abs(np.array(s.q) - np.array(c.q))) for c in closed) < 1e-9

@@ -99,7 +99,7 @@ def ik(
     near = (
         None if near_text is None else parse_vector(near_text, "--near", robot.n, revolute_mask(robot) if deg else None)
     )
-    chosen, solutions = inverse_geometric_model(robot, pose, near, method)
+    chosen, solutions = inverse_geometric_model(robot, pose, near, method, every_start=show_all or as_json)
     if as_json:
         click.echo(
             json.dumps(

@@ -232,12 +232,15 @@ def inverse_geometric_model(
     near: np.ndarray | None = None,
     method: str = "auto",
     seed: int = 0,
+    every_start: bool = False,
 ) -> tuple[IkSolution, list[IkSolution]]:
     """IGM of the tool pose (X = [P, γ, β, α] or a 4×4 transform).
 
     Returns (chosen, all): all distinct solutions found, each wrapped into the joint limits when
     possible; chosen = the one inside the limits closest to ``near`` (default: the middle of the
     limits). Raises UnreachablePoseError when none reaches the pose, or none is inside the limits.
+    The numeric method stops at the first start that converges, unless ``every_start``: then the
+    distinct solutions from all 25 starts (``near`` and 24 seeded ones inside the limits) are kept.
     """
     pose = np.asarray(pose, dtype=float)
     target = pose if pose.shape == (4, 4) else pose_matrix(pose)
@@ -262,7 +265,8 @@ def inverse_geometric_model(
             q, residual = numeric_solution(robot, target, start)
             if residual < POSITION_TOLERANCE:
                 raw.append(q)
-                break
+                if not every_start:
+                    break
     solutions: list[IkSolution] = []
     wraps = [_wrap_into_limits(robot, q, ref) for q in raw]
     residuals = np.linalg.norm(pose_error(robot, np.array([w for w, _ in wraps]), target), axis=-1) if raw else []
