@@ -131,6 +131,7 @@ def test_numba_module_equals_c(robots, emitted, name):
         ("Ts", (Q, QD, QDD), n),
     ]
     checks.append(("JtF", (Q, np.random.default_rng(10).normal(size=(50, 6)) * 1000), n))
+    checks += [("DGM", (Q,), 16), ("J", (Q,), 6 * n)]
     if robot.drives is not None:
         checks.append(("Me", (Q,), n * n))
     for fn, args, size in checks:
@@ -389,3 +390,21 @@ def test_emitted_cmake_library_links_into_a_cpp_program(tmp_path, capsys, monkey
     module = import_generated(tmp_path / "gen" / "scara_rrpr_model.py", "scara_rrpr_model_cmake")
     expected = module.M(np.array([0.3, -0.7, 0.1, 0.2])).ravel()
     np.testing.assert_allclose([float(v) for v in printed], expected, rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_c_tool_pose_and_jacobian_match_pinocchio(robots, emitted, name):
+    """<p>_DGM(q, T) and <p>_J(q, J): the tool's 4x4 transform and its geometric Jacobian (rows
+    [v; w] of the tool origin in frame 0) equal Pinocchio's oMf and LOCAL_WORLD_ALIGNED Jacobian."""
+    robot = robots[name]
+    _, _, lib, _ = emitted[name]
+    model, ids = pinocchio_model(robot)
+    data = model.createData()
+    tool = ids[robot.tool_frame]
+    for q in random_states(robot, 100, 11):
+        pin.framesForwardKinematics(model, data, q)
+        T = _call(lib, name, "DGM", q, size=16).reshape(4, 4)
+        np.testing.assert_allclose(T, data.oMf[tool].homogeneous, atol=1e-12)
+        J = _call(lib, name, "J", q, size=6 * robot.n).reshape(6, robot.n)
+        ref = pin.computeFrameJacobian(model, data, q, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(J, ref, atol=1e-11)

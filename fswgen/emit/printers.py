@@ -99,13 +99,23 @@ def _operand(a, names: _Names) -> str:
     return f"(-{name})" if negative else name
 
 
+def output_shape(name: str, n: int, size: int) -> tuple[int, int]:
+    """(rows, columns) of an emitted function's output; columns 0 for a vector."""
+    if name == "DGM":
+        return 4, 4
+    if name == "J":
+        return 6, n
+    return (n, n) if size == n * n and size > n else (size, 0)
+
+
 def doc_lines(function: Function, params: list[str], n: int, out_size: int) -> list[str]:
     """The function's doc block: what it computes, each argument with its shape and units, op counts."""
     lines = function.doc.splitlines()
     for p in params[:-1]:
         size = 6 if p == "F" else n
         lines.append(f"  {p:<4} [{size}] {PARAMETER_DOCS.get(p, '')}".rstrip())
-    layout = f"{n}x{n} row-major" if out_size == n * n else f"{out_size}"
+    rows, cols = output_shape(function.name, n, out_size)
+    layout = f"{rows}x{cols} row-major" if cols else f"{out_size}"
     lines.append(f"  {params[-1]:<4} [{out_size}] output, {layout} ({OUTPUT_UNITS})")
     c = function.counts()
     lines.append(

@@ -19,8 +19,14 @@ from fswgen.dynamics.model import SymbolicModel, mij
 from fswgen.emit.builder import Builder, Function
 from fswgen.emit.harmonic_code import HarmonicBasis, component_values, direct_component_values
 from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
-from fswgen.emit.printers import c_function, c_prototype, numba_function
-from fswgen.emit.recursive import Chain, composite_inertia_matrix, newton_euler_torques, wrench_torques
+from fswgen.emit.printers import c_function, c_prototype, numba_function, output_shape
+from fswgen.emit.recursive import (
+    Chain,
+    composite_inertia_matrix,
+    newton_euler_torques,
+    tool_pose_and_jacobian,
+    wrench_torques,
+)
 from fswgen.emit.templates_text import template
 from fswgen.simplify.steps import Simplification
 
@@ -32,6 +38,8 @@ PARAMS = {
     "T": ["q", "qd", "qdd", "T"],
     "Me": ["q", "Me"],
     "JtF": ["q", "F", "JtF"],
+    "DGM": ["q", "T"],
+    "J": ["q", "J"],
 }
 
 
@@ -86,6 +94,18 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
         "JtF",
         [("JtF", i, tau[i]) for i in range(n)],
         "J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46)",
+    )
+    b = Builder()
+    R_t, P_t, Jg = tool_pose_and_jacobian(b, model, Chain(b, model))
+    pose = [("T", 4 * i + k, (R_t[i][k] if k < 3 else P_t[i])) for i in range(3) for k in range(4)]
+    pose += [("T", 12 + k, 1.0 if k == 3 else 0.0) for k in range(4)]
+    out["DGM"] = b.function(
+        "DGM", pose, "direct geometric model: the tool frame's 4x4 transform in frame 0 (eq. 2.15-2.17)"
+    )
+    out["J"] = b.function(
+        "J",
+        [("J", i * n + j, Jg[i][j]) for i in range(6) for j in range(n)],
+        "geometric Jacobian of the tool origin, rows [v; w] in frame 0 (eq. 2.43-2.46)",
     )
     drives = model.robot.drives
     if drives is not None:
@@ -148,13 +168,16 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
     harmonic_full = harmonic_functions(model, "", None, "exact")
     functions = []
     choices = []
-    for key in ("M", "H", "G", "T", "Me", "JtF"):
+    for key in ("M", "H", "G", "T", "Me", "JtF", "DGM", "J"):
         if key not in recursive:
             continue
         f = recursive[key]
-        shape = {"M": "composite links", "Me": "a call of M plus the constant N^T Ia N"}.get(
-            key, "recursive Newton-Euler"
-        )
+        shape = {
+            "M": "composite links",
+            "Me": "a call of M plus the constant N^T Ia N",
+            "DGM": "the product of the MDH transforms",
+            "J": "the MDH transforms' axes and origins",
+        }.get(key, "recursive Newton-Euler")
         note = ""
         alt = harmonic_full.get(key)
         if alt is not None:
@@ -165,7 +188,7 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
             choices.append(f"Me: {shape} ({len(f.constants)} adds)")
         else:
             choices.append(f"{f.name}: {shape} with named intermediates, cost {cost(f)}{note}")
-        functions.append((f, PARAMS[key], n * n if key in ("M", "Me") else n))
+        functions.append((f, PARAMS[key], {"M": n * n, "Me": n * n, "DGM": 16, "J": 6 * n}.get(key, n)))
     if simplification is not None:
         simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")
         direct = harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)
@@ -249,7 +272,8 @@ def numba_file(model: SymbolicModel, simplification: Simplification | None, emit
     n = model.n
     parts = []
     for f, params, size in emitted.functions:
-        shape = f"({n}, {n})" if size == n * n else f"({n},)"
+        height, width = output_shape(f.name, n, size)
+        shape = f"({height}, {width})" if width else f"({height},)"
         parts.append(numba_function(f, params, n, size, shape))
         batch_args = ", ".join(p.upper() if p != "q" else "Q" for p in params[:-1])
         rows = ", ".join(f"{p.upper() if p != 'q' else 'Q'}[p]" for p in params[:-1])

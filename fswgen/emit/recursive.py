@@ -206,33 +206,77 @@ def composite_inertia_matrix(b: Builder, model: SymbolicModel, chain: Chain) -> 
     return M
 
 
-def wrench_torques(b: Builder, model: SymbolicModel, chain: Chain) -> list:
-    """Jᵀ(q) F for a wrench F = [f; m] of the tool, in the tool frame, by the backward recursion
-    (the term Jᵀ Fe of eq. 2.52 / 3.24): carried from the tool frame down to each joint."""
+def _fixed_transform(f) -> tuple:
+    """(R, P) of a fixed frame relative to its antecedent (eq. 2.12 with constant theta, r)."""
+    import numpy as np
+
+    ca, sa = math.cos(f.alpha_value), math.sin(f.alpha_value)
+    ct, st = math.cos(f.theta_value), math.sin(f.theta_value)
+    cg, sg = math.cos(f.gamma_value), math.sin(f.gamma_value)
+    Rz_g = np.array([[cg, -sg, 0], [sg, cg, 0], [0, 0, 1]])
+    R = Rz_g @ np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]]) @ np.array([[ct, -st, 0], [st, ct, 0], [0, 0, 1]])
+    P = Rz_g @ np.array([f.d_value, -f.r_value * sa, f.b_value + f.r_value * ca])
+    return R, P
+
+
+def tool_offset(robot) -> tuple[list[list[float]], list[float]]:
+    """The constant (R, P) of the tool frame in the last moving frame of its chain."""
     import numpy as np
 
     from fswgen.kinematics.transforms import chain as frame_chain
-    from fswgen.robot.description import Frame
 
-    robot = model.robot
-    F = [b.input("F", i) for i in range(6)]
-    # the constant transform from the last moving frame to the tool frame
     R_t, P_t = np.eye(3), np.zeros(3)
     for f in frame_chain(robot, robot.tool_frame):
         if f.is_joint:
             R_t, P_t = np.eye(3), np.zeros(3)
             continue
-        assert isinstance(f, Frame)
-        ca, sa = math.cos(f.alpha_value), math.sin(f.alpha_value)
-        ct, st = math.cos(f.theta_value), math.sin(f.theta_value)
-        cg, sg = math.cos(f.gamma_value), math.sin(f.gamma_value)
-        Rz_g = np.array([[cg, -sg, 0], [sg, cg, 0], [0, 0, 1]])
-        R = Rz_g @ np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]]) @ np.array([[ct, -st, 0], [st, ct, 0], [0, 0, 1]])
-        P = Rz_g @ np.array([f.d_value, -f.r_value * sa, f.b_value + f.r_value * ca])
+        R, P = _fixed_transform(f)
         P_t = P_t + R_t @ P
         R_t = R_t @ R
-    R_snapped = [[_snap(x) for x in row] for row in R_t]
-    P_snapped = [_snap(x) for x in P_t]
+    return [[_snap(x) for x in row] for row in R_t], [_snap(x) for x in P_t]
+
+
+def tool_pose_and_jacobian(b: Builder, model: SymbolicModel, chain: Chain) -> tuple[list[list], list, list[list]]:
+    """(⁰R_t, ⁰P_t, J): the tool frame's pose in frame 0 (the DGM, eq. 2.15–2.17) and its geometric
+    Jacobian, rows [v; ω] of the tool origin in frame 0 (eq. 2.43–2.46): for a revolute joint j
+    the column is s_j [z_j × (P_t − P_j); z_j], for a prismatic one s_j [z_j; 0], s_j the joint's slope."""
+    from fswgen.kinematics.transforms import chain as frame_chain
+
+    robot = model.robot
+    R = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    P = [0.0, 0.0, 0.0]
+    axes: dict[int, tuple] = {}
+    for f in frame_chain(robot, robot.tool_frame):
+        if not f.is_joint:
+            continue  # the tool's fixed frames come in as one constant offset below
+        P = chain.vadd(P, chain.matvec(R, chain.P[f.j]))
+        R = chain.matmul(R, chain.R[f.j])
+        axes[f.j] = ([R[0][2], R[1][2], R[2][2]], P, f)
+    R_t, P_t = tool_offset(robot)
+    tool_p = chain.vadd(P, chain.matvec(R, P_t))
+    tool_R = chain.matmul(R, R_t)
+    columns = []
+    for j in range(1, robot.n + 1):
+        if j not in axes:
+            columns.append([0.0] * 6)
+            continue
+        z, p, f = axes[j]
+        slope = float(f.slope)
+        if f.sigma == 0:
+            v = chain.cross(z, [b.sub(tool_p[i], p[i]) for i in range(3)])
+            columns.append([b.mul(slope, x) for x in (*v, *z)])
+        else:
+            columns.append([b.mul(slope, x) for x in z] + [0.0, 0.0, 0.0])
+    J = [[columns[j][i] for j in range(robot.n)] for i in range(6)]
+    return tool_R, tool_p, J
+
+
+def wrench_torques(b: Builder, model: SymbolicModel, chain: Chain) -> list:
+    """Jᵀ(q) F for a wrench F = [f; m] of the tool, in the tool frame, by the backward recursion
+    (the term Jᵀ Fe of eq. 2.52 / 3.24): carried from the tool frame down to each joint."""
+    robot = model.robot
+    F = [b.input("F", i) for i in range(6)]
+    R_snapped, P_snapped = tool_offset(robot)
     force = chain.matvec(R_snapped, F[:3])
     moment = chain.vadd(chain.matvec(R_snapped, F[3:]), chain.cross(P_snapped, force))
     torques = [0.0] * robot.n

@@ -10,6 +10,8 @@
  *   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
  *   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
  *   JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
+ *   DGM: 37 adds, 67 multiplies, 12 negations, 12 trig, 0 other
+ *   J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
  *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
  *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
  *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -20,6 +22,8 @@
  *   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
  *   Me: a call of M plus the constant N^T Ia N (12 adds)
  *   JtF: recursive Newton-Euler with named intermediates, cost 279
+ *   DGM: the product of the MDH transforms with named intermediates, cost 356
+ *   J: the MDH transforms' axes and origins with named intermediates, cost 340
  *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
  *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
  *   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -1379,6 +1383,330 @@ void kr500_2mt_JtF(const double q[], const double F[], double JtF[])
     JtF[3] = v31;
     JtF[4] = v19;
     JtF[5] = F[5];
+}
+
+/* direct geometric model: the tool frame's 4x4 transform in frame 0 (eq. 2.15-2.17)
+ *   q    [6] joint positions (rad; m for prismatic joints)
+ *   T    [16] output, 4x4 row-major (SI: kg m^2, kg m, kg for M; N m, N for torques and forces)
+ *   ops: 37 adds, 67 multiplies, 12 negations (folded), 12 trig, 0 other */
+void kr500_2mt_DGM(const double q[], double T[])
+{
+    /* intermediates */
+    const double c1 = cos(q[0]);
+    const double s1 = sin(q[0]);
+    const double c2 = cos(q[1]);
+    const double s2 = sin(q[1]);
+    const double c3 = cos(q[2]);
+    const double s3 = sin(q[2]);
+    const double c4 = cos(q[3]);
+    const double s4 = sin(q[3]);
+    const double c5 = cos(q[4]);
+    const double s5 = sin(q[4]);
+    const double c6 = cos(q[5]);
+    const double s6 = sin(q[5]);
+    const double v0 = 0.5 * c1;
+    const double v1 = (-0.5) * s1;
+    const double v2 = c1 * c2;
+    const double v3 = -c1 * s2;
+    const double v4 = -s1 * c2;
+    const double v5 = s1 * s2;
+    const double v6 = 1.3 * v2;
+    const double v7 = 1.3 * v4;
+    const double v8 = (-1.3) * s2;
+    const double v9 = v0 + v6;
+    const double v10 = v1 + v7;
+    const double v11 = 1.045 + v8;
+    const double v12 = -s3 * v2;
+    const double v13 = c3 * v3;
+    const double v14 = v12 + v13;
+    const double v15 = -c3 * v2;
+    const double v16 = -s3 * v3;
+    const double v17 = v15 + v16;
+    const double v18 = -s3 * v4;
+    const double v19 = c3 * v5;
+    const double v20 = v18 + v19;
+    const double v21 = -c3 * v4;
+    const double v22 = -s3 * v5;
+    const double v23 = v21 + v22;
+    const double v24 = s2 * s3;
+    const double v25 = -c3 * c2;
+    const double v26 = v24 + v25;
+    const double v27 = s2 * c3;
+    const double v28 = s3 * c2;
+    const double v29 = v27 + v28;
+    const double v30 = 0.055 * v14;
+    const double v31 = (-1.025) * v17;
+    const double v32 = v30 + v31;
+    const double v33 = 0.055 * v20;
+    const double v34 = (-1.025) * v23;
+    const double v35 = v33 + v34;
+    const double v36 = 0.055 * v26;
+    const double v37 = (-1.025) * v29;
+    const double v38 = v36 + v37;
+    const double v39 = v9 + v32;
+    const double v40 = v10 + v35;
+    const double v41 = v11 + v38;
+    const double v42 = c4 * v14;
+    const double v43 = -s1 * s4;
+    const double v44 = v42 + v43;
+    const double v45 = -s4 * v14;
+    const double v46 = -s1 * c4;
+    const double v47 = v45 + v46;
+    const double v48 = c4 * v20;
+    const double v49 = -c1 * s4;
+    const double v50 = v48 + v49;
+    const double v51 = -s4 * v20;
+    const double v52 = -c1 * c4;
+    const double v53 = v51 + v52;
+    const double v54 = c4 * v26;
+    const double v55 = -s4 * v26;
+    const double v56 = c5 * v44;
+    const double v57 = s5 * v17;
+    const double v58 = v56 + v57;
+    const double v59 = -s5 * v44;
+    const double v60 = c5 * v17;
+    const double v61 = v59 + v60;
+    const double v62 = c5 * v50;
+    const double v63 = s5 * v23;
+    const double v64 = v62 + v63;
+    const double v65 = -s5 * v50;
+    const double v66 = c5 * v23;
+    const double v67 = v65 + v66;
+    const double v68 = c5 * v54;
+    const double v69 = s5 * v29;
+    const double v70 = v68 + v69;
+    const double v71 = -s5 * v54;
+    const double v72 = c5 * v29;
+    const double v73 = v71 + v72;
+    const double v74 = (-0.29) * v61;
+    const double v75 = (-0.29) * v67;
+    const double v76 = (-0.29) * v73;
+    const double v77 = v39 + v74;
+    const double v78 = v40 + v75;
+    const double v79 = v41 + v76;
+    const double v80 = s6 * v58;
+    const double v81 = -c6 * v47;
+    const double v82 = v80 + v81;
+    const double v83 = c6 * v58;
+    const double v84 = s6 * v47;
+    const double v85 = v83 + v84;
+    const double v86 = s6 * v64;
+    const double v87 = -c6 * v53;
+    const double v88 = v86 + v87;
+    const double v89 = c6 * v64;
+    const double v90 = s6 * v53;
+    const double v91 = v89 + v90;
+    const double v92 = s6 * v70;
+    const double v93 = -c6 * v55;
+    const double v94 = v92 + v93;
+    const double v95 = c6 * v70;
+    const double v96 = s6 * v55;
+    const double v97 = v95 + v96;
+    const double v98 = (-0.387) * v61;
+    const double v99 = (-0.387) * v67;
+    const double v100 = (-0.387) * v73;
+    const double v101 = v77 + v98;
+    const double v102 = v78 + v99;
+    const double v103 = v79 + v100;
+    /* outputs */
+    T[0] = v82;
+    T[1] = v85;
+    T[2] = v61;
+    T[3] = v101;
+    T[4] = v88;
+    T[5] = v91;
+    T[6] = v67;
+    T[7] = v102;
+    T[8] = v94;
+    T[9] = v97;
+    T[10] = v73;
+    T[11] = v103;
+    T[12] = 0.0;
+    T[13] = 0.0;
+    T[14] = 0.0;
+    T[15] = 1.0;
+}
+
+/* geometric Jacobian of the tool origin, rows [v; w] in frame 0 (eq. 2.43-2.46)
+ *   q    [6] joint positions (rad; m for prismatic joints)
+ *   J    [36] output, 6x6 row-major (SI: kg m^2, kg m, kg for M; N m, N for torques and forces)
+ *   ops: 51 adds, 75 multiplies, 14 negations (folded), 10 trig, 0 other */
+void kr500_2mt_J(const double q[], double J[])
+{
+    /* intermediates */
+    const double c1 = cos(q[0]);
+    const double s1 = sin(q[0]);
+    const double c2 = cos(q[1]);
+    const double s2 = sin(q[1]);
+    const double c3 = cos(q[2]);
+    const double s3 = sin(q[2]);
+    const double c4 = cos(q[3]);
+    const double s4 = sin(q[3]);
+    const double c5 = cos(q[4]);
+    const double s5 = sin(q[4]);
+    const double v0 = 0.5 * c1;
+    const double v1 = (-0.5) * s1;
+    const double v2 = c1 * c2;
+    const double v3 = -c1 * s2;
+    const double v4 = -s1 * c2;
+    const double v5 = s1 * s2;
+    const double v6 = 1.3 * v2;
+    const double v7 = 1.3 * v4;
+    const double v8 = (-1.3) * s2;
+    const double v9 = v0 + v6;
+    const double v10 = v1 + v7;
+    const double v11 = 1.045 + v8;
+    const double v12 = -s3 * v2;
+    const double v13 = c3 * v3;
+    const double v14 = v12 + v13;
+    const double v15 = -c3 * v2;
+    const double v16 = -s3 * v3;
+    const double v17 = v15 + v16;
+    const double v18 = -s3 * v4;
+    const double v19 = c3 * v5;
+    const double v20 = v18 + v19;
+    const double v21 = -c3 * v4;
+    const double v22 = -s3 * v5;
+    const double v23 = v21 + v22;
+    const double v24 = s2 * s3;
+    const double v25 = -c3 * c2;
+    const double v26 = v24 + v25;
+    const double v27 = s2 * c3;
+    const double v28 = s3 * c2;
+    const double v29 = v27 + v28;
+    const double v30 = 0.055 * v14;
+    const double v31 = (-1.025) * v17;
+    const double v32 = v30 + v31;
+    const double v33 = 0.055 * v20;
+    const double v34 = (-1.025) * v23;
+    const double v35 = v33 + v34;
+    const double v36 = 0.055 * v26;
+    const double v37 = (-1.025) * v29;
+    const double v38 = v36 + v37;
+    const double v39 = v9 + v32;
+    const double v40 = v10 + v35;
+    const double v41 = v11 + v38;
+    const double v42 = c4 * v14;
+    const double v43 = -s1 * s4;
+    const double v44 = v42 + v43;
+    const double v45 = -s4 * v14;
+    const double v46 = -s1 * c4;
+    const double v47 = v45 + v46;
+    const double v48 = c4 * v20;
+    const double v49 = -c1 * s4;
+    const double v50 = v48 + v49;
+    const double v51 = -s4 * v20;
+    const double v52 = -c1 * c4;
+    const double v53 = v51 + v52;
+    const double v54 = c4 * v26;
+    const double v55 = -s4 * v26;
+    const double v56 = -s5 * v44;
+    const double v57 = c5 * v17;
+    const double v58 = v56 + v57;
+    const double v59 = -s5 * v50;
+    const double v60 = c5 * v23;
+    const double v61 = v59 + v60;
+    const double v62 = -s5 * v54;
+    const double v63 = c5 * v29;
+    const double v64 = v62 + v63;
+    const double v65 = (-0.29) * v58;
+    const double v66 = (-0.29) * v61;
+    const double v67 = (-0.29) * v64;
+    const double v68 = v39 + v65;
+    const double v69 = v40 + v66;
+    const double v70 = v41 + v67;
+    const double v71 = (-0.387) * v58;
+    const double v72 = (-0.387) * v61;
+    const double v73 = (-0.387) * v64;
+    const double v74 = v68 + v71;
+    const double v75 = v69 + v72;
+    const double v76 = v70 + v73;
+    const double v77 = v76 - 1.045;
+    const double v78 = v74 - v0;
+    const double v79 = v75 - v1;
+    const double v80 = c1 * v77;
+    const double v81 = s1 * v77;
+    const double v82 = s1 * v79;
+    const double v83 = c1 * v78;
+    const double v84 = v82 - v83;
+    const double v85 = v74 - v9;
+    const double v86 = v75 - v10;
+    const double v87 = v76 - v11;
+    const double v88 = c1 * v87;
+    const double v89 = s1 * v87;
+    const double v90 = s1 * v86;
+    const double v91 = c1 * v85;
+    const double v92 = v90 - v91;
+    const double v93 = v74 - v39;
+    const double v94 = v75 - v40;
+    const double v95 = v76 - v41;
+    const double v96 = v23 * v95;
+    const double v97 = v29 * v94;
+    const double v98 = v96 - v97;
+    const double v99 = v29 * v93;
+    const double v100 = v17 * v95;
+    const double v101 = v99 - v100;
+    const double v102 = v17 * v94;
+    const double v103 = v23 * v93;
+    const double v104 = v102 - v103;
+    const double v105 = -v53 * v95;
+    const double v106 = -v55 * v94;
+    const double v107 = v105 - v106;
+    const double v108 = -v55 * v93;
+    const double v109 = -v47 * v95;
+    const double v110 = v108 - v109;
+    const double v111 = -v47 * v94;
+    const double v112 = -v53 * v93;
+    const double v113 = v111 - v112;
+    const double v114 = v74 - v68;
+    const double v115 = v75 - v69;
+    const double v116 = v76 - v70;
+    const double v117 = v61 * v116;
+    const double v118 = v64 * v115;
+    const double v119 = v117 - v118;
+    const double v120 = v64 * v114;
+    const double v121 = v58 * v116;
+    const double v122 = v120 - v121;
+    const double v123 = v58 * v115;
+    const double v124 = v61 * v114;
+    const double v125 = v123 - v124;
+    /* outputs */
+    J[0] = v75;
+    J[1] = v80;
+    J[2] = v88;
+    J[3] = v98;
+    J[4] = v107;
+    J[5] = v119;
+    J[6] = -v74;
+    J[7] = -v81;
+    J[8] = -v89;
+    J[9] = v101;
+    J[10] = v110;
+    J[11] = v122;
+    J[12] = 0.0;
+    J[13] = v84;
+    J[14] = v92;
+    J[15] = v104;
+    J[16] = v113;
+    J[17] = v125;
+    J[18] = 0.0;
+    J[19] = s1;
+    J[20] = s1;
+    J[21] = v17;
+    J[22] = -v47;
+    J[23] = v58;
+    J[24] = 0.0;
+    J[25] = c1;
+    J[26] = c1;
+    J[27] = v23;
+    J[28] = -v53;
+    J[29] = v61;
+    J[30] = (-1.0);
+    J[31] = 0.0;
+    J[32] = 0.0;
+    J[33] = v29;
+    J[34] = -v55;
+    J[35] = v64;
 }
 
 /* simplified inertia matrix M(q), symmetric

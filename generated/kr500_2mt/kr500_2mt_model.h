@@ -10,6 +10,8 @@
  *   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
  *   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
  *   JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
+ *   DGM: 37 adds, 67 multiplies, 12 negations, 12 trig, 0 other
+ *   J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
  *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
  *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
  *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -20,6 +22,8 @@
  *   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
  *   Me: a call of M plus the constant N^T Ia N (12 adds)
  *   JtF: recursive Newton-Euler with named intermediates, cost 279
+ *   DGM: the product of the MDH transforms with named intermediates, cost 356
+ *   J: the MDH transforms' axes and origins with named intermediates, cost 340
  *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
  *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
  *   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -50,6 +54,12 @@ void kr500_2mt_Me(const double q[], double Me[]);
 
 /* J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46) */
 void kr500_2mt_JtF(const double q[], const double F[], double JtF[]);
+
+/* direct geometric model: the tool frame's 4x4 transform in frame 0 (eq. 2.15-2.17) */
+void kr500_2mt_DGM(const double q[], double T[]);
+
+/* geometric Jacobian of the tool origin, rows [v; w] in frame 0 (eq. 2.43-2.46) */
+void kr500_2mt_J(const double q[], double J[]);
 
 /* simplified inertia matrix M(q), symmetric */
 void kr500_2mt_Ms(const double q[], double M[]);

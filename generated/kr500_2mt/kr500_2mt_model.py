@@ -10,6 +10,8 @@ Operation counts (adds, multiplies, negations, trig calls, other):
   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
   JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
+  DGM: 37 adds, 67 multiplies, 12 negations, 12 trig, 0 other
+  J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -20,6 +22,8 @@ Code shapes (cost = adds + multiplies + negations + 20 x trig + other):
   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
   Me: a call of M plus the constant N^T Ia N (12 adds)
   JtF: recursive Newton-Euler with named intermediates, cost 279
+  DGM: the product of the MDH transforms with named intermediates, cost 356
+  J: the MDH transforms' axes and origins with named intermediates, cost 340
   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -1443,6 +1447,350 @@ def JtF_batch(Q, F):
     out = np.empty((Q.shape[0],) + (6,))
     for p in range(Q.shape[0]):
         out[p] = JtF(Q[p], F[p])
+    return out
+
+
+@njit(cache=True)
+def DGM(q):
+    """direct geometric model: the tool frame's 4x4 transform in frame 0 (eq. 2.15-2.17); returns an array of shape (4, 4).
+      q    [6] joint positions (rad; m for prismatic joints)
+      T    [16] output, 4x4 row-major (SI: kg m^2, kg m, kg for M; N m, N for torques and forces)
+      ops: 37 adds, 67 multiplies, 12 negations (folded), 12 trig, 0 other
+    """
+    out = np.empty(16)
+    c1 = math.cos(q[0])
+    s1 = math.sin(q[0])
+    c2 = math.cos(q[1])
+    s2 = math.sin(q[1])
+    c3 = math.cos(q[2])
+    s3 = math.sin(q[2])
+    c4 = math.cos(q[3])
+    s4 = math.sin(q[3])
+    c5 = math.cos(q[4])
+    s5 = math.sin(q[4])
+    c6 = math.cos(q[5])
+    s6 = math.sin(q[5])
+    v0 = 0.5 * c1
+    v1 = (-0.5) * s1
+    v2 = c1 * c2
+    v3 = -c1 * s2
+    v4 = -s1 * c2
+    v5 = s1 * s2
+    v6 = 1.3 * v2
+    v7 = 1.3 * v4
+    v8 = (-1.3) * s2
+    v9 = v0 + v6
+    v10 = v1 + v7
+    v11 = 1.045 + v8
+    v12 = -s3 * v2
+    v13 = c3 * v3
+    v14 = v12 + v13
+    v15 = -c3 * v2
+    v16 = -s3 * v3
+    v17 = v15 + v16
+    v18 = -s3 * v4
+    v19 = c3 * v5
+    v20 = v18 + v19
+    v21 = -c3 * v4
+    v22 = -s3 * v5
+    v23 = v21 + v22
+    v24 = s2 * s3
+    v25 = -c3 * c2
+    v26 = v24 + v25
+    v27 = s2 * c3
+    v28 = s3 * c2
+    v29 = v27 + v28
+    v30 = 0.055 * v14
+    v31 = (-1.025) * v17
+    v32 = v30 + v31
+    v33 = 0.055 * v20
+    v34 = (-1.025) * v23
+    v35 = v33 + v34
+    v36 = 0.055 * v26
+    v37 = (-1.025) * v29
+    v38 = v36 + v37
+    v39 = v9 + v32
+    v40 = v10 + v35
+    v41 = v11 + v38
+    v42 = c4 * v14
+    v43 = -s1 * s4
+    v44 = v42 + v43
+    v45 = -s4 * v14
+    v46 = -s1 * c4
+    v47 = v45 + v46
+    v48 = c4 * v20
+    v49 = -c1 * s4
+    v50 = v48 + v49
+    v51 = -s4 * v20
+    v52 = -c1 * c4
+    v53 = v51 + v52
+    v54 = c4 * v26
+    v55 = -s4 * v26
+    v56 = c5 * v44
+    v57 = s5 * v17
+    v58 = v56 + v57
+    v59 = -s5 * v44
+    v60 = c5 * v17
+    v61 = v59 + v60
+    v62 = c5 * v50
+    v63 = s5 * v23
+    v64 = v62 + v63
+    v65 = -s5 * v50
+    v66 = c5 * v23
+    v67 = v65 + v66
+    v68 = c5 * v54
+    v69 = s5 * v29
+    v70 = v68 + v69
+    v71 = -s5 * v54
+    v72 = c5 * v29
+    v73 = v71 + v72
+    v74 = (-0.29) * v61
+    v75 = (-0.29) * v67
+    v76 = (-0.29) * v73
+    v77 = v39 + v74
+    v78 = v40 + v75
+    v79 = v41 + v76
+    v80 = s6 * v58
+    v81 = -c6 * v47
+    v82 = v80 + v81
+    v83 = c6 * v58
+    v84 = s6 * v47
+    v85 = v83 + v84
+    v86 = s6 * v64
+    v87 = -c6 * v53
+    v88 = v86 + v87
+    v89 = c6 * v64
+    v90 = s6 * v53
+    v91 = v89 + v90
+    v92 = s6 * v70
+    v93 = -c6 * v55
+    v94 = v92 + v93
+    v95 = c6 * v70
+    v96 = s6 * v55
+    v97 = v95 + v96
+    v98 = (-0.387) * v61
+    v99 = (-0.387) * v67
+    v100 = (-0.387) * v73
+    v101 = v77 + v98
+    v102 = v78 + v99
+    v103 = v79 + v100
+    out[0] = v82
+    out[1] = v85
+    out[2] = v61
+    out[3] = v101
+    out[4] = v88
+    out[5] = v91
+    out[6] = v67
+    out[7] = v102
+    out[8] = v94
+    out[9] = v97
+    out[10] = v73
+    out[11] = v103
+    out[12] = 0.0
+    out[13] = 0.0
+    out[14] = 0.0
+    out[15] = 1.0
+    return out.reshape((4, 4))
+
+
+@njit(cache=True)
+def DGM_batch(Q):
+    """DGM over states stacked in rows: (P, n) arrays -> (P, 4, 4)."""
+    out = np.empty((Q.shape[0],) + (4, 4))
+    for p in range(Q.shape[0]):
+        out[p] = DGM(Q[p])
+    return out
+
+
+@njit(cache=True)
+def J(q):
+    """geometric Jacobian of the tool origin, rows [v; w] in frame 0 (eq. 2.43-2.46); returns an array of shape (6, 6).
+      q    [6] joint positions (rad; m for prismatic joints)
+      J    [36] output, 6x6 row-major (SI: kg m^2, kg m, kg for M; N m, N for torques and forces)
+      ops: 51 adds, 75 multiplies, 14 negations (folded), 10 trig, 0 other
+    """
+    out = np.empty(36)
+    c1 = math.cos(q[0])
+    s1 = math.sin(q[0])
+    c2 = math.cos(q[1])
+    s2 = math.sin(q[1])
+    c3 = math.cos(q[2])
+    s3 = math.sin(q[2])
+    c4 = math.cos(q[3])
+    s4 = math.sin(q[3])
+    c5 = math.cos(q[4])
+    s5 = math.sin(q[4])
+    v0 = 0.5 * c1
+    v1 = (-0.5) * s1
+    v2 = c1 * c2
+    v3 = -c1 * s2
+    v4 = -s1 * c2
+    v5 = s1 * s2
+    v6 = 1.3 * v2
+    v7 = 1.3 * v4
+    v8 = (-1.3) * s2
+    v9 = v0 + v6
+    v10 = v1 + v7
+    v11 = 1.045 + v8
+    v12 = -s3 * v2
+    v13 = c3 * v3
+    v14 = v12 + v13
+    v15 = -c3 * v2
+    v16 = -s3 * v3
+    v17 = v15 + v16
+    v18 = -s3 * v4
+    v19 = c3 * v5
+    v20 = v18 + v19
+    v21 = -c3 * v4
+    v22 = -s3 * v5
+    v23 = v21 + v22
+    v24 = s2 * s3
+    v25 = -c3 * c2
+    v26 = v24 + v25
+    v27 = s2 * c3
+    v28 = s3 * c2
+    v29 = v27 + v28
+    v30 = 0.055 * v14
+    v31 = (-1.025) * v17
+    v32 = v30 + v31
+    v33 = 0.055 * v20
+    v34 = (-1.025) * v23
+    v35 = v33 + v34
+    v36 = 0.055 * v26
+    v37 = (-1.025) * v29
+    v38 = v36 + v37
+    v39 = v9 + v32
+    v40 = v10 + v35
+    v41 = v11 + v38
+    v42 = c4 * v14
+    v43 = -s1 * s4
+    v44 = v42 + v43
+    v45 = -s4 * v14
+    v46 = -s1 * c4
+    v47 = v45 + v46
+    v48 = c4 * v20
+    v49 = -c1 * s4
+    v50 = v48 + v49
+    v51 = -s4 * v20
+    v52 = -c1 * c4
+    v53 = v51 + v52
+    v54 = c4 * v26
+    v55 = -s4 * v26
+    v56 = -s5 * v44
+    v57 = c5 * v17
+    v58 = v56 + v57
+    v59 = -s5 * v50
+    v60 = c5 * v23
+    v61 = v59 + v60
+    v62 = -s5 * v54
+    v63 = c5 * v29
+    v64 = v62 + v63
+    v65 = (-0.29) * v58
+    v66 = (-0.29) * v61
+    v67 = (-0.29) * v64
+    v68 = v39 + v65
+    v69 = v40 + v66
+    v70 = v41 + v67
+    v71 = (-0.387) * v58
+    v72 = (-0.387) * v61
+    v73 = (-0.387) * v64
+    v74 = v68 + v71
+    v75 = v69 + v72
+    v76 = v70 + v73
+    v77 = v76 - 1.045
+    v78 = v74 - v0
+    v79 = v75 - v1
+    v80 = c1 * v77
+    v81 = s1 * v77
+    v82 = s1 * v79
+    v83 = c1 * v78
+    v84 = v82 - v83
+    v85 = v74 - v9
+    v86 = v75 - v10
+    v87 = v76 - v11
+    v88 = c1 * v87
+    v89 = s1 * v87
+    v90 = s1 * v86
+    v91 = c1 * v85
+    v92 = v90 - v91
+    v93 = v74 - v39
+    v94 = v75 - v40
+    v95 = v76 - v41
+    v96 = v23 * v95
+    v97 = v29 * v94
+    v98 = v96 - v97
+    v99 = v29 * v93
+    v100 = v17 * v95
+    v101 = v99 - v100
+    v102 = v17 * v94
+    v103 = v23 * v93
+    v104 = v102 - v103
+    v105 = -v53 * v95
+    v106 = -v55 * v94
+    v107 = v105 - v106
+    v108 = -v55 * v93
+    v109 = -v47 * v95
+    v110 = v108 - v109
+    v111 = -v47 * v94
+    v112 = -v53 * v93
+    v113 = v111 - v112
+    v114 = v74 - v68
+    v115 = v75 - v69
+    v116 = v76 - v70
+    v117 = v61 * v116
+    v118 = v64 * v115
+    v119 = v117 - v118
+    v120 = v64 * v114
+    v121 = v58 * v116
+    v122 = v120 - v121
+    v123 = v58 * v115
+    v124 = v61 * v114
+    v125 = v123 - v124
+    out[0] = v75
+    out[1] = v80
+    out[2] = v88
+    out[3] = v98
+    out[4] = v107
+    out[5] = v119
+    out[6] = -v74
+    out[7] = -v81
+    out[8] = -v89
+    out[9] = v101
+    out[10] = v110
+    out[11] = v122
+    out[12] = 0.0
+    out[13] = v84
+    out[14] = v92
+    out[15] = v104
+    out[16] = v113
+    out[17] = v125
+    out[18] = 0.0
+    out[19] = s1
+    out[20] = s1
+    out[21] = v17
+    out[22] = -v47
+    out[23] = v58
+    out[24] = 0.0
+    out[25] = c1
+    out[26] = c1
+    out[27] = v23
+    out[28] = -v53
+    out[29] = v61
+    out[30] = (-1.0)
+    out[31] = 0.0
+    out[32] = 0.0
+    out[33] = v29
+    out[34] = -v55
+    out[35] = v64
+    return out.reshape((6, 6))
+
+
+@njit(cache=True)
+def J_batch(Q):
+    """J over states stacked in rows: (P, n) arrays -> (P, 6, 6)."""
+    out = np.empty((Q.shape[0],) + (6, 6))
+    for p in range(Q.shape[0]):
+        out[p] = J(Q[p])
     return out
 
 
