@@ -408,3 +408,37 @@ def test_c_tool_pose_and_jacobian_match_pinocchio(robots, emitted, name):
         J = _call(lib, name, "J", q, size=6 * robot.n).reshape(6, robot.n)
         ref = pin.computeFrameJacobian(model, data, q, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         np.testing.assert_allclose(J, ref, atol=1e-11)
+
+
+def _call_fd(lib, name, q, qd, tau):
+    fn = getattr(lib, f"{name}_FD")
+    fn.restype = None
+    out = np.zeros(q.size)
+    pointer = ctypes.POINTER(ctypes.c_double)
+    fn(
+        *(np.ascontiguousarray(a, dtype=float).ctypes.data_as(pointer) for a in (q, qd, tau)),
+        out.ctypes.data_as(pointer),
+    )
+    return out
+
+
+@pytest.mark.slow  # compiles the numba FD
+@pytest.mark.parametrize("name", ROBOTS)
+def test_c_forward_dynamics_matches_pinocchio_aba(robots, models, emitted, name):
+    """<p>_FD(q, qd, tau, qdd) = M^-1 (tau - H - Ffr - Textra): Pinocchio's articulated-body
+    algorithm on tau - Ffr(qd) - Textra(q) gives the same qdd; FD then T returns tau (identity);
+    the numba FD equals the C one."""
+    robot = robots[name]
+    _, _, lib, module = emitted[name]
+    model, _ = pinocchio_model(robot)
+    data = model.createData()
+    numeric = NumericModel(models[name])
+    rng = np.random.default_rng(12)
+    for q, qd in zip(random_states(robot, 60, 13), random_rates(robot, 60, 14), strict=True):
+        tau = rng.normal(size=robot.n) * 100.0
+        qdd = _call_fd(lib, name, q, qd, tau)
+        ref = pin.aba(model, data, q, qd, tau - numeric.friction(qd) - numeric.extra_torques(q))
+        np.testing.assert_allclose(qdd, ref, rtol=1e-8, atol=1e-8 * max(1.0, np.abs(ref).max()))
+        back = _call(lib, name, "T", q, qd, qdd, size=robot.n) + numeric.extra_torques(q)
+        np.testing.assert_allclose(back, tau, rtol=1e-9, atol=1e-9 * np.abs(tau).max())
+        np.testing.assert_allclose(module.FD(q, qd, tau), qdd, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(qdd).max()))

@@ -255,6 +255,9 @@ def c_files(model: SymbolicModel, simplification: Simplification | None, emitted
     proto, body = joint_torques_c(model, prefix)
     protos += "\n\n" + proto
     bodies += "\n\n" + body
+    fields = {"prefix": prefix, "n": model.n, "nn": model.n * model.n}
+    protos += "\n\n" + template("forward.h.tmpl").substitute(fields).rstrip("\n")
+    bodies += "\n\n" + template("forward.c.tmpl").substitute(fields).rstrip("\n")
     if model.robot.drives is not None:
         from fswgen.emit.observer_code import observer_c
 
@@ -286,6 +289,7 @@ def numba_file(model: SymbolicModel, simplification: Simplification | None, emit
             f"    return out"
         )
     parts.append(joint_torques_numba(model))
+    parts.append(template("forward.py.tmpl").substitute(n=n).rstrip("\n"))
     if model.robot.drives is not None:
         from fswgen.emit.observer_code import observer_numba
 

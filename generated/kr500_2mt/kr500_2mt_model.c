@@ -3925,6 +3925,36 @@ void kr500_2mt_Textra(const double q[], double Textra[])
     Textra[1] = 0.14999999999999999*(15000.0*sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997) + 16750.0)*cos(q2)/sqrt(0.29999999999999999*sin(q2) + 0.42249999999999997);
 }
 
+void kr500_2mt_FD(const double q[], const double qd[], const double tau[], double qdd[])
+{
+    const double zero[6] = {0};
+    double M[36], bias[6], extra[6];
+    int i, j, k;
+    kr500_2mt_M(q, M);
+    kr500_2mt_T(q, qd, zero, bias); /* H + Ffr */
+    kr500_2mt_Textra(q, extra);
+    for (i = 0; i < 6; ++i) qdd[i] = tau[i] - bias[i] - extra[i];
+    /* Cholesky M = L L^T in place (lower triangle), then L y = rhs, L^T qdd = y */
+    for (j = 0; j < 6; ++j) {
+        double s = M[j * 6 + j];
+        for (k = 0; k < j; ++k) s -= M[j * 6 + k] * M[j * 6 + k];
+        M[j * 6 + j] = sqrt(s);
+        for (i = j + 1; i < 6; ++i) {
+            double t = M[i * 6 + j];
+            for (k = 0; k < j; ++k) t -= M[i * 6 + k] * M[j * 6 + k];
+            M[i * 6 + j] = t / M[j * 6 + j];
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        for (k = 0; k < i; ++k) qdd[i] -= M[i * 6 + k] * qdd[k];
+        qdd[i] /= M[i * 6 + i];
+    }
+    for (i = 6 - 1; i >= 0; --i) {
+        for (k = i + 1; k < 6; ++k) qdd[i] -= M[k * 6 + i] * qdd[k];
+        qdd[i] /= M[i * 6 + i];
+    }
+}
+
 void kr500_2mt_observer_init(kr500_2mt_observer *obs, const double theta_l[], double bandwidth,
                             double period)
 {

@@ -73,6 +73,14 @@ void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], doubl
 /* robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none */
 void kr500_2mt_Textra(const double q[], double Textra[]);
 
+/* Forward dynamics (eq. 2.52 with rigid joints): qdd = M(q)^-1 (tau - H(q, qd) - Ffr(qd) - Textra(q)),
+ * by a Cholesky solve on the exact M.
+ *   q    [6] joint positions (rad; m for prismatic joints)
+ *   qd   [6] joint velocities (rad/s; m/s)
+ *   tau  [6] joint torques and forces (N m; N)
+ *   qdd  [6] output, joint accelerations (rad/s^2; m/s^2) */
+void kr500_2mt_FD(const double q[], const double qd[], const double tau[], double qdd[]);
+
 /* Deflection/force observer state (fswgen/observer.py): z1 = q, z2 = qd, z3 = w. */
 typedef struct {
     double z1[6], z2[6], z3[6];

@@ -4041,6 +4041,14 @@ def Textra(q):
     return out
 
 
+@njit(cache=True)
+def FD(q, qd, tau):
+    """Forward dynamics (eq. 2.52 with rigid joints): qdd = M(q)^-1 (tau - H - Ffr - Textra), the
+    exact M; q, qd, tau of shape (6,) -> qdd of shape (6,)."""
+    rhs = tau - T(q, qd, np.zeros(6)) - Textra(q)
+    return np.linalg.solve(M(q), rhs)
+
+
 OBS_GEAR = np.array([240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 240.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 220.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 150.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.6, 130.0, 0.0, 0.0, 0.0, 0.0, 1.9, 2.2, 90.0]).reshape((6, 6))
 OBS_STIFFNESS = np.array([2300000.0, 8600000.0, 2800000.0, 3000000.0, 200000.0, 900000.0])
 OBS_KT = np.array([2.6, 2.6, 2.4, 1.5, 1.4, 1.2])
