@@ -174,7 +174,8 @@ def test_spectrum_command_finds_a_known_sinusoid(tmp_path, capsys):
         main(["spectrum", str(path), "--column", "Fz", "--peaks", "2", "--plots", str(tmp_path)])
     assert exc.value.code == 0
     lines = capsys.readouterr().out.splitlines()
-    first, second = (line.split() for line in lines)
+    assert lines[-1] == f"plots: {tmp_path / 'spectrum.png'}"
+    first, second = (line.split() for line in lines if line.startswith("peak"))
     assert float(first[1]) == pytest.approx(1100 / 60, abs=0.02) and float(first[4]) == pytest.approx(1300, rel=0.02)
     assert float(second[1]) == pytest.approx(3.0, abs=0.02) and float(second[4]) == pytest.approx(200, rel=0.02)
     assert (tmp_path / "spectrum.png").read_bytes().startswith(b"\x89PNG")

@@ -223,4 +223,7 @@ def trajectory(
     else:
         traj = circular_seam(robot, settings)
     atomic_write_text(out_path, trajectory_csv(traj))
-    click.echo(f"{kind} trajectory: {traj.t.size} samples over {traj.t[-1]:.3f} s -> {out_path}")
+    rounded = ""
+    if duration is not None and abs(traj.t[-1] - duration) > 1e-9:
+        rounded = f" (--duration {duration:g} s rounded to the nearest whole number of 12 ms cycles)"
+    click.echo(f"{kind} trajectory: {traj.t.size} samples over {traj.t[-1]:.3f} s{rounded} -> {out_path}")

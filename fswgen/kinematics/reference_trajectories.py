@@ -14,7 +14,6 @@ applies, nearest to the previous sample), q̇ = J⁻¹Ẋ (eq. 2.48) and q̈ = J
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,9 +40,9 @@ class SeamSettings:
 
 
 def sample_times(duration: float) -> np.ndarray:
-    """0, CYCLE, 2 CYCLE, … covering the duration: the last sample at the first whole number of
-    cycles at or after it (4 s gives 334 cycles, 4.008 s; a multiple of 12 ms is kept exactly)."""
-    count = math.ceil(duration / CYCLE - 1e-9)
+    """0, CYCLE, 2 CYCLE, … up to the whole number of cycles nearest the duration (4 s: 333
+    cycles, 3.996 s; ``fswgen trajectory`` says so when the duration is not a multiple of 12 ms)."""
+    count = round(duration / CYCLE)
     return np.arange(count + 1) * CYCLE
 
 
