@@ -94,7 +94,11 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots, 
 
     from fswgen.kinematics.transforms import frame_transform
 
-    out = capsys.readouterr().out
+    captured = capsys.readouterr()
+    out = captured.out
+    assert "fswgen: simplifying the model for the observer" in captured.err
+    assert "the cell module kr500_2mt_cell_simplified" in captured.err  # compiling it or loading it
+    assert "fswgen: simulating 0.192 s (17 points of 12 ms)" in captured.err
     printed = re.search(r"across the tool axis RMS ([0-9.]+) mm.*along it RMS ([0-9.]+) mm", out)
     table = np.array([[float(r[c]) for c in ("Px", "Py", "Pz", "Pxd", "Pyd", "Pzd")] for r in rows])
     q = np.array([[float(r[f"q{j}"]) for j in range(1, 7)] for r in rows])

@@ -10,6 +10,7 @@ import click
 from fswgen.cli.options import (
     NON_NEGATIVE,
     POSITIVE,
+    Progress,
     load_robot_with_warnings,
     model_dir_option,
     quiet_option,
@@ -144,7 +145,10 @@ def simulate(
             raise FswgenError("--force-control needs --process (the workpiece to press on)")
         force_loop = seam_force_loop(force_path, robot, traj, fz, fz_initial, fz_step)
         initial = fz_initial
-    log = simulate_cell(robot, traj, settings, model_dir, on_tool, observer, compensate, process, force_loop, initial)
+    progress = Progress(quiet).stage
+    log = simulate_cell(
+        robot, traj, settings, model_dir, on_tool, observer, compensate, process, force_loop, initial, progress
+    )
     names, table = log.table()
     atomic_write_text(log_path, table_text(names, table))
     if plots_dir is not None:
