@@ -117,7 +117,7 @@ def test_long_commands_say_what_they_do_unless_quiet(workdir, capsys):
     assert code == 0 and err == "" and out.startswith("wrote ")
     code, _, err = run(["simplify", "-r", str(SCARA), "--out", "o", "--points", "500"], capsys)
     assert code == 0 and err.splitlines() == [
-        "fswgen: simplifying (steps 1-3), then the errors on 500 random states (2 steps)"
+        "fswgen: simplifying (steps 1-3), then the errors on 500 random states"
     ]
 
 

@@ -247,7 +247,7 @@ class Progress:
     def steps(self, count: int, text: str):
         """A context manager for ``count`` steps: ``.update(1)`` after each."""
         if self.quiet or not self.terminal:
-            self.stage(f"{text} ({count} steps)")
+            self.stage(f"{text} ({count} steps)" if count > 2 else text)
             return _NoBar()
         return click.progressbar(length=count, label=f"{self.label}: {text}", file=sys.stderr, show_eta=True)
 
