@@ -3,7 +3,7 @@
 ``<p>_Textra(q, out)`` / ``Textra(q)``: the torques the motors spend in addition to
 M q̈ + H + Ffr (eq. 3.45 leaves them out of T; the plant, the controller's feed-forward and the
 observer add them). Zeros when the robot file has no ``joint_torques``. The expressions are the
-robot file's, with the geometry folded in (17 significant digits).
+robot file's, with the geometry folded in (17 significant digits, sympy's printer).
 """
 
 from __future__ import annotations
