@@ -116,9 +116,7 @@ def test_long_commands_say_what_they_do_unless_quiet(workdir, capsys):
     code, out, err = run(["emit", "-r", str(SCARA), "--lang", "c", "--out", "o", "--quiet"], capsys)
     assert code == 0 and err == "" and out.startswith("wrote ")
     code, _, err = run(["simplify", "-r", str(SCARA), "--out", "o", "--points", "500"], capsys)
-    assert code == 0 and err.splitlines() == [
-        "fswgen: simplifying (steps 1-3), then the errors on 500 random states"
-    ]
+    assert code == 0 and err.splitlines() == ["fswgen: simplifying (steps 1-3), then the errors on 500 random states"]
 
 
 def test_the_model_cache_is_the_users_not_the_working_folder(workdir, capsys):
