@@ -16,8 +16,9 @@ the command line calls; every stage is also importable from its own package.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from fswgen.io.lazy import lazy_exports
 
 __version__ = "0.2.0"
 
@@ -41,7 +42,7 @@ _SOURCES = {
     "load_robot": "fswgen.robot.robot_file",
     "model_for": "fswgen.dynamics.cache",
     "numba_file": "fswgen.emit.program",
-    "simplify_model": "fswgen.simplify.steps",
+    "simplify_model": "fswgen.simplify.steps:simplify",
 }
 
 __all__ = [
@@ -69,15 +70,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    """The library API, imported on first use (PEP 562), so that ``fswgen --help`` loads no sympy.
-    ``simplify_model`` is :func:`fswgen.simplify.steps.simplify` (``fswgen.simplify`` is the package)."""
-    if name in _SOURCES:
-        value = getattr(importlib.import_module(_SOURCES[name]), "simplify" if name == "simplify_model" else name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'fswgen' has no attribute {name!r}")
-
+__getattr__ = lazy_exports(__name__, _SOURCES, globals())
 
 if TYPE_CHECKING:
     from fswgen.dynamics.cache import model_for

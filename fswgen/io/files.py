@@ -42,3 +42,21 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 def dump_json(data: dict) -> str:
     """Deterministic JSON text (sorted keys, fixed indentation, trailing newline)."""
     return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def read_text(path: str | Path, what: str, encoding: str = "utf-8") -> str:
+    """The text of the file ``path`` (``what`` names its kind in the messages), with one-line errors
+    for a missing file, a folder, an unreadable file and bytes that are not ``encoding``."""
+    shown = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise FswgenError(f"{shown}: no such file") from None
+    except IsADirectoryError:
+        raise FswgenError(f"{shown}: is a directory, not a {what}") from None
+    except OSError as exc:
+        raise FswgenError(f"{shown}: cannot read: {exc.strerror}") from None
+    try:
+        return raw.decode(encoding)
+    except UnicodeDecodeError as exc:
+        raise FswgenError(f"{shown}: not UTF-8 text (byte {exc.start})") from None

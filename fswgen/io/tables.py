@@ -4,6 +4,7 @@ errors that name the file, the line and the column."""
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Iterable
 from pathlib import Path
@@ -11,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from fswgen.errors import FswgenError
+from fswgen.io.files import read_text
 
 
 def read_table(path: str | Path, finite: Iterable[str] | None = None) -> tuple[list[str], np.ndarray]:
@@ -19,17 +21,8 @@ def read_table(path: str | Path, finite: Iterable[str] | None = None) -> tuple[l
     Every value must be finite, or only those of the ``finite`` columns (the others may hold NaN
     or inf, e.g. columns the reader ignores)."""
     path = Path(path)
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as handle:  # -sig: a BOM as Excel writes
-            rows = list(csv.reader(handle))
-    except FileNotFoundError:
-        raise FswgenError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise FswgenError(f"{path}: is a directory, not a CSV table") from None
-    except UnicodeDecodeError as exc:
-        raise FswgenError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise FswgenError(f"{path}: cannot read: {exc.strerror}") from None
+    text = read_text(path, "CSV table", "utf-8-sig")  # -sig: a BOM as Excel writes
+    rows = list(csv.reader(io.StringIO(text, newline="")))
     if not rows:
         raise FswgenError(f"{path}: empty file")
     header = [h.strip() for h in rows[0]]

@@ -12,6 +12,7 @@ from typing import Any
 import yaml
 
 from fswgen.errors import FswgenError
+from fswgen.io.files import read_text
 
 
 class YamlError(FswgenError):
@@ -61,19 +62,7 @@ def read_yaml(path, what: str) -> Any:
     """The data of the YAML file ``path`` (``what`` names the kind of file in the messages):
     one-line errors naming the file for a missing, unreadable, non-UTF-8, invalid or empty file."""
     shown = str(path)
-    try:
-        with open(path, "rb") as handle:
-            raw = handle.read()
-    except FileNotFoundError:
-        raise FswgenError(f"{shown}: no such file") from None
-    except IsADirectoryError:
-        raise FswgenError(f"{shown}: is a directory, not a {what}") from None
-    except OSError as exc:
-        raise FswgenError(f"{shown}: cannot read: {exc.strerror}") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise FswgenError(f"{shown}: not UTF-8 text") from None
+    text = read_text(path, what)
     try:
         data = parse_yaml(text)
     except YamlError as exc:

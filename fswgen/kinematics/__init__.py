@@ -7,8 +7,9 @@ trajectories and their CSV) and :mod:`.reference_trajectories` (the thesis' test
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from fswgen.io.lazy import lazy_exports
 
 _SOURCES = {
     "SINGULAR_BETA": "fswgen.kinematics.transforms",
@@ -53,14 +54,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    """Imported on first use (PEP 562), so that ``fswgen --help`` loads neither sympy nor numpy."""
-    if name in _SOURCES:
-        value = getattr(importlib.import_module(_SOURCES[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
+__getattr__ = lazy_exports(__name__, _SOURCES, globals())
 
 if TYPE_CHECKING:
     from fswgen.kinematics.jacobians import (

@@ -7,8 +7,9 @@ files; ``bundled/`` holds the robots shipped with fswgen.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from fswgen.io.lazy import lazy_exports
 
 _SOURCES = {
     "BodyInertia": "fswgen.robot.description",
@@ -37,14 +38,7 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str) -> Any:
-    """Imported on first use (PEP 562), so that ``fswgen --help`` loads neither sympy nor numpy."""
-    if name in _SOURCES:
-        value = getattr(importlib.import_module(_SOURCES[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
+__getattr__ = lazy_exports(__name__, _SOURCES, globals())
 
 if TYPE_CHECKING:
     from fswgen.robot.description import BodyInertia, Drives, Frame, Friction, Limits, Robot
