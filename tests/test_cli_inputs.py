@@ -136,7 +136,7 @@ def test_tables_with_a_bom_and_nan_in_ignored_columns_are_read(work):
 
 
 def test_fk_prints_no_negative_zero_and_ik_counts_in_the_singular(capsys):
-    code, out, _ = run(["fk", "--q", "0,0,0,0,0,0"], capsys)
+    code, out, _ = run(["fk", "--q", "0,0,0,0,0,0", "--frame", "3"], capsys)  # printed -0.000 before
     assert code == 0 and "-0.000" not in out
     code, _, err = run(["ik", "--pose", "2.0,0,0.9,180,0,0", "--deg", "--method", "numeric"], capsys)
     assert one_line_error(code, err, "reachable only outside the joint limits (1 solution, none inside)"), err
