@@ -182,7 +182,10 @@ def _format_info(robot: Robot, data: dict[str, Any]) -> str:
             out.append(f"  {name} = [" + ", ".join(f"{v:g}" for v in getattr(d, name)) + "]")
         out.append("  motor friction = [" + ", ".join(f"(Fc {f.Fc:g}, Fv {f.Fv:g})" for f in d.friction) + "]")
     if robot.joint_torques:
-        out += ["", "joint torques (added to T):"]
+        out += [
+            "",
+            "joint torques Textra (added by the plant and the feed-forward; not in T = M qdd + H + Ffr, eq. 3.45):",
+        ]
         out += [f"  {j}: {e}" for j, e in robot.joint_torques.items()]
     out += ["", "warnings:" if robot.warnings else "warnings: none"]
     out += [f"  {w}" for w in robot.warnings]

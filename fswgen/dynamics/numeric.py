@@ -206,7 +206,9 @@ class NumericModel:
         return out[0] if single else out
 
     def torque(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """T = M(q) q̈ + H(q, q̇) + Ffr(q̇) + joint_torques(q) (eq. 3.24)."""
+        """The joint torques the motors deliver, M(q) q̈ + H(q, q̇) + Ffr(q̇) + Textra(q) (eq. 3.24):
+        the model's T of eq. 3.45 (what the error analysis and the emitted ``T`` compute) plus the
+        robot file's ``joint_torques`` (``Textra``)."""
         M = self.inertia_matrix(q)
         return (
             np.einsum("...ij,...j->...i", M, np.asarray(qdd, dtype=float))
