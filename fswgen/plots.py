@@ -42,26 +42,32 @@ def ratio_histogram(ratios: tuple[float, ...], component: str, kt: float) -> byt
 
 
 def components_along(pair: ModelPair, traj: Trajectory, names: list[str]) -> bytes:
-    """Original vs simplified components along a trajectory (Fig. 3.7–3.10)."""
-    n = pair.full.n
+    """Original vs simplified components along a trajectory (Fig. 3.7–3.10), in SI units. The T
+    panels leave out the Coulomb friction Fc sign(q̇), the same in both curves, which would only
+    chatter where a joint's velocity crosses zero."""
+    robot = pair.full.robot
+    prismatic = [f.sigma == 1 for f in robot.joint_frames]
     M, Ms = pair.full.inertia_matrix(traj.q), pair.simplified.inertia_matrix(traj.q)
     H, Hs = pair.full.bias(traj.q, traj.qd), pair.simplified.bias(traj.q, traj.qd)
-    friction = pair.full.friction(traj.qd)
-    T = np.einsum("pij,pj->pi", M, traj.qdd) + H + friction
-    Ts = np.einsum("pij,pj->pi", Ms * pair.kw_mask, traj.qdd) + Hs + friction
-    del n
+    viscous = np.array([f.Fv for f in robot.friction]) * traj.qd
+    T = np.einsum("pij,pj->pi", M, traj.qdd) + H + viscous
+    Ts = np.einsum("pij,pj->pi", Ms * pair.kw_mask, traj.qdd) + Hs + viscous
     fig, axes = plt.subplots(len(names), 1, figsize=(7.0, 1.8 * len(names) + 0.6), sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names, strict=True):
         kind, idx = name[0], name[1:]
         if kind == "M":
             i, j = int(idx[0]) - 1, int(idx[1]) - 1
             full, simp = M[:, i, j], Ms[:, i, j]
+            unit = ("kg m^2", "kg m", "kg")[prismatic[i] + prismatic[j]]
+            label = name
         else:
             i = int(idx) - 1
             full, simp = (H[:, i], Hs[:, i]) if kind == "H" else (T[:, i], Ts[:, i])
+            unit = "N" if prismatic[i] else "N m"
+            label = name if kind == "H" else f"{name} - Fc sign(qd)"
         ax.plot(traj.t, full, color="#222222", linewidth=1.2, label="original")
         ax.plot(traj.t, simp, color="#cc3311", linewidth=1.0, linestyle="--", label="simplified")
-        ax.set_ylabel(name)
+        ax.set_ylabel(f"{label} [{unit}]", fontsize=8)
         ax.grid(alpha=0.3)
     axes[0, 0].legend(loc="upper right", fontsize=8)
     axes[0, 0].set_title(traj.name)

@@ -69,3 +69,29 @@ def test_simulation_force_figure_shows_the_desired_force_under_force_control(mon
     assert not [
         line for line in plots.simulation_figures(log, None)["force.png"].axes[0].lines if "desired" in line.get_label()
     ]
+
+
+@pytest.mark.slow  # simplifies the KR500
+def test_torque_panels_leave_out_the_coulomb_friction_and_carry_units(models, kr500_simplification, monkeypatch):
+    """The T panels of simplify --plots: T - Fc sign(qd), with the full model's torque (NumericModel.torque
+    minus the Coulomb part and Textra) as the original curve; units on every axis."""
+    import numpy as np
+
+    from fswgen import plots
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.kinematics.trajectory import Trajectory
+    from fswgen.simplify.accuracy import ModelPair
+
+    monkeypatch.setattr(plots, "png_bytes", lambda fig: fig)
+    t = np.linspace(0.0, 1.0, 21)
+    q = np.column_stack([0.2 * np.sin(3 * t + j) for j in range(6)])
+    qd = np.column_stack([0.6 * np.cos(3 * t + j) for j in range(6)])
+    qdd = np.column_stack([-1.8 * np.sin(3 * t + j) for j in range(6)])
+    traj = Trajectory("wave", t, q, qd, qdd)
+    fig = plots.components_along(ModelPair(kr500_simplification), traj, ["M11", "T2"])
+    numeric = NumericModel(models["kr500_2mt"])
+    coulomb = np.array([f.Fc for f in numeric.robot.friction]) * np.sign(qd)
+    expected = numeric.torque(q, qd, qdd) - coulomb - numeric.extra_torques(q)
+    original = fig.axes[1].lines[0].get_ydata()
+    np.testing.assert_allclose(original, expected[:, 1], rtol=1e-9, atol=1e-9 * np.abs(expected[:, 1]).max())
+    assert fig.axes[0].get_ylabel() == "M11 [kg m^2]" and fig.axes[1].get_ylabel() == "T2 - Fc sign(qd) [N m]"
