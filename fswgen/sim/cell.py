@@ -142,7 +142,7 @@ def load_cell_reporting(
     """:func:`load_cell`, with ``progress(message)`` announcing the one-time numba compile."""
     if progress is not None:
         if is_compiled(folder, name):
-            progress(f"loading the compiled cell module {name}")
+            progress(f"loading the cell module {name}, compiled before (numba's cache)")
         else:
             progress(f"compiling the cell module {name} with numba (once per model and folder; about 30 s)")
     return load_cell(model, simplification, folder, name)
