@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from fswgen.robot import Robot
@@ -22,3 +24,8 @@ def random_rates(robot: Robot, count: int, seed: int = 1) -> np.ndarray:
     lo = np.array([a for a, _ in robot.limits.qd])
     hi = np.array([b for _, b in robot.limits.qd])
     return rng.uniform(lo, hi, size=(count, robot.n))
+
+
+def files_below(folder: Path) -> set[Path]:
+    """Every file below ``folder``, relative to it (what a command wrote)."""
+    return {p.relative_to(folder) for p in Path(folder).rglob("*") if p.is_file()}

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import files_below
 
 from fswgen.cli import main
 from fswgen.robot.robot_file import bundled_robot_path
@@ -25,10 +26,6 @@ def run(args, capsys):
 def one_line_error(code: int, err: str, words: str) -> bool:
     lines = [line for line in err.splitlines() if not line.startswith("warning: ")]
     return code == 2 and len(lines) == 1 and lines[0].startswith("fswgen: error: ") and words in lines[0]
-
-
-def files_below(folder: Path) -> set[Path]:
-    return {p.relative_to(folder) for p in folder.rglob("*") if p.is_file()}
 
 
 @pytest.fixture

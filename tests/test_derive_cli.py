@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 import pytest
+from support import files_below
 
 from fswgen.cli import main
 from fswgen.robot.robot_file import bundled_robot_path
@@ -130,7 +131,3 @@ def test_the_model_cache_is_the_users_not_the_working_folder(workdir, capsys):
     assert files_below(workdir) == {Path("kept/simplified.json")} and "simplified model: kept/simplified.json" in out
     code, out, err = run(["derive", "-r", str(SCARA), "--out", "old", "--quiet"], capsys)
     assert code == 0 and "deprecated" in err and (workdir / "old" / "model.json").is_file()
-
-
-def files_below(folder: Path) -> set[Path]:
-    return {p.relative_to(folder) for p in folder.rglob("*") if p.is_file()}

@@ -28,9 +28,9 @@ from fswgen.io.files import atomic_write_text, dump_json
 def run_analysis(
     robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, defaults=None, extra=()
 ):
-    """The robot's model (cached in ``model_dir``), the simplification over the box (of the joint limits,
-    or of ``trajectories``) and its errors on random states, along ``trajectories`` and along the
-    ``extra`` trajectories, which do not change the box."""
+    """(analysis, trajectories read): the robot's model (cached in ``model_dir``), the simplification
+    over the box (of the joint limits, or of ``trajectories``) and its errors on random states, along
+    ``trajectories`` and along the ``extra`` trajectories, which do not change the box."""
     from fswgen.dynamics.cache import model_for
     from fswgen.kinematics.trajectory import read_trajectory
     from fswgen.simplify.analysis import analyse, analysis_stages, component_warnings
@@ -50,7 +50,7 @@ def run_analysis(
         analysis = analyse(model, box, settings, points, seed, trajs, progress=lambda stage: bar.update(1))
     for warning in component_warnings(analysis):
         click.echo(f"warning: {warning}", err=True)
-    return analysis
+    return analysis, trajs
 
 
 @click.command(name="simplify")
@@ -118,7 +118,7 @@ def simplify_command(
         names = [c for c in component_names(robot.n) if not c.startswith("G")]
         if histogram_component not in names:
             raise FswgenError(f"--histogram: no component '{histogram_component}' (e.g. M11, M21, H1)")
-    analysis = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet)
+    analysis, read = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet)
     result, errors, trajs = analysis.simplification, analysis.errors, analysis.trajectories
     target = None if out is None else Path(out) / "simplified.json"
     outputs = {} if target is None else {target: dump_json(simplified_json(result))}
@@ -129,9 +129,8 @@ def simplify_command(
     figures = {}
     if plots_dir is not None:
         from fswgen import plots
-        from fswgen.kinematics.trajectory import read_trajectory
 
-        along = {Path(p).stem: read_trajectory(p, robot.n) for p in trajectories}
+        along = {Path(p).stem: t for p, t in zip(trajectories, read, strict=False)}
         figures = plots.simplification_figures(result, along, histogram_component)
     for path, text in outputs.items():  # everything computed: now write
         atomic_write_text(path, text)
@@ -233,7 +232,7 @@ def check(
     budget = load_budget(budget_path, names)
     extra = [p for p in budget.trajectory_paths.values() if p not in set(map(Path, trajectories))]
     model_dir = model_dir_from(model_dir, old_out)
-    analysis = run_analysis(
+    analysis, _ = run_analysis(
         robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, budget.settings, extra
     )
     along = {name: analysis.trajectories[str(path)] for name, path in budget.trajectory_paths.items()}

@@ -132,8 +132,6 @@ def simulate(
         from fswgen.fsw.environment import load_process
 
         process = load_process(process_path)
-    if compensate and observer == "none":
-        raise FswgenError("--compensate needs an observer (--observer simplified or full)")
     settings = SimSettings.realistic(seed) if noise else SimSettings(seed=seed)
     overrides = {"encoder_resolution": encoder_resolution, "current_noise": current_noise, "force_noise": force_noise}
     settings = dataclasses.replace(settings, **{k: v for k, v in overrides.items() if v is not None})

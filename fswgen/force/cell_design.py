@@ -34,7 +34,7 @@ from fswgen.fsw.process import rates_at
 from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_path
-from fswgen.sim.cell import load_cell_reporting
+from fswgen.sim.cell import load_cell
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 
@@ -93,7 +93,7 @@ def design_force_controller(
     seam = SeamSettings()
     q0 = linear_seam(robot, dataclasses.replace(seam, duration=CYCLE)).q[0]  # the seam's start pose
     plant_z = lumped_z(robot, numeric, q0, Ke, fe)
-    cell = load_cell_reporting(model, None, model_dir_for(robot, model_dir), f"{robot.name}_cell", progress)
+    cell = load_cell(model, None, model_dir_for(robot, model_dir), f"{robot.name}_cell", progress)
     cell_plant = Plant(numeric, cell)
     say("simulating 2 mm steps of the tool position in x, y, z (the displacement models, Tables 5.1-5.3)")
     steps = displacement_steps(cell_plant, CascadeController(numeric), seam.start, seam.near)

@@ -132,25 +132,21 @@ def is_compiled(folder: Path, name: str) -> bool:
     return any((Path(folder) / "__pycache__").glob(f"{name}.*.nbi"))
 
 
-def load_cell_reporting(
+def load_cell(
     model: SymbolicModel,
     simplification: Simplification | None,
     folder: Path,
     name: str,
     progress: Callable[[str], None] | None = None,
 ) -> ModuleType:
-    """:func:`load_cell`, with ``progress(message)`` announcing the one-time numba compile."""
+    """Write ``folder/<name>.py`` if its text changed (keeping numba's cache valid) and import it
+    under its file name (numba's cache keys on the module name); ``progress(message)`` says
+    whether numba compiles it now (the first time) or loads it from its cache."""
     if progress is not None:
         if is_compiled(folder, name):
             progress(f"loading the cell module {name}, compiled before (numba's cache)")
         else:
             progress(f"compiling the cell module {name} with numba (once per model and folder; about 30 s)")
-    return load_cell(model, simplification, folder, name)
-
-
-def load_cell(model: SymbolicModel, simplification: Simplification | None, folder: Path, name: str) -> ModuleType:
-    """Write ``folder/<name>.py`` if its text changed (keeping numba's cache valid) and import it
-    under its file name (numba's cache keys on the module name)."""
     path = Path(folder) / f"{name}.py"
     text = cell_text(model, simplification)
     if not path.exists() or path.read_text(encoding="utf-8") != text:

@@ -15,7 +15,7 @@ from fswgen.fsw.environment import ProcessEnvironment
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.observer import EmittedObserver
 from fswgen.robot.description import Robot
-from fswgen.sim.cell import load_cell_reporting
+from fswgen.sim.cell import load_cell
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimLog, SimSettings, simulate
@@ -62,7 +62,7 @@ def simulate_cell(
         simplification = simplify(model, box_from_limits(robot), Settings())
     # one compiled module: the emitted exact model for the plant, the emitted observer, the kernel
     name = f"{robot.name}_cell" + ("_simplified" if simplification is not None else "")
-    cell = load_cell_reporting(model, simplification, model_dir_for(robot, model_dir), name, progress)
+    cell = load_cell(model, simplification, model_dir_for(robot, model_dir), name, progress)
     say(f"simulating {traj.t[-1] - traj.t[0]:.3f} s ({traj.t.size} points of 12 ms)")
     numeric = NumericModel(model)
     fe = (lambda t: -on_tool(t)) if on_tool is not None else None

@@ -144,8 +144,3 @@ def check_budget(budget: Budget, errors: ErrorReport, trajectories: dict[str, Er
         out += [BudgetCheck(f"{name}: global {k}", report.global_rms[k], v) for k, v in entry["global"].items()]
         out += [BudgetCheck(f"{name}: {k}", report.component_rms[k], v) for k, v in entry["components"].items()]
     return out
-
-
-def violations(budget: Budget, errors: ErrorReport, trajectories: dict[str, ErrorReport]) -> list[str]:
-    """Every budget that does not hold, with its figure."""
-    return [c.line() for c in check_budget(budget, errors, trajectories) if not c.holds]
