@@ -17,8 +17,9 @@ def _angle_distance(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(np.remainder(a - b + np.pi, 2 * np.pi) - np.pi)))
 
 
-def test_closed_form_applies_to_kr500_only(robots):
+def test_closed_form_applies_to_kr500_and_puma_only(robots):
     assert closed_form_structure(robots["kr500_2mt"]) is None
+    assert closed_form_structure(robots["puma560"]) is None
     assert closed_form_structure(robots["scara_rrpr"]) is not None
     with pytest.raises(FswgenError, match="no closed-form IGM"):
         closed_form_solutions(robots["scara_rrpr"], np.eye(4))
@@ -39,6 +40,40 @@ def test_kr500_igm_round_trip_1000_random_poses(kr500):
         chosen, _ = inverse_geometric_model(kr500, X, near=q)
         np.testing.assert_allclose(chosen.q, q, atol=1e-7)
     assert max(counts) == 8 and min(counts) >= 2
+
+
+def test_puma_shoulder_offset_closed_form_round_trip(robots):
+    """The PUMA 560's shoulder offset (r3 = D3 ≠ 0): every solution reaches the pose, one of them is
+    the q the pose came from, and q1 takes exactly Craig's two values (Introduction to Robotics,
+    3rd ed., eq. 4.65: θ1 = atan2(py, px) − atan2(d3, ±√(px² + py² − d3²)), p the wrist centre).
+    Craig's frames twist by α1 = −90° where this file has α2 = +90°: z2, and with it the offset
+    d3 measured along it, point the other way, so Craig's d3 is −D3 here."""
+    puma = robots["puma560"]
+    assert puma.joint_frames[1].alpha_value == pytest.approx(math.pi / 2)
+    d3 = -puma.joint_frames[2].r_value
+    for q in random_states(puma, 300, seed=5):
+        target = frame_transform(puma, q)
+        solutions = closed_form_solutions(puma, target, q)
+        assert len(solutions) == 8
+        for s in solutions:
+            np.testing.assert_allclose(frame_transform(puma, s), target, atol=1e-9)
+        assert min(_angle_distance(s, q) for s in solutions) < 1e-7
+        px, py = frame_transform(puma, q, 5)[:2, 3]
+        root = math.sqrt(px**2 + py**2 - d3**2)
+        craig = [math.atan2(py, px) - math.atan2(d3, sign * root) for sign in (1.0, -1.0)]
+        for s in solutions:
+            assert min(_angle_distance(np.array([s[0]]), np.array([c])) for c in craig) < 1e-9
+        assert {round(math.remainder(s[0], 2 * math.pi), 6) for s in solutions} == {
+            round(math.remainder(c, 2 * math.pi), 6) for c in craig
+        }
+
+
+def test_puma_wrist_centre_inside_the_offset_is_unreachable(robots):
+    """A wrist centre closer to axis 1 than the 0.150 m shoulder offset has no solution."""
+    puma = robots["puma560"]
+    target = np.eye(4)
+    target[:3, 3] = [0.05, 0.0, 0.8]
+    assert closed_form_solutions(puma, target) == []
 
 
 def test_kr500_eight_distinct_solutions_for_a_generic_pose(kr500):

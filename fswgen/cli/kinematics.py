@@ -78,7 +78,7 @@ def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_js
     type=click.Choice(["auto", "closed", "numeric"]),
     default="auto",
     show_default=True,
-    help="Closed form (KR500 structure) or damped least squares.",
+    help="Closed form (6R, axes 2-3 parallel, spherical wrist: KR500, PUMA 560) or damped least squares.",
 )
 @click.option("--all", "show_all", is_flag=True, help="List every solution found.")
 @click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")

@@ -4,7 +4,11 @@
   2.1: axis 1 parallel to z0, axes 2–3 parallel, an offset elbow, a spherical wrist whose centre
   is O4 = O5): q1 from the wrist centre (eq. 2.29–2.31), q3 from the elbow distance (eq.
   2.32–2.35), q2 from the planar position (eq. 2.36–2.39), q4, q5, q6 from ³R₆ (eq. 2.40–2.42).
-  Up to 8 solutions (2 shoulder × 2 elbow × 2 wrist).
+  Up to 8 solutions (2 shoulder × 2 elbow × 2 wrist). A shoulder offset along the parallel axes
+  2–3 (r2 + r3 ≠ 0, the PUMA 560's D3) is the textbook case too: the arm's plane then lies at
+  that distance from axis 1, and q1 solves −s1·Px + c1·Py = e, Paul's type-2 equation
+  X sin θ + Y cos θ = Z (Khalil & Dombre, *Modeling, Identification and Control of Robots*,
+  2002, §4.5; Craig, *Introduction to Robotics*, 3rd ed., §4.7, the PUMA 560 solution).
 - :func:`numeric_solution`: damped least squares on the pose error, for any robot.
 - :func:`inverse_geometric_model`: the solution inside the limits closest to a given q.
 
@@ -73,13 +77,10 @@ def closed_form_structure(robot: Robot) -> str | None:
     checks = [
         (any(f.gamma_value != 0 or f.b_value != 0 for f in joints), "gamma and b must be 0"),
         (not (_close(f1.alpha_value, 0) or _close(f1.alpha_value, math.pi)), "axis 1 must be parallel to z0"),
+        (not _close(abs(f2.alpha_value), half), "axis 2 must be perpendicular to axis 1 (alpha2 = +-pi/2)"),
         (
-            not (_close(abs(f2.alpha_value), half) and f2.r_value == 0),
-            "axis 2 must be perpendicular to axis 1 (alpha2 = +-pi/2, r2 = 0)",
-        ),
-        (
-            not (_close(f3.alpha_value, 0) and f3.r_value == 0 and f3.d_value != 0),
-            "axis 3 must be parallel to axis 2 (alpha3 = 0, r3 = 0, d3 != 0)",
+            not (_close(f3.alpha_value, 0) and f3.d_value != 0),
+            "axis 3 must be parallel to axis 2 (alpha3 = 0, d3 != 0)",
         ),
         (not _close(abs(f4.alpha_value), half), "alpha4 must be +-pi/2"),
         (
@@ -121,11 +122,17 @@ def closed_form_solutions(robot: Robot, target: np.ndarray, reference: np.ndarra
     wrist = T06[:3, 3] - f6.r_value * T06[:3, 2]  # O5 = O6 − r6 z6 (d6 = 0)
     A1 = _fixed_part(f1)
     v = np.linalg.solve(A1, np.append(wrist, 1.0))[:3]
-    if math.hypot(v[0], v[1]) < 1e-12:
-        shoulders = [ref_theta[0]]
+    # The wrist centre lies at e from the plane of axes 1 and 2 (the shoulder offset r2 + r3 along
+    # the parallel axes 2-3): −s1·vx + c1·vy = e, with (vx, vy) = ρ (cos φ, sin φ) → ρ sin(φ − θ1) = e.
+    e = -(f2.r_value + f3.r_value) / math.sin(f2.alpha_value)
+    reach = math.hypot(v[0], v[1])
+    if reach < 1e-12 and abs(e) < 1e-12:
+        shoulders = [ref_theta[0]]  # wrist centre on axis 1: q1 free
+    elif abs(e) > reach * (1 + 1e-12):
+        shoulders = []  # the wrist centre is closer to axis 1 than the shoulder offset
     else:
-        base = math.atan2(v[1], v[0])
-        shoulders = [base, base + math.pi]
+        phi, lean = math.atan2(v[1], v[0]), math.asin(max(-1.0, min(1.0, e / reach)))
+        shoulders = [phi - lean, phi - math.pi + lean]
     a4, b4 = f4.d_value, -math.sin(f4.alpha_value) * f4.r_value
     rho, psi, d3 = math.hypot(a4, b4), math.atan2(b4, a4), f3.d_value
     s5a, s6a = math.sin(f5.alpha_value), math.sin(f6.alpha_value)
