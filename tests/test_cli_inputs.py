@@ -60,7 +60,7 @@ def test_simulate_a_robot_without_drives_fails_before_any_work(work, capsys):
         (["filter", "log.csv", "--out", "f.csv", "--rpm", "0"], "'--rpm': 0.0 is not in the range x>0"),
         (["filter", "log.csv", "--out", "f.csv", "--median", "0"], "'--median'"),
         (["simplify", "--margin", "nan"], "not a finite number"),
-        (["trajectory", "linear", "--out", "x.csv", "--speed", "inf"], "not a finite number"),
+        (["trajectory", "linear", "--out", "x.csv", "--speed", "infmm/s"], "not a positive finite speed"),
         (["trajectory", "identification", "--out", "x.csv", "--speed", "100", "--radius", "3"], "--radius, --speed do"),
         (["trajectory", "circular", "--out", "x.csv", "--start", "1,2,3"], "--start does not apply"),
         (["simplify", "--histogram", "M99", "--json", "r.json"], "--histogram: no component 'M99'"),
@@ -181,3 +181,35 @@ def test_old_option_spellings_still_work_with_a_warning(work, capsys):
     lines = [line for line in err.splitlines() if "triangle inequality" not in line and "first moment" not in line]
     assert lines[0] == "warning: design-force --emit is deprecated: use --out (the folder of the code, as in emit)"
     assert one_line_error(code, "\n".join(lines[1:]), "drives: the force-loop design needs the flexible joints")
+
+
+def test_trajectory_orientation_direction_and_speed_units(tmp_path, capsys, monkeypatch):
+    """A tilted tool along a diagonal seam on the PUMA: every sample's tool pose (the DGM, checked
+    against Pinocchio elsewhere) has the asked orientation, and the tip moves along the asked
+    direction at the asked speed, whatever unit it was written in."""
+    from fswgen.kinematics.trajectory import read_trajectory
+    from fswgen.kinematics.transforms import frame_transform, rotation_xyz_fixed
+    from fswgen.robot import load_robot
+
+    monkeypatch.chdir(tmp_path)
+    puma = load_robot(PUMA)
+    common = ["trajectory", "linear", "-r", PUMA, "--start", "0.45,0.15,0.1", "--duration", "1.2", "--quiet"]
+    tilt = ["--orientation", "180,20,0", "--deg", "--direction", "1,1,0"]
+    for name, speed in (("a.csv", "6mm/s"), ("b.csv", "360mm/min"), ("c.csv", "0.006m/s")):
+        code, _, err = run([*common, *tilt, "--speed", speed, "--out", name], capsys)
+        assert code == 0, err
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes() == (tmp_path / "c.csv").read_bytes()
+    traj = read_trajectory(tmp_path / "a.csv", puma.n)
+    T = frame_transform(puma, traj.q)
+    R = rotation_xyz_fixed(np.radians([180.0, 20.0, 0.0]))
+    np.testing.assert_allclose(T[:, :3, :3], np.broadcast_to(R, T[:, :3, :3].shape), atol=1e-9)
+    expected = np.array([0.45, 0.15, 0.1]) + np.outer(traj.t, 0.006 * np.array([1.0, 1.0, 0.0]) / np.sqrt(2))
+    np.testing.assert_allclose(T[:, :3, 3], expected, atol=1e-9)
+    code, _, err = run([*common, *tilt, "--speed", "360", "--out", "d.csv"], capsys)  # old spelling
+    assert code == 0 and "deprecated mm/min spelling" in err
+    code, _, err = run([*common, "--speed", "fast", "--out", "e.csv"], capsys)
+    assert code == 2 and "not a speed" in err and not (tmp_path / "e.csv").exists()
+    code, _, err = run(
+        [*common, "--orientation", "180,20,0", "--deg", "--direction", "0,0,0", "--out", "e.csv"], capsys
+    )
+    assert code == 2 and "is not a direction" in err and not (tmp_path / "e.csv").exists()

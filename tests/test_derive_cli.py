@@ -131,3 +131,20 @@ def test_the_model_cache_is_the_users_not_the_working_folder(workdir, capsys):
     assert files_below(workdir) == {Path("kept/simplified.json")} and "simplified model: kept/simplified.json" in out
     code, out, err = run(["derive", "-r", str(SCARA), "--out", "old", "--quiet"], capsys)
     assert code == 0 and "deprecated" in err and (workdir / "old" / "model.json").is_file()
+
+
+def test_json_is_one_convention_file_or_stdout(workdir, capsys):
+    """``--json FILE`` writes the JSON and keeps the text on stdout; ``--json`` alone or ``--json -``
+    puts only the JSON on stdout (the text goes to stderr), on every command that has one."""
+    for args in (["fk", "--q", "0,0,0,0", "-r", str(SCARA)], ["info", "-r", str(SCARA)]):
+        code, out, _ = run([*args, "--json", "pose.json"], capsys)
+        assert code == 0 and "pose.json" in out and not out.lstrip().startswith("{")
+        from_file = json.loads(Path("pose.json").read_text(encoding="utf-8"))
+        for spelling in (["--json"], ["--json", "-"]):
+            code, out, _ = run([*args, *spelling], capsys)
+            assert code == 0 and json.loads(out) == from_file
+    code, out, err = run(["simplify", "-r", str(SCARA), "--points", "200", "--json", "-"], capsys)
+    assert code == 0
+    report = json.loads(out)  # nothing but the JSON on stdout
+    assert report["format"] == "fswgen-report/1" and "global" in err
+    assert sorted(p.name for p in workdir.iterdir()) == ["pose.json"]

@@ -11,11 +11,15 @@ from fswgen.cli.options import (
     NON_NEGATIVE,
     POSITIVE,
     Progress,
+    json_option,
+    json_to_stdout,
     load_robot_with_warnings,
     model_dir_option,
     quiet_option,
     robot_option,
+    text_output,
     write_figures,
+    write_json,
 )
 from fswgen.io.files import atomic_write_text
 
@@ -48,13 +52,7 @@ from fswgen.io.files import atomic_write_text
 )
 @click.option("--filter-time", type=POSITIVE, default=0.01, show_default=True, help="Force filter time constant (s).")
 @click.option("--delay", type=NON_NEGATIVE, default=0.006, show_default=True, help="Digital delay (s).")
-@click.option(
-    "--json",
-    "json_path",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="Write the controller file (fswgen-force-controller/1, the input of simulate --force-control).",
-)
+@json_option("the controller file (fswgen-force-controller/1, the input of simulate --force-control)")
 @click.option(
     "--plots",
     "plots_dir",
@@ -89,7 +87,7 @@ def design_force(
     fz,
     filter_time,
     delay,
-    json_path,
+    json_target,
     plots_dir,
     emit_dir,
     model_dir,
@@ -106,42 +104,47 @@ def design_force(
             "warning: design-force --emit is deprecated: use --out (the folder of the code, as in emit)", err=True
         )
         emit_dir = emit_dir if emit_dir is not None else old_emit
-    robot = load_robot_with_warnings(robot_path)
-    settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
-    result = design_force_controller(robot, settings, process_path, fz, plant_kind, model_dir, Progress(quiet).stage)
-    ctrl, margins, plant_z = result.controller, result.margins, result.lumped
-    for name, m in result.displacement.items():  # Tables 5.1-5.3
-        click.echo(
-            f"displacement model {name}: Kdis {m.Kdis:.4f}, TR {m.TR:.4f} s, xi {m.xi:.3f} (fit {m.fit_percent:.1f} %, "
-            f"RMS {m.rms * 1e6:.1f} um); third order fit {m.third_fit_percent:.1f} %, RMS {m.third_rms * 1e6:.1f} um"
+    with text_output(json_target):
+        robot = load_robot_with_warnings(robot_path)
+        settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
+        result = design_force_controller(
+            robot, settings, process_path, fz, plant_kind, model_dir, Progress(quiet).stage
         )
-    click.echo(
-        f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
-        f"Ke {result.Ke:.4g} N/m, fe {result.fe:.4g} N s/m; design plant: {plant_kind}"
-    )
-    click.echo(
-        f"{performance}/{surface}: rise time {ctrl.rise_time:.3f} s, overshoot {result.overshoot:.1f} %, crossover "
-        f"{ctrl.crossover:.2f} rad/s, {ctrl.structure} controller; phase margin {margins[0].phase_margin:.2f} deg "
-        f"(continuous, delay {delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); "
-        f"required {ctrl.phase_margin:g} deg"
-    )
-    for case in result.robustness:
-        pm = f"{case.margins.phase_margin:.1f} deg" if case.margins else "no crossover"
+        ctrl, margins, plant_z = result.controller, result.margins, result.lumped
+        for name, m in result.displacement.items():  # Tables 5.1-5.3
+            click.echo(
+                f"displacement model {name}: Kdis {m.Kdis:.4f}, TR {m.TR:.4f} s, xi {m.xi:.3f} "
+                f"(fit {m.fit_percent:.1f} %, RMS {m.rms * 1e6:.1f} um); "
+                f"third order fit {m.third_fit_percent:.1f} %, RMS {m.third_rms * 1e6:.1f} um"
+            )
         click.echo(
-            f"robustness: Ke x{case.environment:g}, robot stiffness x{case.robot:g}: "
-            f"{'stable' if case.stable else 'UNSTABLE'} (pole radius {case.pole_radius:.4f}), phase margin {pm}"
+            f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
+            f"Ke {result.Ke:.4g} N/m, fe {result.fe:.4g} N s/m; design plant: {plant_kind}"
         )
-    if json_path is not None:
-        atomic_write_text(json_path, json.dumps(result.data, indent=2, sort_keys=True) + "\n")
-        click.echo(f"controller: {json_path}")
-    if plots_dir is not None:
-        from fswgen import plots
+        click.echo(
+            f"{performance}/{surface}: rise time {ctrl.rise_time:.3f} s, overshoot {result.overshoot:.1f} %, crossover "
+            f"{ctrl.crossover:.2f} rad/s, {ctrl.structure} controller; phase margin {margins[0].phase_margin:.2f} deg "
+            f"(continuous, delay {delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); "
+            f"required {ctrl.phase_margin:g} deg"
+        )
+        for case in result.robustness:
+            pm = f"{case.margins.phase_margin:.1f} deg" if case.margins else "no crossover"
+            click.echo(
+                f"robustness: Ke x{case.environment:g}, robot stiffness x{case.robot:g}: "
+                f"{'stable' if case.stable else 'UNSTABLE'} (pole radius {case.pole_radius:.4f}), phase margin {pm}"
+            )
+        if json_target is not None and not json_to_stdout(json_target):
+            write_json(json_target, json.dumps(result.data, indent=2, sort_keys=True) + "\n", "controller")
+        if plots_dir is not None:
+            from fswgen import plots
 
-        write_figures(plots_dir, plots.force_design_figures(ctrl.continuous, result.loop, delay, margins[0]))
-        click.echo(f"plots: {Path(plots_dir) / 'bode.png'}, {Path(plots_dir) / 'nichols.png'}")
-    if emit_dir is not None:
-        from fswgen.emit.force_code import force_files
+            write_figures(plots_dir, plots.force_design_figures(ctrl.continuous, result.loop, delay, margins[0]))
+            click.echo(f"plots: {Path(plots_dir) / 'bode.png'}, {Path(plots_dir) / 'nichols.png'}")
+        if emit_dir is not None:
+            from fswgen.emit.force_code import force_files
 
-        for name, text in force_files(robot.name, result.data).items():
-            atomic_write_text(Path(emit_dir) / name, text)
-            click.echo(f"wrote {Path(emit_dir) / name}")
+            for name, text in force_files(robot.name, result.data).items():
+                atomic_write_text(Path(emit_dir) / name, text)
+                click.echo(f"wrote {Path(emit_dir) / name}")
+    if json_to_stdout(json_target):
+        write_json(json_target, json.dumps(result.data, indent=2, sort_keys=True) + "\n", "controller")

@@ -13,12 +13,16 @@ from fswgen.cli.options import (
     Progress,
     filter_options,
     filter_settings,
+    json_option,
+    json_to_stdout,
     load_robot_with_warnings,
     model_dir_option,
     quiet_option,
     robot_option,
     table,
+    text_output,
     write_figures,
+    write_json,
 )
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
@@ -69,13 +73,7 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     default=None,
     help="Row where the pin touches the surface (default: the last row before Fzm rises above 0.5 % of its maximum).",
 )
-@click.option(
-    "--json",
-    "json_path",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="Write the identification report (fswgen-identification/1).",
-)
+@json_option("the identification report (fswgen-identification/1)")
 @click.option(
     "--process-out",
     "process_out",
@@ -105,7 +103,7 @@ def identify(
     method,
     robot_path,
     contact_row,
-    json_path,
+    json_target,
     process_out,
     plots_dir,
     model_dir,
@@ -123,44 +121,46 @@ def identify(
         raise FswgenError(
             "--process-out: a static model (eq. 4.1-4.5) has no dynamics to simulate; identify linear or nonlinear"
         )
-    if kind == "static":
-        results = identify_static_table(log_path)
-        report = {
-            "format": "fswgen-identification/1",
-            "table": str(log_path),
-            "models": {k: result_dict(v) for k, v in results.items()},
-        }
-        for name, r in results.items():
-            click.echo(_identified_line(f"{name} static", r))
-        figures = {}
-        if plots_dir is not None:
+    with text_output(json_target):
+        if kind == "static":
+            results = identify_static_table(log_path)
+            report = {
+                "format": "fswgen-identification/1",
+                "table": str(log_path),
+                "models": {k: result_dict(v) for k, v in results.items()},
+            }
+            for name, r in results.items():
+                click.echo(_identified_line(f"{name} static", r))
+            figures = {}
+            if plots_dir is not None:
+                from fswgen import plots
+
+                figures = plots.static_identification_figures(results)
+        else:
             from fswgen import plots
 
-            figures = plots.static_identification_figures(results)
-    else:
-        from fswgen import plots
+            robot = load_robot_with_warnings(robot_path)
+            filters = filter_settings(rpm, median, average, lowpass)
+            log, run = identify_robot_log(
+                robot, log_path, kind, method, filters, contact_row, rate_lowpass, model_dir, Progress(quiet).stage
+            )
+            report = dynamic_report(run)
+            click.echo(_identified_line(f"{kind} (plunge depth: {method})", run.result))
+            figures = plots.identification_run_figures(log.t, run, kind, method)
+        if json_target is not None and not json_to_stdout(json_target):
+            write_json(json_target, json.dumps(report, indent=2, sort_keys=True) + "\n", "report")
+        if process_out is not None:
+            from fswgen.fsw.environment import process_text
 
-        robot = load_robot_with_warnings(robot_path)
-        filters = filter_settings(rpm, median, average, lowpass)
-        log, run = identify_robot_log(
-            robot, log_path, kind, method, filters, contact_row, rate_lowpass, model_dir, Progress(quiet).stage
-        )
-        report = dynamic_report(run)
-        click.echo(_identified_line(f"{kind} (plunge depth: {method})", run.result))
-        figures = plots.identification_run_figures(log.t, run, kind, method)
-    if json_path is not None:
-        atomic_write_text(json_path, json.dumps(report, indent=2, sort_keys=True) + "\n")
-        click.echo(f"report: {json_path}")
-    if process_out is not None:
-        from fswgen.fsw.environment import process_text
-
-        atomic_write_text(
-            process_out, process_text(run.result.model, rpm, f"fswgen identify {log_path.name} ({method})")
-        )
-        click.echo(f"process file: {process_out}")
-    if plots_dir is not None:
-        write_figures(plots_dir, figures)
-        click.echo(f"plots: {', '.join(str(Path(plots_dir) / name) for name in sorted(figures))}")
+            atomic_write_text(
+                process_out, process_text(run.result.model, rpm, f"fswgen identify {log_path.name} ({method})")
+            )
+            click.echo(f"process file: {process_out}")
+        if plots_dir is not None:
+            write_figures(plots_dir, figures)
+            click.echo(f"plots: {', '.join(str(Path(plots_dir) / name) for name in sorted(figures))}")
+    if json_to_stdout(json_target):
+        write_json(json_target, json.dumps(report, indent=2, sort_keys=True) + "\n", "report")
 
 
 UNITS = {

@@ -12,12 +12,16 @@ from fswgen.cli.options import (
     POSITIVE,
     Finite,
     Progress,
+    Speed,
     joint_out,
+    json_option,
+    json_to_stdout,
     load_robot_with_warnings,
     parse_vector,
     quiet_option,
     revolute_mask,
     robot_option,
+    write_json,
 )
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
@@ -29,8 +33,8 @@ from fswgen.kinematics.cycle import CYCLE
 @click.option("--q", "q_text", required=True, help="Joint values, comma separated (rad, m).")
 @click.option("--deg", is_flag=True, help="Revolute joints and output angles in degrees.")
 @click.option("--frame", type=int, default=None, help="Frame number (default: the tool frame).")
-@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
-def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_json: bool) -> None:
+@json_option("the pose as JSON")
+def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, json_target: Path | None) -> None:
     """Direct geometric model: X = [Px, Py, Pz, gamma, beta, alpha] of a frame (eq. 2.17-2.21)."""
     from fswgen.kinematics.transforms import direct_geometric_model, frame_transform
 
@@ -40,19 +44,15 @@ def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_js
     T = frame_transform(robot, q, target)
     X = direct_geometric_model(robot, q, target)
     angles = [math.degrees(a) for a in X[3:]] if deg else [float(a) for a in X[3:]]
-    if as_json:
-        click.echo(
-            json.dumps(
-                {
-                    "frame": target,
-                    "position": [float(v) for v in X[:3]],
-                    "angles": angles,
-                    "angle_unit": "deg" if deg else "rad",
-                    "transform": T.tolist(),
-                },
-                indent=2,
-            )
-        )
+    data = {
+        "frame": target,
+        "position": [float(v) for v in X[:3]],
+        "angles": angles,
+        "angle_unit": "deg" if deg else "rad",
+        "transform": T.tolist(),
+    }
+    write_json(json_target, json.dumps(data, indent=2) + "\n", "pose")
+    if json_to_stdout(json_target):
         return
     unit = "deg" if deg else "rad"
     click.echo(f"frame {target}")
@@ -81,7 +81,7 @@ def fk(robot_path: Path | None, q_text: str, deg: bool, frame: int | None, as_js
     help="Closed form (6R, axes 2-3 parallel, spherical wrist: KR500, PUMA 560) or damped least squares.",
 )
 @click.option("--all", "show_all", is_flag=True, help="List every solution found.")
-@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+@json_option("every solution as JSON")
 def ik(
     robot_path: Path | None,
     pose_text: str,
@@ -89,7 +89,7 @@ def ik(
     deg: bool,
     method: str,
     show_all: bool,
-    as_json: bool,
+    json_target: Path | None,
 ) -> None:
     """Inverse geometric model: the solution inside the limits closest to --near (eq. 2.24-2.42)."""
     from fswgen.kinematics.inverse_geometry import inverse_geometric_model
@@ -99,21 +99,19 @@ def ik(
     near = (
         None if near_text is None else parse_vector(near_text, "--near", robot.n, revolute_mask(robot) if deg else None)
     )
-    chosen, solutions = inverse_geometric_model(robot, pose, near, method, every_start=show_all or as_json)
-    if as_json:
-        click.echo(
-            json.dumps(
-                {
-                    "q": joint_out(robot, chosen.q, deg),
-                    "unit": "deg" if deg else "rad",
-                    "solutions": [
-                        {"q": joint_out(robot, s.q, deg), "within_limits": s.within_limits, "residual": s.residual}
-                        for s in solutions
-                    ],
-                },
-                indent=2,
-            )
-        )
+    chosen, solutions = inverse_geometric_model(
+        robot, pose, near, method, every_start=show_all or json_target is not None
+    )
+    data = {
+        "q": joint_out(robot, chosen.q, deg),
+        "unit": "deg" if deg else "rad",
+        "solutions": [
+            {"q": joint_out(robot, s.q, deg), "within_limits": s.within_limits, "residual": s.residual}
+            for s in solutions
+        ],
+    }
+    write_json(json_target, json.dumps(data, indent=2) + "\n", "solutions")
+    if json_to_stdout(json_target):
         return
     click.echo("q = " + "  ".join(_fixed(v, 9) for v in joint_out(robot, chosen.q, deg)))
     if show_all:
@@ -131,8 +129,8 @@ def _fixed(value: float, digits: int) -> str:
 
 TRAJECTORY_OPTIONS = {
     "identification": {"duration", "seed"},
-    "linear": {"duration", "start_text", "speed"},
-    "circular": {"duration", "centre_text", "radius"},
+    "linear": {"duration", "start_text", "speed", "orientation_text", "direction_text", "deg"},
+    "circular": {"duration", "centre_text", "radius", "orientation_text", "deg"},
     "plunge": {"duration", "start_text", "speed", "process_path"},
 }
 
@@ -158,11 +156,20 @@ TRAJECTORY_OPTIONS = {
 @click.option("--radius", type=POSITIVE, default=0.15, show_default=True, help="Circle radius (m).")
 @click.option(
     "--speed",
-    type=POSITIVE,
-    default=400.0,
+    type=Speed(),
+    default="400mm/min",
     show_default=True,
-    help="Linear seam speed (mm/min).",
+    help="Linear seam speed with its unit: m/s, mm/s or mm/min.",
 )
+@click.option(
+    "--orientation",
+    "orientation_text",
+    default=None,
+    help="Constant tool orientation gamma,beta,alpha (X-Y-Z fixed angles, rad or --deg). "
+    "Default: tool axis vertical, pointing down, x7 = -x0.",
+)
+@click.option("--direction", "direction_text", default=None, help="Linear seam direction x,y,z. Default 1,0,0.")
+@click.option("--deg", is_flag=True, help="--orientation in degrees.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Identification trajectory seed.")
 @click.option(
     "--process",
@@ -173,7 +180,20 @@ TRAJECTORY_OPTIONS = {
 )
 @quiet_option
 def trajectory(
-    kind, robot_path, out_path, duration, start_text, centre_text, radius, speed, seed, process_path, quiet
+    kind,
+    robot_path,
+    out_path,
+    duration,
+    start_text,
+    centre_text,
+    radius,
+    speed,
+    orientation_text,
+    direction_text,
+    deg,
+    seed,
+    process_path,
+    quiet,
 ) -> None:
     """The thesis' test trajectories at the 12 ms cycle: identification, linear or circular seam, and the
     plunge-depth excitation of §4.5 (4000 -> 9000 N, a 16.7 mm/s z pulse at 4.1 s) for force identification."""
@@ -187,7 +207,18 @@ def trajectory(
 
     given = {
         name
-        for name in ("duration", "start_text", "centre_text", "radius", "speed", "seed", "process_path")
+        for name in (
+            "duration",
+            "start_text",
+            "centre_text",
+            "radius",
+            "speed",
+            "orientation_text",
+            "direction_text",
+            "deg",
+            "seed",
+            "process_path",
+        )
         if click.get_current_context().get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
     }
     stray = sorted(given - TRAJECTORY_OPTIONS[kind])
@@ -200,10 +231,12 @@ def trajectory(
     settings = SeamSettings(
         start=tuple(parse_vector(start_text, "--start", 3)) if start_text else defaults.start,
         centre=tuple(parse_vector(centre_text, "--centre", 3)) if centre_text else defaults.centre,
-        speed=speed / 60000.0,
+        speed=speed,
         radius=radius,
         duration=duration,
         near=defaults.near if robot.n == 6 else tuple(0.5 * (lo + hi) for lo, hi in robot.limits.q),
+        orientation=tuple(parse_vector(orientation_text, "--orientation", 3, [deg] * 3)) if orientation_text else None,
+        direction=tuple(parse_vector(direction_text, "--direction", 3)) if direction_text else defaults.direction,
     )
     if kind != "identification":
         seconds = duration or {"linear": 20.0, "circular": 40.0, "plunge": 7.0}[kind]

@@ -12,6 +12,8 @@ import click
 
 from fswgen.cli.options import (
     Progress,
+    json_option,
+    json_to_stdout,
     load_robot_with_warnings,
     model_dir_from,
     model_dir_option,
@@ -19,8 +21,10 @@ from fswgen.cli.options import (
     quiet_option,
     robot_option,
     table,
+    text_output,
+    write_json,
 )
-from fswgen.io.files import atomic_write_text, dump_json
+from fswgen.io.files import dump_json
 
 if TYPE_CHECKING:
     from fswgen.dynamics.model import SymbolicModel
@@ -29,7 +33,7 @@ if TYPE_CHECKING:
 
 @click.command()
 @robot_option
-@click.option("--json", "as_json", is_flag=True, help="Machine-readable output.")
+@json_option("the summary as JSON")
 @click.option(
     "--base",
     "with_base",
@@ -40,7 +44,12 @@ if TYPE_CHECKING:
 @old_out_option
 @quiet_option
 def info(
-    robot_path: Path | None, as_json: bool, with_base: bool, model_dir: Path | None, old_out: Path | None, quiet: bool
+    robot_path: Path | None,
+    json_target: Path | None,
+    with_base: bool,
+    model_dir: Path | None,
+    old_out: Path | None,
+    quiet: bool,
 ) -> None:
     """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
     from fswgen.dynamics.cache import model_for
@@ -54,8 +63,8 @@ def info(
         data["base_parameters"] = [
             {"name": p.name, "expression": str(p.expression), "value": p.value} for p in model.base.parameters
         ]
-    if as_json:
-        click.echo(json.dumps(data, indent=2, sort_keys=True))
+    write_json(json_target, json.dumps(data, indent=2, sort_keys=True) + "\n", "summary")
+    if json_to_stdout(json_target):
         return
     click.echo(_format_info(robot, data))
     if model is not None:
@@ -89,20 +98,14 @@ def _format_counts(model: SymbolicModel) -> str:
 @robot_option
 @model_dir_option
 @old_out_option
-@click.option(
-    "--json",
-    "json_copy",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="Also write a copy of model.json here.",
-)
+@json_option("a copy of model.json")
 @click.option("--force", is_flag=True, help="Recompute even when the cached model matches the robot file.")
 @click.option("--quiet", is_flag=True, help="Print only where the model went.")
 def derive(
     robot_path: Path | None,
     model_dir: Path | None,
     old_out: Path | None,
-    json_copy: Path | None,
+    json_target: Path | None,
     force: bool,
     quiet: bool,
 ) -> None:
@@ -111,18 +114,20 @@ def derive(
     from fswgen.dynamics.model_json import model_to_json
 
     robot = load_robot_with_warnings(robot_path)
-    start = time.perf_counter()
-    model_dir = model_dir_from(model_dir, old_out)
-    model, cached, path = model_for(robot, model_dir, force, progress=Progress(quiet).stage)
-    elapsed = time.perf_counter() - start
-    if json_copy is not None:
-        atomic_write_text(json_copy, dump_json(model_to_json(model)))
-        click.echo(f"copy of the model: {json_copy}")
-    if not quiet:
-        click.echo(_format_counts(model))
-        click.echo(f"base parameters: {len(model.base.parameters)}")
-    how = "read from cache" if cached else "derived"
-    click.echo(f"model {how} in {elapsed:.2f} s: {path}")
+    with text_output(json_target):
+        start = time.perf_counter()
+        model_dir = model_dir_from(model_dir, old_out)
+        model, cached, path = model_for(robot, model_dir, force, progress=Progress(quiet).stage)
+        elapsed = time.perf_counter() - start
+        if json_target is not None and not json_to_stdout(json_target):
+            write_json(json_target, dump_json(model_to_json(model)), "copy of the model")
+        if not quiet:
+            click.echo(_format_counts(model))
+            click.echo(f"base parameters: {len(model.base.parameters)}")
+        how = "read from cache" if cached else "derived"
+        click.echo(f"model {how} in {elapsed:.2f} s: {path}")
+    if json_to_stdout(json_target):
+        write_json(json_target, dump_json(model_to_json(model)), "copy of the model")
 
 
 def _format_info(robot: Robot, data: dict[str, Any]) -> str:

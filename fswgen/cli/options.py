@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 from pathlib import Path
@@ -30,6 +31,43 @@ class Finite(click.FloatRange):
         if not math.isfinite(result):
             self.fail(f"{value!r} is not a finite number.", param, ctx)
         return result
+
+
+SPEED_UNITS = {"m/s": 1.0, "mm/s": 1e-3, "mm/min": 1e-3 / 60.0}
+"""The units a speed option takes, in m/s."""
+
+
+class Speed(click.ParamType):
+    """A positive speed with its unit, returned in m/s: ``0.0067m/s``, ``6.7mm/s`` or ``400mm/min``
+    (the welding-speed unit of FSW datasheets). A bare number is the old mm/min spelling: still
+    read as mm/min, with a deprecation warning."""
+
+    name = "speed"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, float):
+            return value
+        text = str(value).strip().replace(" ", "")
+        for unit, factor in sorted(SPEED_UNITS.items(), key=lambda item: -len(item[0])):
+            if text.endswith(unit):
+                number, scale = text[: -len(unit)], factor
+                break
+        else:
+            number, scale = text, None
+        try:
+            magnitude = float(number)
+        except ValueError:
+            self.fail(f"{value!r} is not a speed: write e.g. 400mm/min, 6.7mm/s or 0.0067m/s", param, ctx)
+        if not math.isfinite(magnitude) or magnitude <= 0:
+            self.fail(f"{value!r} is not a positive finite speed.", param, ctx)
+        if scale is None:
+            click.echo(
+                f"warning: {param.opts[0] if param else 'speed'} {value}: a bare number is the deprecated "
+                f"mm/min spelling; write the unit ({value}mm/min, or SI: {magnitude / 60000:.6g}m/s)",
+                err=True,
+            )
+            scale = SPEED_UNITS["mm/min"]
+        return magnitude * scale
 
 
 POSITIVE = Finite(min=0, min_open=True)
@@ -261,6 +299,52 @@ class _NoBar:
 
     def update(self, steps: int, current_item=None) -> None:
         return None
+
+
+def json_option(what: str):
+    """``--json FILE``, the one JSON convention of every command: write ``what`` to FILE; ``--json``
+    alone or ``--json -`` prints it on stdout instead, the text then going to stderr."""
+
+    def decorate(function):
+        return click.option(
+            "--json",
+            "json_target",
+            type=click.Path(dir_okay=False, allow_dash=True, path_type=Path),
+            is_flag=False,
+            flag_value="-",
+            default=None,
+            metavar="FILE",
+            help=f"Write {what} to FILE; --json alone (or -) prints it on stdout instead of the text.",
+        )(function)
+
+    return decorate
+
+
+def json_to_stdout(target: Path | None) -> bool:
+    return target is not None and str(target) == "-"
+
+
+@contextlib.contextmanager
+def text_output(target: Path | None):
+    """The command's text on stdout, or on stderr when ``--json -`` puts the JSON on stdout."""
+    if json_to_stdout(target):
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    else:
+        yield
+
+
+def write_json(target: Path | None, text: str, label: str) -> None:
+    """The JSON to ``--json``'s file (atomically, then says so) or to stdout."""
+    if target is None:
+        return
+    if json_to_stdout(target):
+        click.echo(text, nl=not text.endswith("\n"))
+        return
+    from fswgen.io.files import atomic_write_text
+
+    atomic_write_text(target, text)
+    click.echo(f"{label}: {target}")
 
 
 def quiet_option(function):

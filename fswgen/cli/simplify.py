@@ -12,6 +12,8 @@ from fswgen.cli.options import (
     Progress,
     check_factor,
     float_list,
+    json_option,
+    json_to_stdout,
     load_robot_with_warnings,
     model_dir_from,
     model_dir_option,
@@ -19,7 +21,9 @@ from fswgen.cli.options import (
     quiet_option,
     robot_option,
     simplification_options,
+    text_output,
     write_figures,
+    write_json,
 )
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text, dump_json
@@ -56,13 +60,7 @@ def run_analysis(
 @click.command(name="simplify")
 @robot_option
 @simplification_options
-@click.option(
-    "--json",
-    "json_path",
-    type=click.Path(dir_okay=False, path_type=Path),
-    default=None,
-    help="Write the report (fswgen-report/1) here.",
-)
+@json_option("the report (fswgen-report/1)")
 @click.option(
     "--markdown",
     "markdown_path",
@@ -101,7 +99,7 @@ def simplify_command(
     points,
     seed,
     quiet,
-    json_path,
+    json_target,
     markdown_path,
     plots_dir,
     histogram_component,
@@ -118,32 +116,36 @@ def simplify_command(
         names = [c for c in component_names(robot.n) if not c.startswith("G")]
         if histogram_component not in names:
             raise FswgenError(f"--histogram: no component '{histogram_component}' (e.g. M11, M21, H1)")
-    analysis, read = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet)
-    result, errors, trajs = analysis.simplification, analysis.errors, analysis.trajectories
-    target = None if out is None else Path(out) / "simplified.json"
-    outputs = {} if target is None else {target: dump_json(simplified_json(result))}
-    if json_path is not None:
-        outputs[json_path] = dump_json(report_json(result, errors, points, seed, trajs))
-    if markdown_path is not None:
-        outputs[markdown_path] = markdown_report(result, errors, trajs)
-    figures = {}
-    if plots_dir is not None:
-        from fswgen import plots
+    with text_output(json_target):
+        analysis, read = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet)
+        result, errors, trajs = analysis.simplification, analysis.errors, analysis.trajectories
+        target = None if out is None else Path(out) / "simplified.json"
+        outputs = {} if target is None else {target: dump_json(simplified_json(result))}
+        report = dump_json(report_json(result, errors, points, seed, trajs))
+        if json_target is not None and not json_to_stdout(json_target):
+            outputs[json_target] = report
+        if markdown_path is not None:
+            outputs[markdown_path] = markdown_report(result, errors, trajs)
+        figures = {}
+        if plots_dir is not None:
+            from fswgen import plots
 
-        along = {Path(p).stem: t for p, t in zip(trajectories, read, strict=False)}
-        figures = plots.simplification_figures(result, along, histogram_component)
-    for path, text in outputs.items():  # everything computed: now write
-        atomic_write_text(path, text)
-    if plots_dir is not None:
-        write_figures(plots_dir, figures)
-    click.echo(console_table(result, errors, trajs))
-    if target is not None:
-        click.echo(f"simplified model: {target}")
-    if plots_dir is not None:
-        click.echo(f"plots: {plots_dir}")
-    for label, path in (("report", json_path), ("markdown report", markdown_path)):
-        if path is not None:
-            click.echo(f"{label}: {path}")
+            along = {Path(p).stem: t for p, t in zip(trajectories, read, strict=False)}
+            figures = plots.simplification_figures(result, along, histogram_component)
+        for path, text in outputs.items():  # everything computed: now write
+            atomic_write_text(path, text)
+        if plots_dir is not None:
+            write_figures(plots_dir, figures)
+        click.echo(console_table(result, errors, trajs))
+        if target is not None:
+            click.echo(f"simplified model: {target}")
+        if plots_dir is not None:
+            click.echo(f"plots: {plots_dir}")
+        for label, path in (("report", json_target), ("markdown report", markdown_path)):
+            if path is not None and not json_to_stdout(path):
+                click.echo(f"{label}: {path}")
+    if json_to_stdout(json_target):
+        write_json(json_target, report, "report")
 
 
 @click.command()

@@ -46,7 +46,7 @@ from fswgen.io.files import atomic_write_text
 )
 @click.option("--current-noise", type=NON_NEGATIVE, default=None, help="Current noise std [A] (overrides --noise).")
 @click.option("--force-noise", type=NON_NEGATIVE, default=None, help="Fz sensor noise std [N] (overrides --noise).")
-@click.option("--seed", type=int, default=1, show_default=True, help="Seed of the sensor noise.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sensor noise.")
 @click.option(
     "--out",
     "log_path",

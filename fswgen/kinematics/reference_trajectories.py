@@ -2,8 +2,9 @@
 3.11, 3.17).
 
 - ``linear``: an FSW seam, the tool tip moving along +x at 400 mm/min for 20 s with constant
-  orientation (tool axis vertical, pointing down onto a horizontal workpiece).
-- ``circular``: a 40 s circle in a horizontal plane at constant orientation.
+  orientation (tool axis vertical, pointing down onto a horizontal workpiece); the direction and
+  the orientation can be chosen (``SeamSettings.direction``, ``SeamSettings.orientation``).
+- ``circular``: a 40 s circle in a horizontal plane at constant orientation (the same choice).
 - ``identification``: 15 s of exciting multi-joint motion (a finite Fourier series per joint,
   the classical excitation for identification), over a large part of each joint range and within
   the velocity and acceleration limits.
@@ -23,6 +24,7 @@ from fswgen.kinematics.cycle import CYCLE
 from fswgen.kinematics.inverse_geometry import inverse_geometric_model
 from fswgen.kinematics.jacobians import inverse_kinematic_acceleration, inverse_kinematic_velocity
 from fswgen.kinematics.trajectory import Trajectory
+from fswgen.kinematics.transforms import rotation_xyz_fixed
 from fswgen.robot.description import Robot
 
 TOOL_DOWN = np.column_stack([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]])
@@ -37,6 +39,21 @@ class SeamSettings:
     radius: float = 0.15  # m
     duration: float | None = None  # s; default 20 (linear), 40 (circular), 15 (identification)
     near: tuple[float, ...] = tuple(np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0]))
+    orientation: tuple[float, float, float] | None = None  # X-Y-Z fixed angles (rad); None: TOOL_DOWN
+    direction: tuple[float, float, float] = (1.0, 0.0, 0.0)  # linear seam direction (normalised)
+
+    def rotation(self) -> np.ndarray:
+        """The tool's constant orientation ⁰R_tool (eq. 2.21's X-Y-Z fixed angles, or TOOL_DOWN)."""
+        if self.orientation is None:
+            return TOOL_DOWN
+        return rotation_xyz_fixed(np.asarray(self.orientation, dtype=float))
+
+    def unit_direction(self) -> np.ndarray:
+        d = np.asarray(self.direction, dtype=float)
+        norm = float(np.linalg.norm(d))
+        if not np.isfinite(norm) or norm < 1e-12:
+            raise FswgenError(f"the seam direction {list(self.direction)} is not a direction")
+        return d / norm
 
 
 def sample_times(duration: float) -> np.ndarray:
@@ -75,10 +92,10 @@ def cartesian_trajectory(
 
 
 def linear_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajectory:
-    """400 mm/min along +x for 20 s (Fig. 3.11)."""
+    """400 mm/min along +x for 20 s (Fig. 3.11), or along ``settings.direction``."""
     duration = settings.duration or 20.0
     p0 = np.array(settings.start)
-    v = np.array([settings.speed, 0.0, 0.0])
+    v = settings.speed * settings.unit_direction()
     return cartesian_trajectory(
         robot,
         "linear",
@@ -86,7 +103,7 @@ def linear_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajec
         lambda t: p0 + v * t,
         lambda t: v,
         lambda t: np.zeros(3),
-        TOOL_DOWN,
+        settings.rotation(),
         np.array(settings.near),
     )
 
@@ -107,7 +124,14 @@ def circular_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Traj
         return -r * w * w * np.array([np.cos(w * t), np.sin(w * t), 0.0])
 
     return cartesian_trajectory(
-        robot, "circular", sample_times(duration), position, velocity, acceleration, TOOL_DOWN, np.array(settings.near)
+        robot,
+        "circular",
+        sample_times(duration),
+        position,
+        velocity,
+        acceleration,
+        settings.rotation(),
+        np.array(settings.near),
     )
 
 

@@ -39,7 +39,7 @@ class SimSettings:
     seed: int = 0
 
     @classmethod
-    def realistic(cls, seed: int = 1) -> SimSettings:
+    def realistic(cls, seed: int = 0) -> SimSettings:
         """Realistic sensors: a 20-bit encoder per motor turn seen through a ~150:1 gear, 20 mA
         current noise, 30 N force-sensor noise (``fswgen simulate --noise``)."""
         return cls(encoder_resolution=2 * np.pi / 2**20 / 150, current_noise=0.02, force_noise=30.0, seed=seed)
