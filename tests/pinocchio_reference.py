@@ -32,10 +32,11 @@ def mdh_placement(f: Frame) -> pin.SE3:
 def pinocchio_model(robot: Robot, with_armature: bool = True) -> tuple[pin.Model, dict[int, int]]:
     """(model, frame_ids): frame_ids maps each MDH frame j to a Pinocchio frame id."""
     model = pin.Model()
-    model.gravity = pin.Motion(np.array(robot.gravity), np.zeros(3))
+    base = pin.SE3(np.array(robot.base)[:3, :3], np.array(robot.base)[:3, 3])  # world T 0
+    model.gravity = pin.Motion(base.rotation @ np.array(robot.gravity), np.zeros(3))  # in the world
     joint_of = {0: 0}
-    frame_ids = {0: model.getFrameId("universe")}
-    offset_of = {0: pin.SE3.Identity()}  # placement of MDH frame j in its Pinocchio joint frame
+    offset_of = {0: base}  # placement of MDH frame j in its Pinocchio joint frame
+    frame_ids = {0: model.addFrame(pin.Frame("frame0", 0, base, pin.FrameType.OP_FRAME))}
     for f in robot.frames:
         parent_joint = joint_of[f.ant]
         placement = offset_of[f.ant] * mdh_placement(f)

@@ -135,7 +135,13 @@ def _format_info(robot: Robot, data: dict[str, Any]) -> str:
         f"robot {robot.name}  ({robot.n} joints, tool frame {robot.tool_frame})",
         f"file  {robot.source}",
         f"sha256 {robot.sha256}",
-        f"gravity {list(robot.gravity)} m/s^2 in frame 0",
+        f"gravity {list(robot.gravity)} m/s^2 in frame 0"
+        + (f" ({[float(g) for g in robot.world_gravity]} in the world)" if robot.has_base else ""),
+        *(
+            ["base wT0 " + "; ".join(" ".join(f"{x:g}" for x in row) for row in robot.base[:3])]
+            if robot.has_base
+            else []
+        ),
         "",
         "frames (modified DH, Khalil-Kleinfinger):",
     ]

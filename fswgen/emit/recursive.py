@@ -237,14 +237,16 @@ def tool_offset(robot) -> tuple[list[list[float]], list[float]]:
 
 
 def tool_pose_and_jacobian(b: Builder, model: SymbolicModel, chain: Chain) -> tuple[list[list], list, list[list]]:
-    """(⁰R_t, ⁰P_t, J): the tool frame's pose in frame 0 (the DGM, eq. 2.15–2.17) and its geometric
-    Jacobian, rows [v; ω] of the tool origin in frame 0 (eq. 2.43–2.46): for a revolute joint j
+    """(ʷR_t, ʷP_t, J): the tool frame's pose in the world frame (the DGM, eq. 2.15–2.17, after the
+    robot file's base transform ʷT₀; frame 0 without one) and its geometric Jacobian, rows [v; ω]
+    of the tool origin in the world frame (eq. 2.43–2.46): for a revolute joint j
     the column is s_j [z_j × (P_t − P_j); z_j], for a prismatic one s_j [z_j; 0], s_j the joint's slope."""
     from fswgen.kinematics.transforms import chain as frame_chain
 
     robot = model.robot
-    R = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-    P = [0.0, 0.0, 0.0]
+    base = robot.base_transform  # ʷT₀: the pose and the Jacobian come out in the world frame
+    R = [[float(x) for x in row[:3]] for row in base[:3]]
+    P = [float(x) for x in base[:3, 3]]
     axes: dict[int, tuple] = {}
     for f in frame_chain(robot, robot.tool_frame):
         if not f.is_joint:

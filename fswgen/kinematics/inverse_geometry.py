@@ -117,7 +117,8 @@ def closed_form_solutions(robot: Robot, target: np.ndarray, reference: np.ndarra
     ref = np.zeros(6) if reference is None else np.asarray(reference, dtype=float)
     frames = robot.joint_frames
     ref_theta = [f.theta_value + f.slope * ref[i] for i, f in enumerate(frames)]
-    T06 = np.asarray(target, dtype=float) @ np.linalg.inv(_tool_offset(robot))
+    world_to_0 = np.linalg.inv(robot.base_transform)
+    T06 = world_to_0 @ np.asarray(target, dtype=float) @ np.linalg.inv(_tool_offset(robot))
     f1, f2, f3, f4, f5, f6 = frames
     wrist = T06[:3, 3] - f6.r_value * T06[:3, 2]  # O5 = O6 − r6 z6 (d6 = 0)
     A1 = _fixed_part(f1)

@@ -96,11 +96,12 @@ def _local_transforms(frame: Frame, qj: np.ndarray | None, points: int) -> np.nd
 
 
 def frame_transforms(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """``0 T j`` for j = 0 (identity) … last frame: shape (…, n_frames + 1, 4, 4)."""
+    """``ʷT_j`` for j = 0 (the base transform ʷT₀, the identity without one) … last frame: shape
+    (…, n_frames + 1, 4, 4). Without a ``base`` in the robot file the world is frame 0."""
     batch, single = as_batch(q, robot.n)
     points = batch.shape[0]
     out = np.empty((points, len(robot.frames) + 1, 4, 4))
-    out[:, 0] = np.eye(4)
+    out[:, 0] = robot.base_transform
     for frame in robot.frames:
         qj = batch[:, frame.j - 1] if frame.is_joint else None
         out[:, frame.j] = out[:, frame.ant] @ _local_transforms(frame, qj, points)
@@ -108,7 +109,7 @@ def frame_transforms(robot: Robot, q: np.ndarray) -> np.ndarray:
 
 
 def frame_transform(robot: Robot, q: np.ndarray, frame: int | None = None) -> np.ndarray:
-    """``0 T frame`` (default: the tool frame), shape (…, 4, 4)."""
+    """``ʷT frame`` (default: the tool frame; ``0 T frame`` without a base), shape (…, 4, 4)."""
     j = robot.tool_frame if frame is None else check_frame(robot, frame)
     return frame_transforms(robot, q)[..., j, :, :]
 

@@ -130,7 +130,7 @@ class Robot:
     name: str
     source: str
     sha256: str
-    gravity: tuple[float, float, float]
+    gravity: tuple[float, float, float]  # in frame 0
     frames: tuple[Frame, ...]
     geometry: Mapping[str, float] = field(hash=False)
     geometry_expressions: Mapping[str, sp.Expr] = field(hash=False)
@@ -140,6 +140,28 @@ class Robot:
     drives: Drives | None = None
     joint_torques: Mapping[int, sp.Expr] = field(default_factory=dict, hash=False)
     warnings: tuple[str, ...] = ()
+    base: tuple[tuple[float, ...], ...] = (
+        (1.0, 0.0, 0.0, 0.0),
+        (0.0, 1.0, 0.0, 0.0),
+        (0.0, 0.0, 1.0, 0.0),
+        (0.0, 0.0, 0.0, 1.0),
+    )
+    """ʷT₀: where frame 0 sits in the world (a pedestal, a rotated or hanging base; Khalil's Z
+    matrix). Poses, Jacobians and trajectories are in the world frame; the dynamics in frame 0,
+    with ``gravity`` already expressed there."""
+
+    @property
+    def base_transform(self) -> np.ndarray:
+        return np.array(self.base, dtype=float)
+
+    @property
+    def world_gravity(self) -> np.ndarray:
+        """The gravity vector in the world frame, as the robot file gives it (``gravity`` is in frame 0)."""
+        return self.base_transform[:3, :3] @ np.array(self.gravity)
+
+    @property
+    def has_base(self) -> bool:
+        return bool(np.any(self.base_transform != np.eye(4)))
 
     @property
     def joint_frames(self) -> tuple[Frame, ...]:

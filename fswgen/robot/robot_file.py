@@ -29,7 +29,8 @@ INERTIA_KEYS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
 FRAME_REQUIRED = ("j", "ant", "sigma", "mu", "alpha", "d", "theta", "r")
 FRAME_OPTIONAL = ("gamma", "b")
 TOP_REQUIRED = ("name", "gravity", "frames", "geometry", "inertia", "limits")
-TOP_OPTIONAL = ("friction", "drives", "joint_torques")
+TOP_OPTIONAL = ("friction", "drives", "joint_torques", "base")
+BASE_KEYS = ("xyz", "rpy")
 DRIVE_REQUIRED = ("ratio", "rotor_inertia", "stiffness", "torque_constant")
 DRIVE_OPTIONAL = ("damping", "friction")
 LIMIT_KEYS = ("q", "qd", "qdd")
@@ -178,7 +179,11 @@ class _Parser:
         name = top["name"]
         if not isinstance(name, str) or not _IDENTIFIER.match(name):
             raise self.fail("name", "expected an identifier (letters, digits, _), used as C prefix")
-        gravity = self.vector(top["gravity"], "gravity", 3)
+        world_gravity = self.vector(top["gravity"], "gravity", 3)
+        base = self.base(top.get("base"))
+        in_frame0 = base[:3, :3].T @ np.array(world_gravity)  # exact for the identity
+        scale = float(np.abs(in_frame0).max(initial=0.0))
+        gravity = tuple(0.0 if abs(g) <= 1e-14 * scale else float(g) + 0.0 for g in in_frame0)
         frame_list = top["frames"]
         if not isinstance(frame_list, list) or not frame_list:
             raise self.fail("frames", f"expected a non-empty list of frames, got {_type_name(frame_list)}")
@@ -205,7 +210,34 @@ class _Parser:
             drives=drives,
             joint_torques=MappingProxyType(joint_torques),
             warnings=tuple(self.warnings),
+            base=tuple(tuple(float(x) for x in row) for row in base),
         )
+
+    def base(self, raw: Any) -> np.ndarray:
+        """``base: {xyz: [x, y, z], rpy: [roll, pitch, yaw]}``, ʷT₀ = Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll)
+        (URDF's origin convention: roll, pitch, yaw about the fixed x, y, z axes; angles may be
+        expressions such as pi/2, rounded as the frames' angles are). Absent: the identity."""
+        T = np.eye(4)
+        if raw is None:
+            return T
+        section = self.mapping(raw, "base")
+        self.keys(section, "base", (), BASE_KEYS)
+        xyz = self.vector(section.get("xyz", [0, 0, 0]), "base.xyz", 3)
+        rpy_raw = section.get("rpy", [0, 0, 0])
+        if not isinstance(rpy_raw, list) or len(rpy_raw) != 3:
+            raise self.fail("base.rpy", "expected a list of 3 angles [roll, pitch, yaw]")
+        roll, pitch, yaw = (float(self.angle(a, f"base.rpy[{i}]", set())) for i, a in enumerate(rpy_raw))
+        values = []
+        for angle in (roll, pitch, yaw):
+            c, s = math.cos(angle), math.sin(angle)
+            values.append((0.0 if abs(c) < 1e-15 else c, 0.0 if abs(s) < 1e-15 else s))
+        (cr, sr), (cp, sp_), (cy, sy) = values
+        Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+        Ry = np.array([[cp, 0, sp_], [0, 1, 0], [-sp_, 0, cp]])
+        Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+        T[:3, :3] = Rz @ Ry @ Rx
+        T[:3, 3] = xyz
+        return T
 
     def count_joints(self, frame_list: list) -> int:
         n = 0

@@ -29,6 +29,8 @@ def robot_summary(robot: Robot) -> dict[str, Any]:
         "joints": robot.n,
         "tool_frame": robot.tool_frame,
         "gravity": list(robot.gravity),
+        "world_gravity": [float(g) for g in robot.world_gravity],
+        "base": [list(row) for row in robot.base],
         "frames": [
             {
                 "j": f.j,

@@ -126,7 +126,7 @@ class Plant:
         rotor = 0.5 * thd @ (self.data.rotor_inertia @ thd)
         elastic = 0.5 * (th - q) @ (np.asarray(self.drives.stiffness) * (th - q))
         T = frame_transforms(self.model.robot, q)
-        g = np.array(self.model.robot.gravity)
+        g = self.model.robot.world_gravity  # the transforms are world poses
         potential = 0.0
         for body in self.model.robot.inertia:
             R, p = T[body.j, :3, :3], T[body.j, :3, 3]
