@@ -143,6 +143,30 @@ def simulation_figures(log, estimate, reference: np.ndarray | None = None) -> di
     return out
 
 
+def rigid_figures(log) -> dict[str, bytes]:
+    """The rigid arm under computed torque: each joint's tracking error q_d − q (mrad or mm) and
+    held torque over time, and the tool's position error |P_d − P|."""
+    from fswgen.kinematics.cycle import CYCLE
+
+    n = log.q.shape[1]
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 7.0), sharex=True)
+    error = log.joint_errors()
+    for j in range(n):
+        axes[0].plot(log.t, 1000 * error[:, j], linewidth=0.9, label=f"q{j + 1}")
+        axes[1].plot(log.t[:-1], log.tau[:, j], linewidth=0.9, label=f"tau{j + 1}")
+    axes[0].set_ylabel("q_d - q [mrad or mm]")
+    axes[1].set_ylabel("joint torque [N m or N]")
+    axes[2].plot(log.t, 1000 * log.tool_errors(), color="#222222", linewidth=1.0)
+    axes[2].set_ylabel("tool position error [mm]")
+    axes[2].set_xlabel(f"time [s] (control period {1000 * float(log.t[1] - log.t[0]):g} ms, log {1000 * CYCLE:g} ms)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=min(n, 7))
+    axes[1].legend(fontsize=7, ncol=min(n, 7))
+    fig.tight_layout()
+    return {"rigid_tracking.png": png_bytes(fig)}
+
+
 def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarray, title: str) -> dict[str, bytes]:
     """Fig. 4.17–4.19, 4.23 style (filtered vs fitted Fz with the error below) and Fig. 4.20–4.24
     style (error histogram with the Gaussian of the same mean and deviation)."""

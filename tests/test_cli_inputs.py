@@ -42,7 +42,8 @@ def test_simulate_a_robot_without_drives_fails_before_any_work(work, capsys):
     for observer in ("simplified", "full", "none"):
         args = ["simulate", "-r", PUMA, "--trajectory", "p.csv", "--out", "log.csv", "--observer", observer]
         code, _, err = run(args, capsys)
-        assert one_line_error(code, err, "drives: the simulator needs"), err
+        assert one_line_error(code, err, "drives: the FSW cell needs"), err
+        assert "simulate --rigid" in err
         assert files_below(work) == before  # no cell module, no model.json, no log
 
 

@@ -68,13 +68,15 @@ def test_kernel_tool_pose_and_contact(models, kr500_cell):
     rng = np.random.default_rng(5)
     q = rng.uniform(-1.5, 1.5, 6)
     np.testing.assert_allclose(
-        kr500_cell.tool_pose(ContactData(0.0, np.zeros(3), np.zeros(3), np.zeros(3), chain), q),
+        kr500_cell.tool_pose(ContactData(0.0, np.zeros(3), np.zeros(3), np.zeros(3), chain, np.eye(4)), q),
         frame_transform(robot, q),
         atol=1e-12,
     )
     model = load_process(PROCESSES / "al6082_nonlinear.yaml").model
     z = frame_transform(robot, q)[2, 3]
-    env = ContactData(2.0, np.array([model.A, model.alpha, model.beta]), np.array([z + 2e-3, 0, 0]), np.zeros(3), chain)
+    env = ContactData(
+        2.0, np.array([model.A, model.alpha, model.beta]), np.array([z + 2e-3, 0, 0]), np.zeros(3), chain, np.eye(4)
+    )
     fe, dp, fz = kr500_cell.contact(env, q, np.zeros(6), 0.0)
     assert dp == pytest.approx(2e-3, abs=1e-12)
     assert fz == pytest.approx(float(model.force(2e-3, 0.0)), rel=1e-12)

@@ -17,6 +17,7 @@ from fswgen.cli.options import (
     robot_option,
     write_figures,
 )
+from fswgen.cli.options import table as table_rows
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text
 
@@ -90,7 +91,33 @@ from fswgen.io.files import atomic_write_text
     "plots_dir",
     type=click.Path(file_okay=False, path_type=Path),
     default=None,
-    help="Write force.png and tool_path.png (desired, true, estimated) here.",
+    help="Write force.png and tool_path.png (desired, true, estimated) here; with --rigid rigid_tracking.png.",
+)
+@click.option(
+    "--rigid",
+    is_flag=True,
+    help="The rigid arm under computed-torque control (any robot file, drives or not) instead of the FSW cell.",
+)
+@click.option(
+    "--controller",
+    type=click.Choice(["exact", "simplified"]),
+    default="exact",
+    show_default=True,
+    help="--rigid: the controller's model, the exact T or the simplified Ts (kt 5 %, kp 1 %).",
+)
+@click.option(
+    "--bandwidth",
+    type=POSITIVE,
+    default=30.0,
+    show_default=True,
+    help="--rigid: the error dynamics' natural frequency (rad/s), critically damped.",
+)
+@click.option(
+    "--period",
+    type=POSITIVE,
+    default=0.001,
+    show_default=True,
+    help="--rigid: the control period (s), a divisor of 12 ms.",
 )
 @quiet_option
 def simulate(
@@ -112,9 +139,14 @@ def simulate(
     fz_step,
     compensate,
     plots_dir,
+    rigid,
+    controller,
+    bandwidth,
+    period,
     quiet,
 ) -> None:
-    """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6)."""
+    """Closed-loop simulation of the flexible robot with the cabinet's cascaded controller (§5.6), or
+    with --rigid of the rigid arm under computed torque."""
     import numpy as np
 
     from fswgen.io.tables import table_text
@@ -124,9 +156,26 @@ def simulate(
     from fswgen.sim.simulator import SimSettings
     from fswgen.sim.wrench import parse_wrench
 
+    given = _given_options()
+    cell_only = sorted(given & CELL_ONLY)
+    rigid_only = sorted(given & RIGID_ONLY)
+    if rigid and cell_only:
+        verb = "applies" if len(cell_only) == 1 else "apply"
+        raise FswgenError(f"simulate --rigid: {_names(cell_only)} {verb} to the FSW cell, not to the rigid arm")
+    if not rigid and rigid_only:
+        verb = "applies" if len(rigid_only) == 1 else "apply"
+        raise FswgenError(f"simulate: {_names(rigid_only)} {verb} only with --rigid")
     robot = load_robot_with_warnings(robot_path)
+    if not rigid and robot.drives is None:
+        raise FswgenError(
+            f"{robot.source}: drives: the FSW cell needs the flexible joints and motors; "
+            "simulate --rigid runs the rigid arm under computed torque without them"
+        )
     traj = read_trajectory(trajectory_path, robot.n)
     on_tool = parse_wrench(wrench_spec) if wrench_spec else None
+    if rigid:
+        _simulate_rigid(robot, traj, on_tool, controller, bandwidth, period, model_dir, log_path, plots_dir, quiet)
+        return
     process = None
     if process_path is not None:
         from fswgen.fsw.environment import load_process
@@ -161,3 +210,72 @@ def simulate(
         f"along it RMS {1000 * rms(along):.3f} mm, max {1000 * np.abs(along).max():.3f} mm"
         + (" (the force loop's plunge correction)" if force_path is not None else "")
     )
+
+
+CELL_ONLY = {
+    "noise",
+    "encoder_resolution",
+    "current_noise",
+    "force_noise",
+    "seed",
+    "observer",
+    "process_path",
+    "force_path",
+    "fz",
+    "fz_initial",
+    "fz_step",
+    "compensate",
+}
+RIGID_ONLY = {"controller", "bandwidth", "period"}
+
+
+def _given_options() -> set[str]:
+    context = click.get_current_context()
+    return {
+        name for name in context.params if context.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
+    }
+
+
+def _names(params: list[str]) -> str:
+    return ", ".join("--" + p.removesuffix("_path").replace("_", "-") for p in params)
+
+
+def _simulate_rigid(robot, traj, on_tool, controller, bandwidth, period, model_dir, log_path, plots_dir, quiet):
+    """``simulate --rigid``: the run, the log, the figures and the summary."""
+    import numpy as np
+
+    from fswgen.io.tables import table_text
+    from fswgen.sim.metrics import rms
+    from fswgen.sim.rigid import RigidSettings, simulate_rigid
+
+    settings = RigidSettings(bandwidth=bandwidth, period=period, controller=controller)
+    log = simulate_rigid(robot, traj, settings, model_dir, on_tool, Progress(quiet).stage)
+    names, table = log.table()
+    atomic_write_text(log_path, table_text(names, table))
+    if plots_dir is not None:
+        from fswgen import plots
+
+        write_figures(plots_dir, plots.rigid_figures(log))
+    error = np.abs(log.joint_errors())
+    tool = log.tool_errors()
+    click.echo(
+        f"simulated the rigid arm {log.t[-1] - log.t[0]:.3f} s under computed torque ({controller} model, "
+        f"{bandwidth:g} rad/s, {period * 1000:g} ms): {table.shape[0]} log rows -> {log_path}"
+    )
+    click.echo(
+        table_rows(
+            ["joint", "max |q_d - q|", "RMS", "max |tau|"],
+            [
+                [
+                    f"q{j + 1}",
+                    f"{error[:, j].max():.3e}",
+                    f"{rms(error[:, j]):.3e}",
+                    f"{np.abs(log.tau[:, j]).max():.4g}",
+                ]
+                for j in range(robot.n)
+            ],
+        )
+    )
+    click.echo(f"tool position error RMS {1000 * rms(tool):.4f} mm, max {1000 * tool.max():.4f} mm")
+    if plots_dir is not None:
+        click.echo(f"plots: {Path(plots_dir) / 'rigid_tracking.png'}")

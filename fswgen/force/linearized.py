@@ -30,7 +30,7 @@ def _contact_data(plant, process, z0: float) -> ContactData:
     from fswgen.sim.cell import no_contact
 
     base = no_contact(plant.model.robot)
-    return ContactData(process.kind(), process.params(), np.array([z0, 0.0, 1.0]), np.zeros(3), base.chain)
+    return ContactData(process.kind(), process.params(), np.array([z0, 0.0, 1.0]), np.zeros(3), base.chain, base.base)
 
 
 @dataclass(frozen=True)

@@ -62,13 +62,15 @@ class PlantData(NamedTuple):
 class ContactData(NamedTuple):
     """The workpiece contact (fswgen.fsw.environment): ``kind`` 0 none, 1 linear (Ke, fe, C),
     2 nonlinear (A, α, β); ``surface`` (Z0, dΦ, ωΦ) for Z0(t) = Z0 + dΦ sin(ωΦ t); ``spindle``
-    (Az, ωr, φz); ``chain`` the MDH rows of the base-to-tool chain for the tool pose."""
+    (Az, ωr, φz); ``chain`` the MDH rows of the base-to-tool chain for the tool pose, after
+    ``base``, the robot file's ʷT₀ (the workpiece height Z0 is a world z)."""
 
     kind: float
     params: np.ndarray
     surface: np.ndarray
     spindle: np.ndarray
     chain: np.ndarray
+    base: np.ndarray
 
 
 def tool_chain(robot: Robot) -> np.ndarray:
@@ -86,7 +88,7 @@ def tool_chain(robot: Robot) -> np.ndarray:
 
 
 def no_contact(robot: Robot) -> ContactData:
-    return ContactData(0.0, np.zeros(3), np.zeros(3), np.zeros(3), tool_chain(robot))
+    return ContactData(0.0, np.zeros(3), np.zeros(3), np.zeros(3), tool_chain(robot), robot.base_transform)
 
 
 class ControllerData(NamedTuple):

@@ -202,6 +202,7 @@ def simulate(
             np.array([z0, process.amplitude, process.omega]),
             np.array([process.spindle.amplitude, process.spindle.omega, process.spindle.phase]),
             contact.chain,
+            contact.base,
         )
     data, control = plant.data, controller.data()
     integral, velocity_command, offset = np.zeros(n), np.zeros(n), np.zeros(n)
