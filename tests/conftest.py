@@ -29,6 +29,24 @@ def model_cache(tmp_path_factory):
         os.environ["FSWGEN_CACHE"] = previous
 
 
+@pytest.fixture(autouse=True)
+def checked_figures(monkeypatch):
+    """Every figure a test makes through ``fswgen.plots`` is checked (tests/figure_checks.py)
+    before it becomes a PNG: no clipped labels, units on every axis."""
+    from figure_checks import figure_problems
+
+    from fswgen import plots
+
+    original = plots.png_bytes
+
+    def checked(fig):
+        problems = figure_problems(fig)
+        assert not problems, "; ".join(problems)
+        return original(fig)
+
+    monkeypatch.setattr(plots, "png_bytes", checked)
+
+
 @pytest.hookimpl(tryfirst=True)  # before -m selects on the markers
 def pytest_collection_modifyitems(items):
     for item in items:
