@@ -1,0 +1,47 @@
+"""``fswgen import urdf|dh`` and ``fswgen export urdf``: robots in and out of the robot-file format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from fswgen.cli.options import POSITIVE
+from fswgen.io.files import atomic_write_text
+
+
+@click.group(name="import")
+def import_group() -> None:
+    """Write a robot file from a URDF or a DH table."""
+
+
+@import_group.command(name="urdf")
+@click.argument("urdf_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--base", "base_link", default=None, help="Link the chain starts from (default: the root link).")
+@click.option("--tip", "tip_link", default=None, help="Link the chain ends at (needed when the tree branches).")
+@click.option("--tool-frame", "tool_link", default=None, help="Link whose frame is the tool frame (default: --tip).")
+@click.option(
+    "--qdd-limit",
+    type=POSITIVE,
+    default=10.0,
+    show_default=True,
+    help="Acceleration limit of every joint (rad/s^2, m/s^2): URDF has none.",
+)
+@click.option("--name", default=None, help="Robot name (an identifier; default: the URDF's).")
+@click.option(
+    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="Robot file to write."
+)
+def import_urdf_command(urdf_path, base_link, tip_link, tool_link, qdd_limit, name, out_path) -> None:
+    """A URDF's serial chain as a robot file: MDH frames, SYMORO parameters, limits, friction."""
+    from fswgen.robot import parse_robot
+    from fswgen.robot.robot_writer import robot_yaml
+    from fswgen.robot.urdf_import import import_urdf
+
+    imported = import_urdf(urdf_path, base_link, tip_link, tool_link, qdd_limit, name)
+    imported.chain.command = f"fswgen import urdf {urdf_path.name}"
+    text = robot_yaml(imported.chain)
+    robot = parse_robot(text, str(out_path))  # what is written must load
+    atomic_write_text(out_path, text)
+    for warning in imported.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")

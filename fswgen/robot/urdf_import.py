@@ -1,0 +1,268 @@
+"""``fswgen import urdf``: a URDF's serial chain as a robot file (MDH frames, SYMORO parameters).
+
+The URDF is read by yourdfpy (a maintained parser on PyPI; meshes are not loaded). From the base
+link to the tip link:
+
+- the moving joints (revolute, continuous, prismatic) become MDH joint frames by
+  :func:`fswgen.robot.mdh_frames.frame_poses` on their axes at q = 0, z_j along the URDF axis, so
+  the imported q_j is the URDF joint value; frame 0 coincides with frame 1 at q = 0 and its pose in
+  the base link is the robot file's ``base`` (gravity stays [0, 0, −9.81] in the base link);
+- fixed joints are merged: every link rigidly carried by moving body j (fixed joints, and
+  side branches whose moving joints are locked at 0, with a warning) is lumped into body j's
+  SYMORO standard parameters about O_j in frame j (the parallel-axis theorem on each inertial);
+- the tool frame (``--tool-frame``, default the tip link) becomes a fixed frame (sigma 2);
+- limits from ``<limit>`` (continuous joints: ±π), accelerations from ``qdd_limit``;
+  ``<dynamics damping friction>`` become Fv and Fc.
+
+Refused, with the joint or link named: mimic, floating and planar joints on the chain, a tree whose
+chain is ambiguous without ``--tip``, a moving body without inertial or mass (on its link or a link
+fixed to it), negative masses. Zero-mass dummy links (``ee_link``, ``tool0``) are common and add
+nothing.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from fswgen.errors import FswgenError
+from fswgen.robot.mdh_frames import MdhRow, decompose, frame_poses
+from fswgen.robot.robot_writer import Body, ChainDescription, JointRow
+
+MOVING = ("revolute", "continuous", "prismatic")
+DEFAULT_QDD_LIMIT = 10.0
+"""rad/s² (m/s² for prismatic joints): URDF has no acceleration limits."""
+
+
+class UrdfImportError(FswgenError):
+    """A URDF that cannot become a robot file: names the file and the joint or link."""
+
+
+@dataclass
+class UrdfImport:
+    """The imported chain, the link frames' constant offsets from the MDH frames (for checks:
+    ʷT_link(q) = ʷT_j(q) · offsets[link][1], j = offsets[link][0]) and the warnings."""
+
+    chain: ChainDescription
+    offsets: dict[str, tuple[int, np.ndarray]] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)
+
+
+def _load(path: Path):
+    import logging
+
+    import yourdfpy
+
+    if not path.is_file():
+        raise UrdfImportError(f"{path}: no such file")
+    log = logging.getLogger("yourdfpy")
+    level, log.level = log.level, logging.CRITICAL  # its own messages would break the one-line error
+    try:
+        return yourdfpy.URDF.load(
+            str(path),
+            build_scene_graph=False,
+            load_meshes=False,
+            build_collision_scene_graph=False,
+            load_collision_meshes=False,
+        ).robot
+    except Exception as exc:  # the parser's own errors: XML syntax, missing attributes
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise UrdfImportError(f"{path}: not a readable URDF: {message}") from None
+    finally:
+        log.setLevel(level)
+
+
+def _number(value, default: float = 0.0) -> float:
+    return default if value is None else float(value)
+
+
+def _identifier(name: str) -> str:
+    text = re.sub(r"[^A-Za-z0-9_]", "_", name or "robot")
+    return text if re.match(r"^[A-Za-z_]", text) else f"robot_{text}"
+
+
+def import_urdf(
+    path: str | Path,
+    base: str | None = None,
+    tip: str | None = None,
+    tool_frame: str | None = None,
+    qdd_limit: float = DEFAULT_QDD_LIMIT,
+    name: str | None = None,
+) -> UrdfImport:
+    """Read the URDF at ``path`` and convert the chain from ``base`` (default: the root link) to
+    ``tip`` (default: the end of the only chain of moving joints) into a robot description."""
+    path = Path(path)
+    urdf = _load(path)
+    links = {link.name: link for link in urdf.links}
+    parent_joint = {j.child: j for j in urdf.joints}
+    children: dict[str, list] = {}
+    for j in urdf.joints:
+        children.setdefault(j.parent, []).append(j)
+    roots = [name_ for name_ in links if name_ not in parent_joint]
+    if len(roots) != 1:
+        raise UrdfImportError(f"{path}: expected one root link, found {', '.join(roots) or 'none'}")
+    base = base or roots[0]
+    for option, link in (("--base", base), ("--tip", tip), ("--tool-frame", tool_frame)):
+        if link is not None and link not in links:
+            raise UrdfImportError(f"{path}: {option}: no link '{link}'")
+
+    def path_to(end: str) -> list:
+        out, link = [], end
+        while link != base:
+            if link not in parent_joint:
+                raise UrdfImportError(f"{path}: link '{end}' does not descend from the base link '{base}'")
+            joint = parent_joint[link]
+            out.append(joint)
+            link = joint.parent
+        return out[::-1]
+
+    if tip is None:
+        tip = _default_tip(path, base, children, path_to)
+    chain_joints = path_to(tip)
+    for j in chain_joints:
+        if j.type in ("floating", "planar"):
+            raise UrdfImportError(f"{path}: joint '{j.name}': {j.type} joints are not supported on the chain")
+        if j.mimic is not None and j.type in MOVING:
+            raise UrdfImportError(
+                f"{path}: joint '{j.name}': mimic joints (of '{j.mimic.joint}') are not supported on the chain"
+            )
+    moving = [j for j in chain_joints if j.type in MOVING]
+    if not moving:
+        raise UrdfImportError(f"{path}: no moving joint between '{base}' and '{tip}'")
+
+    # world (base link) poses at q = 0 of every link below the base
+    pose = {base: np.eye(4)}
+    order = [base]
+    for link in order:
+        for j in children.get(link, []):
+            pose[j.child] = pose[link] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
+            order.append(j.child)
+
+    points, directions = [], []
+    for j in moving:
+        frame = pose[j.parent] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
+        axis = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], float)
+        if np.linalg.norm(axis) < 1e-12:
+            raise UrdfImportError(f"{path}: joint '{j.name}': axis is zero")
+        points.append(frame[:3, 3])
+        directions.append(frame[:3, :3] @ (axis / np.linalg.norm(axis)))
+    tool = tool_frame or tip
+    if tool not in pose:
+        raise UrdfImportError(f"{path}: --tool-frame: link '{tool}' does not descend from '{base}'")
+    F = frame_poses(points, directions, pose[tool][:3, 3])
+    result = UrdfImport(chain=ChainDescription(name=_identifier(name or urdf.name), source=path.name))
+
+    # which moving body carries each link: the last chain joint above it (side branches locked)
+    chain_index = {j.name: k for k, j in enumerate(moving, start=1)}
+    carrier = {base: 0}
+    for link in order[1:]:
+        j = parent_joint[link]
+        carrier[link] = chain_index.get(j.name, carrier[j.parent])
+        if j.type in MOVING and j.name not in chain_index and carrier[j.parent] >= 0:
+            result.warnings.append(
+                f"{path.name}: joint '{j.name}' is not on the chain to '{tip}': locked at 0 and lumped into "
+                f"body {carrier[j.parent]}"
+            )
+    for link in order:
+        k = carrier[link]
+        result.offsets[link] = (k, np.linalg.inv(F[k - 1]) @ pose[link] if k else np.linalg.inv(F[0]) @ pose[link])
+
+    rows = []
+    previous = F[0]
+    for k, j in enumerate(moving, start=1):
+        relative = np.linalg.inv(previous) @ F[k - 1] if k > 1 else np.eye(4)
+        row = decompose(relative)
+        lower, upper, velocity = _limits(path, j)
+        rows.append(
+            JointRow(
+                kind="prismatic" if j.type == "prismatic" else "revolute",
+                row=row,
+                limits=(lower, upper),
+                velocity=velocity,
+                acceleration=qdd_limit,
+                friction=(
+                    _number(getattr(j.dynamics, "friction", None)) if j.dynamics else 0.0,
+                    _number(getattr(j.dynamics, "damping", None)) if j.dynamics else 0.0,
+                ),
+                origin=f"joint '{j.name}'",
+            )
+        )
+        previous = F[k - 1]
+    result.chain.joints = rows
+    result.chain.base = F[0]
+    result.chain.tool = decompose(np.linalg.inv(F[-1]) @ pose[tool])
+    result.chain.tool_origin = f"link '{tool}'"
+
+    for k in range(1, len(moving) + 1):
+        carried = [link for link in order if carrier[link] == k]
+        body = Body(origin=", ".join(f"'{link}'" for link in carried))
+        for link in carried:
+            inertial = links[link].inertial
+            if inertial is None:
+                continue
+            mass = _number(inertial.mass)
+            if not mass >= 0 or not math.isfinite(mass):  # a zero-mass dummy link (ee_link, tool0) adds nothing
+                raise UrdfImportError(f"{path}: link '{link}': inertial mass must not be negative, got {mass:g}")
+            origin = np.asarray(inertial.origin if inertial.origin is not None else np.eye(4), float)
+            T = np.linalg.inv(F[k - 1]) @ pose[link] @ origin
+            body.add(mass, T[:3, 3], T[:3, :3] @ np.asarray(inertial.inertia, float) @ T[:3, :3].T)
+        if not body.mass > 0 and not np.any(body.tensor):
+            raise UrdfImportError(
+                f"{path}: link '{moving[k - 1].child}': a moving link needs an <inertial> with a positive mass "
+                "(on it or on a link fixed to it)"
+            )
+        result.chain.bodies.append(body)
+    base_mass = sum(_number(links[link].inertial.mass) for link in order if carrier[link] == 0 and links[link].inertial)
+    if base_mass:
+        result.warnings.append(f"{path.name}: {base_mass:g} kg fixed to the base link does not move: left out")
+    result.chain.notes = list(result.warnings)
+    return result
+
+
+def _limits(path: Path, joint) -> tuple[float, float, float]:
+    if joint.type == "continuous":
+        lower, upper = -math.pi, math.pi
+    elif joint.limit is None or joint.limit.lower is None or joint.limit.upper is None:
+        raise UrdfImportError(f"{path}: joint '{joint.name}': <limit lower upper> missing")
+    else:
+        lower, upper = float(joint.limit.lower), float(joint.limit.upper)
+        if not lower < upper:
+            raise UrdfImportError(f"{path}: joint '{joint.name}': limit lower {lower:g} is not below upper {upper:g}")
+    velocity = _number(joint.limit.velocity if joint.limit is not None else None)
+    if not velocity > 0:
+        raise UrdfImportError(f"{path}: joint '{joint.name}': <limit velocity> must be positive")
+    return lower, upper, velocity
+
+
+def _default_tip(path: Path, base: str, children: dict, path_to) -> str:
+    """The end of the chain: the leaf links with the most moving joints above them must share one
+    set of moving joints (then the deepest link after them carried by fixed joints only is not
+    needed: the last moving joint's child is the tip); otherwise ``--tip`` is needed."""
+    leaves, stack = [], [base]
+    while stack:
+        link = stack.pop()
+        below = children.get(link, [])
+        if not below:
+            leaves.append(link)
+        stack.extend(j.child for j in below)
+    chains = {leaf: tuple(j.name for j in path_to(leaf) if j.type in MOVING) for leaf in leaves}
+    longest = max(len(c) for c in chains.values())
+    ends = sorted({c for c in chains.values() if len(c) == longest})
+    if len(ends) > 1 or longest == 0:
+        candidates = sorted(leaf for leaf, c in chains.items() if len(c) == longest)
+        raise UrdfImportError(
+            f"{path}: the chain is ambiguous: give --tip (one of the link(s) {', '.join(candidates)})"
+        )
+    (end,) = ends
+    for leaf in sorted(leaves):
+        for j in path_to(leaf):
+            if j.name == end[-1]:
+                return j.child
+    raise AssertionError("unreachable")
+
+
+__all__ = ["DEFAULT_QDD_LIMIT", "MdhRow", "UrdfImport", "UrdfImportError", "import_urdf"]

@@ -1,0 +1,218 @@
+"""``fswgen import urdf`` against Pinocchio loading the same URDF (``pin.buildModelFromUrdf``):
+every link's pose and M, H, G, T at random states, for example-robot-data's arms and for a
+hand-made URDF with the awkward cases."""
+
+from __future__ import annotations
+
+import importlib.metadata
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from pinocchio_reference import pinocchio_model
+
+from fswgen.cli import main
+from fswgen.kinematics.transforms import frame_transforms
+from fswgen.robot import load_robot, parse_robot
+from fswgen.robot.robot_writer import robot_yaml
+from fswgen.robot.urdf_import import UrdfImportError, import_urdf
+
+ROBOTS = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix"))) / (
+    "share/example-robot-data/robots"
+)
+ARMS = {
+    "ur5": ("ur_description/urdf/ur5_robot.urdf", {}),
+    "panda": ("panda_description/urdf/panda.urdf", {"tip": "panda_hand", "tool_frame": "panda_hand_tcp"}),
+    "xarm7": ("xarm_description/urdf/xarm7.urdf", {}),
+    "z1": ("z1_description/urdf/z1.urdf", {}),
+    "kinova": ("kinova_description/robots/kinova.urdf", {}),
+}
+
+AWKWARD = """<?xml version="1.0"?>
+<robot name="awkward">
+  <link name="base"/>
+  <link name="l1"><inertial><origin xyz="0.01 0.02 0.1" rpy="0.1 0.2 0.3"/><mass value="5"/>
+    <inertia ixx="0.3" ixy="0.01" ixz="0.02" iyy="0.25" iyz="-0.01" izz="0.2"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.2 0 0.05"/><mass value="4"/>
+    <inertia ixx="0.05" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial></link>
+  <link name="l3"><inertial><origin xyz="0.15 0.01 0"/><mass value="3"/>
+    <inertia ixx="0.02" ixy="0" ixz="0.001" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <link name="l4"><inertial><origin xyz="0 0 -0.05"/><mass value="1.5"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.004"/></inertial></link>
+  <link name="l5"><inertial><origin xyz="0 0.01 0.02"/><mass value="0.8"/>
+    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.002"/></inertial></link>
+  <link name="sensor"><inertial><origin xyz="0.03 0 0"/><mass value="0.4"/>
+    <inertia ixx="0.0004" ixy="0" ixz="0" iyy="0.0004" iyz="0" izz="0.0004"/></inertial></link>
+  <link name="flange"/>
+  <link name="tcp"/>
+  <!-- axis 1 vertical, offset origin -->
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0.1 -0.05 0.4" rpy="0 0 0.4"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" velocity="2" effort="100"/><dynamics damping="1.5" friction="2.0"/></joint>
+  <!-- a joint origin with roll: axis 2 skew to axis 1 -->
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.05 0.1 0.2" rpy="0.3 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" velocity="2" effort="100"/></joint>
+  <!-- axis 3 parallel to axis 2 -->
+  <joint name="j3" type="continuous"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.4 0.03 0"/><axis xyz="0 1 0"/><limit velocity="3" effort="50"/></joint>
+  <!-- a prismatic joint along a tilted axis -->
+  <joint name="j4" type="prismatic"><parent link="l3"/><child link="l4"/>
+    <origin xyz="0.3 0 0" rpy="0 0.2 0"/><axis xyz="1 0 0"/>
+    <limit lower="-0.1" upper="0.2" velocity="0.5" effort="200"/></joint>
+  <!-- axis 5 intersects axis 4, the axis written negative -->
+  <joint name="j5" type="revolute"><parent link="l4"/><child link="l5"/>
+    <origin xyz="0.1 0 0"/><axis xyz="0 0 -1"/><limit lower="-3" upper="3" velocity="4" effort="20"/></joint>
+  <!-- a sensor on a fixed joint (lumped into body 5), the tool on two fixed joints -->
+  <joint name="sensor_mount" type="fixed"><parent link="l5"/><child link="sensor"/>
+    <origin xyz="0 0 0.05" rpy="0.5 -0.3 1.0"/></joint>
+  <joint name="flange_joint" type="fixed"><parent link="sensor"/><child link="flange"/>
+    <origin xyz="0 0 0.04" rpy="0 0 0.7"/></joint>
+  <joint name="tcp_joint" type="fixed"><parent link="flange"/><child link="tcp"/>
+    <origin xyz="0.02 0.01 0.15" rpy="0.1 0.2 0.3"/></joint>
+</robot>
+"""
+
+
+def _pinocchio_q(model: pin.Model, q: np.ndarray) -> np.ndarray:
+    """Pinocchio's configuration of joint values q (continuous joints as cos, sin)."""
+    out = []
+    for joint, value in zip(model.joints[1:], q, strict=True):
+        out.extend([np.cos(value), np.sin(value)] if joint.nq == 2 else [value])
+    return np.array(out)
+
+
+def _compare(urdf_path: Path, imported, states: int = 1000):
+    robot = parse_robot(robot_yaml(imported.chain), "imported.yaml")
+    reference = pin.buildModelFromUrdf(str(urdf_path))
+    chain_joints = [row.origin.split("'")[1] for row in imported.chain.joints]
+    locked = [reference.getJointId(n) for n in reference.names[1:] if n not in chain_joints]
+    if locked:
+        reference = pin.buildReducedModel(reference, locked, pin.neutral(reference))
+    assert list(reference.names[1:]) == chain_joints
+    ours, _ = pinocchio_model(robot, with_armature=False)
+    rd, od = reference.createData(), ours.createData()
+    rng = np.random.default_rng(7)
+    lo, hi = np.array(robot.limits.q).T
+    worst = {"pose": 0.0, "M": 0.0, "T": 0.0, "G": 0.0}
+    for _ in range(states):
+        q, qd, qdd = rng.uniform(lo, hi), rng.uniform(-2, 2, robot.n), rng.uniform(-5, 5, robot.n)
+        qp = _pinocchio_q(reference, q)
+        Mr, Mo = pin.crba(reference, rd, qp), pin.crba(ours, od, q)
+        worst["M"] = max(worst["M"], np.abs(np.triu(Mr) - np.triu(Mo)).max() / max(1.0, np.abs(Mr).max()))
+        Tr, To = pin.rnea(reference, rd, qp, qd, qdd), pin.rnea(ours, od, q, qd, qdd)
+        worst["T"] = max(worst["T"], np.abs(Tr - To).max() / max(1.0, np.abs(Tr).max()))
+        Gr, Go = pin.computeGeneralizedGravity(reference, rd, qp), pin.computeGeneralizedGravity(ours, od, q)
+        worst["G"] = max(worst["G"], np.abs(Gr - Go).max() / max(1.0, np.abs(Gr).max()))
+        pin.framesForwardKinematics(reference, rd, qp)
+        T = frame_transforms(robot, q)
+        for link, (j, offset) in imported.offsets.items():
+            frame = reference.getFrameId(link, pin.FrameType.BODY)
+            worst["pose"] = max(worst["pose"], np.abs(T[j] @ offset - rd.oMf[frame].homogeneous).max())
+    return robot, worst
+
+
+@pytest.mark.parametrize("name", sorted(ARMS))
+def test_example_robot_data_arms_equal_pinocchio(name):
+    relative, options = ARMS[name]
+    path = ROBOTS / relative
+    imported = import_urdf(path, **options)
+    robot, worst = _compare(path, imported)
+    assert robot.n == {"ur5": 6, "panda": 7, "xarm7": 7, "z1": 7, "kinova": 6}[name]  # z1: six axes and the gripper
+    assert max(worst.values()) < 1e-9, worst
+
+
+def test_awkward_urdf_equals_pinocchio(tmp_path):
+    """Skew, parallel and intersecting axes, a roll in a joint origin, a tilted prismatic joint,
+    a negative axis, a continuous joint, a sensor on a fixed joint and a tool two fixed joints out."""
+    path = tmp_path / "awkward.urdf"
+    path.write_text(AWKWARD, encoding="utf-8")
+    imported = import_urdf(path, tool_frame="tcp")
+    robot, worst = _compare(path, imported)
+    assert max(worst.values()) < 1e-9, worst
+    kinds = [f.sigma for f in robot.joint_frames]
+    assert kinds == [0, 0, 0, 1, 0] and robot.frames[-1].sigma == 2
+    assert robot.friction[0].Fc == 2.0 and robot.friction[0].Fv == 1.5
+    assert robot.limits.q[2] == pytest.approx((-np.pi, np.pi))  # continuous: a full turn
+    assert pytest.approx(1.2) == robot.inertia[4].M  # l5 and the sensor
+    assert not any(f.gamma_value or f.b_value for f in robot.joint_frames)  # Khalil's chain: x along the normals
+    assert robot.frames[-1].gamma_value or robot.frames[-1].b_value  # the tilted tool needs gamma, b
+
+
+def test_imported_model_through_the_symbolic_pipeline_equals_pinocchio(tmp_path, capsys, monkeypatch):
+    """End to end on the UR5: fswgen import urdf, then the derived model (fswgen's own
+    Newton-Euler, base parameters, harmonic form) against Pinocchio on the URDF, 1000 states."""
+    from fswgen.dynamics.model import derive_model
+    from fswgen.dynamics.numeric import NumericModel
+
+    monkeypatch.chdir(tmp_path)
+    urdf = ROBOTS / ARMS["ur5"][0]
+    with pytest.raises(SystemExit) as exc:
+        main(["import", "urdf", str(urdf), "--tool-frame", "tool0", "--out", "ur5.yaml"])
+    assert exc.value.code == 0
+    assert "ur5: 6 joints, tool frame 7 -> ur5.yaml" in capsys.readouterr().out
+    robot = load_robot(tmp_path / "ur5.yaml")
+    numeric = NumericModel(derive_model(robot))
+    reference = pin.buildModelFromUrdf(str(urdf))
+    data = reference.createData()
+    rng = np.random.default_rng(8)
+    lo, hi = np.array(robot.limits.q).T
+    Q = rng.uniform(lo, hi, (1000, 6))
+    QD, QDD = rng.uniform(-3, 3, (1000, 6)), rng.uniform(-10, 10, (1000, 6))
+    M, H, G, T = numeric.inertia_matrix(Q), numeric.bias(Q, QD), numeric.gravity(Q), numeric.torque(Q, QD, QDD)
+    for k in range(1000):
+        Mp = pin.crba(reference, data, Q[k])
+        np.testing.assert_allclose(M[k], np.triu(Mp) + np.triu(Mp, 1).T, atol=1e-9)
+        np.testing.assert_allclose(H[k], pin.rnea(reference, data, Q[k], QD[k], 0 * QD[k]), atol=1e-9 * 100)
+        np.testing.assert_allclose(G[k], pin.computeGeneralizedGravity(reference, data, Q[k]), atol=1e-9 * 100)
+        np.testing.assert_allclose(T[k], pin.rnea(reference, data, Q[k], QD[k], QDD[k]), atol=1e-9 * 100)
+    pin.framesForwardKinematics(reference, data, Q[0])
+    tool = reference.getFrameId("tool0", pin.FrameType.BODY)
+    np.testing.assert_allclose(frame_transforms(robot, Q[0])[robot.tool_frame], data.oMf[tool].homogeneous, atol=1e-9)
+
+
+def _bad(tmp_path, text: str) -> Path:
+    path = tmp_path / "bad.urdf"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("edit", "options", "words"),
+    [
+        (("", ""), {"tip": "nope"}, "--tip: no link 'nope'"),
+        (('type="prismatic"><parent link="l3"/>', 'type="floating"><parent link="l3"/>'), {}, "joint 'j4': floating"),
+        (('<mass value="4"/>', '<mass value="-4"/>'), {}, "link 'l2': inertial mass must not be negative"),
+        (
+            ('<link name="l3"><inertial><origin xyz="0.15 0.01 0"/><mass value="3"/>', '<link name="l3"><!--'),
+            {},
+            None,
+        ),
+        (
+            ('<joint name="j5" type="revolute">', '<joint name="j5" type="revolute"><mimic joint="j4"/>'),
+            {},
+            "joint 'j5': mimic joints (of 'j4')",
+        ),
+        (("", ""), {"base": "l2", "tip": "l1"}, "link 'l1' does not descend from the base link 'l2'"),
+    ],
+)
+def test_bad_urdfs_are_one_error_naming_the_joint_or_link(tmp_path, edit, options, words):
+    text = AWKWARD.replace(*edit)
+    if words is None:  # l3 without its inertial: close the comment after the inertia
+        text = text.replace('<inertia ixx="0.02" ixy="0" ixz="0.001" iyy="0.1" iyz="0" izz="0.1"/></inertial>', "-->")
+        words = "link 'l3': a moving link needs an <inertial>"
+    with pytest.raises(UrdfImportError, match=words.replace("(", r"\(").replace(")", r"\)")):
+        import_urdf(_bad(tmp_path, text), **options)
+
+
+def test_ambiguous_tree_and_broken_files(tmp_path, capsys):
+    with pytest.raises(UrdfImportError, match="the chain is ambiguous: give --tip"):
+        import_urdf(ROBOTS / "panda_description/urdf/panda.urdf")
+    with pytest.raises(UrdfImportError, match="not a readable URDF"):
+        import_urdf(_bad(tmp_path, "this is not XML <<<"))
+    for args in (["import", "urdf", "missing.urdf", "--out", "x.yaml"], ["import", "urdf", str(tmp_path)]):
+        with pytest.raises(SystemExit) as exc:
+            main(args)
+        assert exc.value.code == 2 and capsys.readouterr().err.count("\n") == 1
+    assert not (tmp_path / "x.yaml").exists()
