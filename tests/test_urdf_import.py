@@ -216,3 +216,32 @@ def test_ambiguous_tree_and_broken_files(tmp_path, capsys):
             main(args)
         assert exc.value.code == 2 and capsys.readouterr().err.count("\n") == 1
     assert not (tmp_path / "x.yaml").exists()
+
+
+@pytest.mark.parametrize("name", ["kr500_2mt", "puma560", "scara_rrpr"])
+def test_export_then_import_gives_the_same_model(robots, tmp_path, capsys, name):
+    """YAML -> URDF -> YAML: M, H, G and the tool pose equal to 1e-12 (without the rotor inertias,
+    drives, compensator, which URDF cannot hold: the export says so); Pinocchio reads the exported URDF as the same robot."""
+    robot = robots[name]
+    urdf = tmp_path / f"{name}.urdf"
+    with pytest.raises(SystemExit) as exc:
+        main(["export", "urdf", "-r", str(robot.source), "--out", str(urdf)])
+    assert exc.value.code == 0
+    assert "have no URDF field: left out" in capsys.readouterr().err  # Ia (PUMA, SCARA), drives (KR500)
+    back = parse_robot(robot_yaml(import_urdf(urdf, tool_frame=f"frame{robot.tool_frame}").chain), "back.yaml")
+    models = [pinocchio_model(r, with_armature=False)[0] for r in (robot, back)]
+    models.append(pin.buildModelFromUrdf(str(urdf)))
+    datas = [m.createData() for m in models]
+    rng = np.random.default_rng(9)
+    lo, hi = np.array(robot.limits.q).T
+    for _ in range(300):
+        q, qd = rng.uniform(lo, hi), rng.uniform(-2, 2, robot.n)
+        M = [np.triu(pin.crba(m, d, q)) for m, d in zip(models, datas, strict=True)]
+        H = [pin.rnea(m, d, q, qd, 0 * qd) for m, d in zip(models, datas, strict=True)]
+        scale = max(1.0, np.abs(H[0]).max())
+        for k in (1, 2):
+            np.testing.assert_allclose(M[k], M[0], atol=1e-12 * max(1.0, np.abs(M[0]).max()))
+            np.testing.assert_allclose(H[k], H[0], atol=1e-12 * scale)
+        np.testing.assert_allclose(
+            frame_transforms(back, q)[back.tool_frame], frame_transforms(robot, q)[robot.tool_frame], atol=1e-12
+        )

@@ -16,7 +16,7 @@ from fswgen.cli.force import design_force
 from fswgen.cli.fsw import filter_command, identify, spectrum
 from fswgen.cli.kinematics import fk, ik, trajectory
 from fswgen.cli.model import derive, info
-from fswgen.cli.robots import import_group
+from fswgen.cli.robots import export_group, import_group
 from fswgen.cli.simplify import check, pareto, simplify_command
 from fswgen.cli.simulate import simulate
 from fswgen.errors import FswgenError
@@ -44,6 +44,7 @@ for command in (
     design_force,
     spectrum,
     import_group,
+    export_group,
 ):
     cli.add_command(command)
 

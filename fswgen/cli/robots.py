@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import POSITIVE
+from fswgen.cli.options import POSITIVE, load_robot_with_warnings, robot_option
 from fswgen.io.files import atomic_write_text
 
 
@@ -45,3 +45,25 @@ def import_urdf_command(urdf_path, base_link, tip_link, tool_link, qdd_limit, na
     for warning in imported.warnings:
         click.echo(f"warning: {warning}", err=True)
     click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
+
+
+@click.group(name="export")
+def export_group() -> None:
+    """Write a robot file in another format."""
+
+
+@export_group.command(name="urdf")
+@robot_option
+@click.option(
+    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="URDF file to write."
+)
+def export_urdf_command(robot_path, out_path) -> None:
+    """The robot file as a URDF (one link per MDH frame), to view and check in ROS tools."""
+    from fswgen.robot.urdf_export import urdf_text
+
+    robot = load_robot_with_warnings(robot_path)
+    text, warnings = urdf_text(robot)
+    atomic_write_text(out_path, text)
+    for warning in warnings:
+        click.echo(f"warning: {warning}", err=True)
+    click.echo(f"{robot.name}: {len(robot.frames) + 1} links -> {out_path}")
