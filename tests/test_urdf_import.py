@@ -221,7 +221,8 @@ def test_ambiguous_tree_and_broken_files(tmp_path, capsys):
 @pytest.mark.parametrize("name", ["kr500_2mt", "puma560", "scara_rrpr"])
 def test_export_then_import_gives_the_same_model(robots, tmp_path, capsys, name):
     """YAML -> URDF -> YAML: M, H, G and the tool pose equal to 1e-12 (without the rotor inertias,
-    drives, compensator, which URDF cannot hold: the export says so); Pinocchio reads the exported URDF as the same robot."""
+    drives, compensator, which URDF cannot hold: the export says so); Pinocchio reads the exported
+    URDF as the same robot."""
     robot = robots[name]
     urdf = tmp_path / f"{name}.urdf"
     with pytest.raises(SystemExit) as exc:

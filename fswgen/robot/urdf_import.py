@@ -30,8 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from fswgen.errors import FswgenError
-from fswgen.robot.mdh_frames import MdhRow, decompose, frame_poses
-from fswgen.robot.robot_writer import Body, ChainDescription, JointRow
+from fswgen.robot.chain_builder import JointSpec, Part, build_chain
+from fswgen.robot.mdh_frames import MdhRow
+from fswgen.robot.robot_writer import ChainDescription
 
 MOVING = ("revolute", "continuous", "prismatic")
 DEFAULT_QDD_LIMIT = 10.0
@@ -142,19 +143,33 @@ def import_urdf(
             pose[j.child] = pose[link] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
             order.append(j.child)
 
-    points, directions = [], []
+    specs = []
     for j in moving:
         frame = pose[j.parent] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
         axis = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], float)
         if np.linalg.norm(axis) < 1e-12:
             raise UrdfImportError(f"{path}: joint '{j.name}': axis is zero")
-        points.append(frame[:3, 3])
-        directions.append(frame[:3, :3] @ (axis / np.linalg.norm(axis)))
+        lower, upper, velocity = _limits(path, j)
+        friction = (
+            _number(getattr(j.dynamics, "friction", None)) if j.dynamics else 0.0,
+            _number(getattr(j.dynamics, "damping", None)) if j.dynamics else 0.0,
+        )
+        specs.append(
+            JointSpec(
+                frame[:3, 3],
+                frame[:3, :3] @ (axis / np.linalg.norm(axis)),
+                "prismatic" if j.type == "prismatic" else "revolute",
+                (lower, upper),
+                velocity,
+                qdd_limit,
+                friction,
+                f"joint '{j.name}'",
+            )
+        )
     tool = tool_frame or tip
     if tool not in pose:
         raise UrdfImportError(f"{path}: --tool-frame: link '{tool}' does not descend from '{base}'")
-    F = frame_poses(points, directions, pose[tool][:3, 3])
-    result = UrdfImport(chain=ChainDescription(name=_identifier(name or urdf.name), source=path.name))
+    warnings = []
 
     # which moving body carries each link: the last chain joint above it (side branches locked)
     chain_index = {j.name: k for k, j in enumerate(moving, start=1)}
@@ -162,64 +177,36 @@ def import_urdf(
     for link in order[1:]:
         j = parent_joint[link]
         carrier[link] = chain_index.get(j.name, carrier[j.parent])
-        if j.type in MOVING and j.name not in chain_index and carrier[j.parent] >= 0:
-            result.warnings.append(
+        if j.type in MOVING and j.name not in chain_index:
+            warnings.append(
                 f"{path.name}: joint '{j.name}' is not on the chain to '{tip}': locked at 0 and lumped into "
                 f"body {carrier[j.parent]}"
             )
+    parts = []
     for link in order:
-        k = carrier[link]
-        result.offsets[link] = (k, np.linalg.inv(F[k - 1]) @ pose[link] if k else np.linalg.inv(F[0]) @ pose[link])
-
-    rows = []
-    previous = F[0]
-    for k, j in enumerate(moving, start=1):
-        relative = np.linalg.inv(previous) @ F[k - 1] if k > 1 else np.eye(4)
-        row = decompose(relative)
-        lower, upper, velocity = _limits(path, j)
-        rows.append(
-            JointRow(
-                kind="prismatic" if j.type == "prismatic" else "revolute",
-                row=row,
-                limits=(lower, upper),
-                velocity=velocity,
-                acceleration=qdd_limit,
-                friction=(
-                    _number(getattr(j.dynamics, "friction", None)) if j.dynamics else 0.0,
-                    _number(getattr(j.dynamics, "damping", None)) if j.dynamics else 0.0,
-                ),
-                origin=f"joint '{j.name}'",
-            )
-        )
-        previous = F[k - 1]
-    result.chain.joints = rows
-    result.chain.base = F[0]
-    result.chain.tool = decompose(np.linalg.inv(F[-1]) @ pose[tool])
-    result.chain.tool_origin = f"link '{tool}'"
-
-    for k in range(1, len(moving) + 1):
-        carried = [link for link in order if carrier[link] == k]
-        body = Body(origin=", ".join(f"'{link}'" for link in carried))
-        for link in carried:
-            inertial = links[link].inertial
-            if inertial is None:
-                continue
-            mass = _number(inertial.mass)
-            if not mass >= 0 or not math.isfinite(mass):  # a zero-mass dummy link (ee_link, tool0) adds nothing
-                raise UrdfImportError(f"{path}: link '{link}': inertial mass must not be negative, got {mass:g}")
-            origin = np.asarray(inertial.origin if inertial.origin is not None else np.eye(4), float)
-            T = np.linalg.inv(F[k - 1]) @ pose[link] @ origin
-            body.add(mass, T[:3, 3], T[:3, :3] @ np.asarray(inertial.inertia, float) @ T[:3, :3].T)
+        inertial = links[link].inertial
+        if carrier[link] == 0 or inertial is None:
+            continue
+        mass = _number(inertial.mass)
+        if not mass >= 0 or not math.isfinite(mass):  # a zero-mass dummy link (ee_link, tool0) adds nothing
+            raise UrdfImportError(f"{path}: link '{link}': inertial mass must not be negative, got {mass:g}")
+        origin = np.asarray(inertial.origin if inertial.origin is not None else np.eye(4), float)
+        parts.append(Part(carrier[link], mass, pose[link] @ origin, np.asarray(inertial.inertia, float), f"'{link}'"))
+    chain, F = build_chain(_identifier(name or urdf.name), path.name, specs, parts, pose[tool], f"link '{tool}'")
+    for k, body in enumerate(chain.bodies, start=1):
         if not body.mass > 0 and not np.any(body.tensor):
             raise UrdfImportError(
                 f"{path}: link '{moving[k - 1].child}': a moving link needs an <inertial> with a positive mass "
                 "(on it or on a link fixed to it)"
             )
-        result.chain.bodies.append(body)
     base_mass = sum(_number(links[link].inertial.mass) for link in order if carrier[link] == 0 and links[link].inertial)
     if base_mass:
-        result.warnings.append(f"{path.name}: {base_mass:g} kg fixed to the base link does not move: left out")
-    result.chain.notes = list(result.warnings)
+        warnings.append(f"{path.name}: {base_mass:g} kg fixed to the base link does not move: left out")
+    chain.notes = list(warnings)
+    result = UrdfImport(chain=chain, warnings=warnings)
+    for link in order:
+        k = carrier[link]
+        result.offsets[link] = (k, np.linalg.inv(F[max(k, 1) - 1]) @ pose[link])
     return result
 
 
