@@ -47,6 +47,33 @@ def import_urdf_command(urdf_path, base_link, tip_link, tool_link, qdd_limit, na
     click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
 
 
+@import_group.command(name="dh")
+@click.argument("table_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--convention",
+    type=click.Choice(["standard", "modified"]),
+    default=None,
+    help="standard (Spong, Corke: Rz(theta) Tz(d) Tx(a) Rx(alpha)) or modified (Craig, Khalil); "
+    "default: the table's `convention`.",
+)
+@click.option("--name", default=None, help="Robot name (default: the table's `name`, else the file name).")
+@click.option(
+    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="Robot file to write."
+)
+def import_dh_command(table_path, convention, name, out_path) -> None:
+    """A DH table (YAML or CSV, standard or modified) as a robot file, link inertia carried over exactly."""
+    from fswgen.robot import parse_robot
+    from fswgen.robot.dh_import import import_dh
+    from fswgen.robot.robot_writer import robot_yaml
+
+    chain, _ = import_dh(table_path, convention, name)
+    chain.command = f"fswgen import dh {table_path.name}" + (f" --convention {convention}" if convention else "")
+    text = robot_yaml(chain)
+    robot = parse_robot(text, str(out_path))
+    atomic_write_text(out_path, text)
+    click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
+
+
 @click.group(name="export")
 def export_group() -> None:
     """Write a robot file in another format."""

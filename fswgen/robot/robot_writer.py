@@ -10,6 +10,7 @@ digits. Every section says where its values came from.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -65,6 +66,12 @@ class ChainDescription:
     notes: list[str] = field(default_factory=list)
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
     command: str = ""
+
+
+def identifier(name: str) -> str:
+    """A robot name usable as a C prefix: other characters become _, a leading digit gets robot_."""
+    text = re.sub(r"[^A-Za-z0-9_]", "_", name or "robot")
+    return text if re.match(r"^[A-Za-z_]", text) else f"robot_{text}"
 
 
 def angle_text(value: float) -> tuple[str, bool]:

@@ -23,7 +23,6 @@ nothing.
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,7 +31,7 @@ import numpy as np
 from fswgen.errors import FswgenError
 from fswgen.robot.chain_builder import JointSpec, Part, build_chain
 from fswgen.robot.mdh_frames import MdhRow
-from fswgen.robot.robot_writer import ChainDescription
+from fswgen.robot.robot_writer import ChainDescription, identifier
 
 MOVING = ("revolute", "continuous", "prismatic")
 DEFAULT_QDD_LIMIT = 10.0
@@ -79,11 +78,6 @@ def _load(path: Path):
 
 def _number(value, default: float = 0.0) -> float:
     return default if value is None else float(value)
-
-
-def _identifier(name: str) -> str:
-    text = re.sub(r"[^A-Za-z0-9_]", "_", name or "robot")
-    return text if re.match(r"^[A-Za-z_]", text) else f"robot_{text}"
 
 
 def import_urdf(
@@ -192,7 +186,7 @@ def import_urdf(
             raise UrdfImportError(f"{path}: link '{link}': inertial mass must not be negative, got {mass:g}")
         origin = np.asarray(inertial.origin if inertial.origin is not None else np.eye(4), float)
         parts.append(Part(carrier[link], mass, pose[link] @ origin, np.asarray(inertial.inertia, float), f"'{link}'"))
-    chain, F = build_chain(_identifier(name or urdf.name), path.name, specs, parts, pose[tool], f"link '{tool}'")
+    chain, F = build_chain(identifier(name or urdf.name), path.name, specs, parts, pose[tool], f"link '{tool}'")
     for k, body in enumerate(chain.bodies, start=1):
         if not body.mass > 0 and not np.any(body.tensor):
             raise UrdfImportError(

@@ -1,0 +1,154 @@
+# ruff: noqa: E501  (the DH tables read best one joint a line)
+"""``fswgen import dh``: the PUMA 560 in both conventions against Pinocchio models built here from
+the DH formulas themselves, against the Robotics Toolbox's published gravity torques, and against
+the bundled PUMA (converted from the same toolbox data by another route)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from pinocchio_reference import pinocchio_model
+
+from fswgen.cli import main
+from fswgen.dynamics.numeric import NumericModel
+from fswgen.kinematics.transforms import frame_transforms
+from fswgen.robot import load_robot, parse_robot
+from fswgen.robot.dh_import import DhImportError, import_dh, link_transform
+from fswgen.robot.robot_writer import robot_yaml
+
+# rtb.models.DH.Puma560 (Robotics Toolbox for Python 1.5): standard DH, link frames' CoM r and
+# inertia I = [Ixx, Iyy, Izz, Ixy, Iyz, Ixz] about the CoM, 26.45 in pedestal in d1.
+STANDARD = """name: puma560_dh
+convention: standard
+joints:
+  - {a: 0, alpha: pi/2, d: 0.6718, q: [-2.7925, 2.7925], m: 0, inertia: [0, 0.35, 0, 0, 0, 0]}
+  - {a: 0.4318, alpha: 0, d: 0, q: [-0.7854, 3.9270], m: 17.4, com: [-0.3638, 0.006, 0.2275],
+     inertia: [0.13, 0.524, 0.539, 0, 0, 0]}
+  - {a: 0.0203, alpha: -pi/2, d: 0.15005, q: [-3.9270, 0.7854], m: 4.8, com: [-0.0203, -0.0141, 0.070],
+     inertia: [0.066, 0.086, 0.0125, 0, 0, 0]}
+  - {a: 0, alpha: pi/2, d: 0.4318, q: [-1.9199, 2.9671], m: 0.82, com: [0, 0.019, 0], inertia: [1.8e-3, 1.3e-3, 1.8e-3, 0, 0, 0]}
+  - {a: 0, alpha: -pi/2, d: 0, q: [-1.7453, 1.7453], m: 0.34, inertia: [0.3e-3, 0.4e-3, 0.3e-3, 0, 0, 0]}
+  - {a: 0, alpha: 0, d: 0, q: [-4.6426, 4.6426], m: 0.09, com: [0, 0, 0.032], inertia: [0.15e-3, 0.15e-3, 0.04e-3, 0, 0, 0]}
+"""
+
+# Craig's PUMA 560 table (Introduction to Robotics, Fig. 3.21): alpha_{i-1}, a_{i-1}, d_i, theta_i;
+# the masses here are chosen (Craig gives none), in Craig's link frames, with products of inertia.
+MODIFIED = """name: puma560_craig
+convention: modified
+joints:
+  - {a: 0, alpha: 0, d: 0, q: [-2.8, 2.8], m: 6, com: [0, 0.05, -0.1], inertia: [0.3, 0.2, 0.35, 0.01, 0, 0]}
+  - {a: 0, alpha: -pi/2, d: 0, q: [-0.8, 3.9], m: 17.4, com: [0.2, 0, 0.1], inertia: [0.13, 0.52, 0.54, 0.02, 0.01, -0.03]}
+  - {a: 0.4318, alpha: 0, d: 0.15005, q: [-3.9, 0.8], m: 4.8, com: [0.02, 0.1, 0.01], inertia: [0.066, 0.012, 0.086, 0, 0.004, 0]}
+  - {a: 0.0203, alpha: -pi/2, d: 0.4318, q: [-1.9, 3.0], m: 0.82, com: [0, 0, -0.02], inertia: [1.8e-3, 1.8e-3, 1.3e-3, 0, 0, 0]}
+  - {a: 0, alpha: pi/2, d: 0, q: [-1.7, 1.7], m: 0.34, inertia: [0.3e-3, 0.3e-3, 0.4e-3, 0, 0, 0]}
+  - {a: 0, alpha: -pi/2, d: 0, q: [-4.6, 4.6], m: 0.09, com: [0, 0, 0.03], inertia: [0.15e-3, 0.15e-3, 0.04e-3, 0, 0, 0]}
+tool: {d: 0.056}
+"""
+
+
+def _reference(table: list[dict], convention: str) -> pin.Model:
+    """A Pinocchio model built straight from the DH formulas (not through fswgen's frames): joint
+    i about z_{i-1} (standard) or z_i (modified), link i's inertia in link frame i."""
+    model = pin.Model()
+    model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81]), np.zeros(3))
+    parent, previous_link = 0, pin.SE3.Identity()  # previous link frame in its joint's frame
+    for i, row in enumerate(table):
+        if convention == "standard":
+            placement = previous_link  # joint i sits at frame i-1
+            to_link = pin.SE3(link_transform("standard", row["a"], row["alpha"], row["d"], 0.0))
+        else:
+            placement = previous_link * pin.SE3(link_transform("modified", row["a"], row["alpha"], row["d"], 0.0))
+            to_link = pin.SE3.Identity()
+        joint = model.addJoint(parent, pin.JointModelRZ(), placement, f"j{i + 1}")
+        Ixx, Iyy, Izz, Ixy, Iyz, Ixz = row["inertia"]
+        inertia = pin.Inertia(
+            row["m"], np.asarray(row["com"], float), np.array([[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]])
+        )
+        model.appendBodyToJoint(joint, to_link.act(inertia), pin.SE3.Identity())
+        model.addFrame(pin.Frame(f"link{i + 1}", joint, to_link, pin.FrameType.OP_FRAME))
+        parent, previous_link = joint, to_link
+    return model
+
+
+def _rows(text: str) -> list[dict]:
+    import yaml
+
+    rows = yaml.safe_load(text)["joints"]
+    for row in rows:
+        row["alpha"] = {"pi/2": math.pi / 2, "-pi/2": -math.pi / 2, 0: 0.0}[row["alpha"]]
+        row.setdefault("com", [0, 0, 0])
+    return rows
+
+
+@pytest.mark.parametrize(("text", "convention"), [(STANDARD, "standard"), (MODIFIED, "modified")])
+def test_puma_dh_tables_equal_pinocchio_built_from_the_formulas(tmp_path, text, convention):
+    path = tmp_path / "puma.yaml"
+    path.write_text(text, encoding="utf-8")
+    chain, links = import_dh(path)
+    robot = parse_robot(robot_yaml(chain), "puma.yaml")
+    reference = _reference(_rows(text), convention)
+    ours, _ = pinocchio_model(robot, with_armature=False)
+    rd, od = reference.createData(), ours.createData()
+    rng = np.random.default_rng(3)
+    lo, hi = np.array(robot.limits.q).T
+    for _ in range(1000):
+        q, qd, qdd = rng.uniform(lo, hi), rng.uniform(-3, 3, 6), rng.uniform(-10, 10, 6)
+        np.testing.assert_allclose(np.triu(pin.crba(ours, od, q)), np.triu(pin.crba(reference, rd, q)), atol=1e-12)
+        np.testing.assert_allclose(pin.rnea(ours, od, q, qd, qdd), pin.rnea(reference, rd, q, qd, qdd), atol=1e-10)
+    q = rng.uniform(lo, hi)
+    pin.framesForwardKinematics(reference, rd, q)
+    T = frame_transforms(robot, q)
+    for i in range(6):  # the link frames: MDH frame i times the constant offset at q = 0
+        offset = np.linalg.inv(frame_transforms(robot, np.zeros(6))[i + 1]) @ links[i]
+        np.testing.assert_allclose(
+            T[i + 1] @ offset, rd.oMf[reference.getFrameId(f"link{i + 1}")].homogeneous, atol=1e-12
+        )
+
+
+def test_standard_puma_gives_the_toolboxs_published_gravity_and_the_bundled_model(tmp_path, capsys, robots):
+    """At qn = (0, pi/4, -pi, 1, pi/4, 0) the Robotics Toolbox prints G = [0, 31.6334, 6.0286,
+    -0.0119, 0.0218, 0]; the bundled PUMA (converted from the same data by another route) has the
+    same M without its rotor inertias."""
+    (tmp_path / "puma.yaml").write_text(STANDARD, encoding="utf-8")
+    with pytest.raises(SystemExit) as exc:
+        main(["import", "dh", str(tmp_path / "puma.yaml"), "--out", str(tmp_path / "robot.yaml")])
+    assert exc.value.code == 0 and "puma560_dh: 6 joints" in capsys.readouterr().out
+    robot = load_robot(tmp_path / "robot.yaml")
+    imported = pinocchio_model(robot, with_armature=False)[0]
+    data = imported.createData()
+    qn = np.array([0, np.pi / 4, -np.pi, 1, np.pi / 4, 0])
+    np.testing.assert_allclose(
+        pin.computeGeneralizedGravity(imported, data, qn), [0, 31.6334, 6.0286, -0.0119, 0.0218, 0], atol=6e-5
+    )
+    bundled = pinocchio_model(robots["puma560"], with_armature=False)[0]
+    bd = bundled.createData()
+    for q in np.random.default_rng(4).uniform(-1.5, 1.5, (200, 6)):
+        np.testing.assert_allclose(np.triu(pin.crba(imported, data, q)), np.triu(pin.crba(bundled, bd, q)), atol=1e-9)
+
+
+def test_csv_table_and_bad_tables(tmp_path):
+    csv = tmp_path / "planar.csv"
+    csv.write_text(
+        "sigma,a,alpha,d,theta,qmin,qmax,m,cx\n0,0.5,0,0,0,-3,3,2,-0.25\n1,0,0,0.1,0,0,0.3,1,0\n", encoding="utf-8"
+    )
+    chain, _ = import_dh(csv, "standard")
+    robot = parse_robot(robot_yaml(chain), "planar.yaml")
+    assert [f.sigma for f in robot.joint_frames] == [0, 1]
+    numeric = NumericModel(__import__("fswgen.dynamics.model", fromlist=["derive_model"]).derive_model(robot))
+    # joint 1 carries a 2 kg mass 0.25 m out and the 1 kg quill at 0.5 m: M11 = 2*0.25^2 + 1*0.5^2
+    assert numeric.inertia_matrix(np.array([0.3, 0.1]))[0, 0] == pytest.approx(2 * 0.25**2 + 0.5**2, rel=1e-12)
+    for text, words in [
+        ("joints: []", "non-empty list 'joints'"),
+        ("convention: standard\njoints: [{a: 1, q: [0, 1], m: -1}]", "joints[0].m: a mass must not be negative"),
+        ("convention: standard\njoints: [{a: 1, q: [1, 0], m: 1}]", "joints[0].q: lower 1 is not below upper 0"),
+        ("joints: [{a: 1, q: [0, 1], m: 1}]", "give --convention standard or modified"),
+        ("convention: standard\njoints: [{a: x, q: [0, 1], m: 1}]", "joints[0].a"),
+        ("convention: standard\njoints: [{a: 1, q: [0, 1], mass: 1}]", "unknown key 'mass'"),
+    ]:
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text, encoding="utf-8")
+        with pytest.raises(DhImportError, match=words.replace("[", r"\[").replace("]", r"\]")):
+            import_dh(bad)
