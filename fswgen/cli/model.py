@@ -171,7 +171,15 @@ def _format_info(robot: Robot, data: dict[str, Any]) -> str:
             [str(body["j"]), f"{p['M']:g}", com] + [f"{p[k]:g}" for k in ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "Ia")]
         )
     out.append(table(["j", "M kg", "CoM m (frame j)", "XX", "XY", "XZ", "YY", "YZ", "ZZ", "Ia"], rows))
-    out.append(f"total mass {data['total_mass']:g} kg")
+    out.append(
+        f"total mass {data['total_mass']:g} kg (payloads included)"
+        if data["payloads"]
+        else f"total mass {data['total_mass']:g} kg"
+    )
+    for p in data["payloads"]:
+        out.append(
+            f"payload {p['mass']:g} kg on frame {p['frame']} at {p['com']} m, lumped into its body ({p['source']})"
+        )
     out += ["", "limits:"]
     rows = []
     for i, f in enumerate(robot.joint_frames):

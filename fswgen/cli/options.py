@@ -75,6 +75,16 @@ NON_NEGATIVE = Finite(min=0)
 
 
 def robot_option(function):
+    """``--robot/-r FILE`` and ``--payload FILE`` (kept for :func:`load_robot_with_warnings`)."""
+    function = click.option(
+        "--payload",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=None,
+        expose_value=False,
+        callback=_keep_payload,
+        help="A payload file ({payload: {frame, mass, com, inertia}}, or a list) added to the robot's, "
+        "e.g. the spindle of the day.",
+    )(function)
     return click.option(
         "--robot",
         "-r",
@@ -83,6 +93,11 @@ def robot_option(function):
         default=None,
         help="Robot file (YAML). Default: the bundled KUKA KR500-2MT.",
     )(function)
+
+
+def _keep_payload(context: click.Context, _param, value):
+    context.meta["fswgen.payload"] = value
+    return value
 
 
 def model_dir_option(function):
@@ -117,7 +132,9 @@ def load_robot_with_warnings(robot_path: Path | None, always: bool = False) -> R
     from fswgen.dynamics.cache import default_model_dir
     from fswgen.robot import bundled_robot_path, load_robot
 
-    robot = load_robot(robot_path if robot_path is not None else bundled_robot_path())
+    context = click.get_current_context(silent=True)
+    payload = context.meta.get("fswgen.payload") if context is not None else None
+    robot = load_robot(robot_path if robot_path is not None else bundled_robot_path(), payload)
     if not robot.warnings:
         return robot
     marker = default_model_dir(robot) / "warnings-shown"

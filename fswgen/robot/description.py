@@ -140,6 +140,8 @@ class Robot:
     drives: Drives | None = None
     joint_torques: Mapping[int, sp.Expr] = field(default_factory=dict, hash=False)
     warnings: tuple[str, ...] = ()
+    payloads: tuple = ()
+    """The payloads lumped into ``inertia`` (:class:`fswgen.robot.payload.Payload`), for reports."""
     base: tuple[tuple[float, ...], ...] = (
         (1.0, 0.0, 0.0, 0.0),
         (0.0, 1.0, 0.0, 0.0),

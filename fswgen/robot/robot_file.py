@@ -24,12 +24,14 @@ from fswgen.errors import ExpressionError, RobotFileError
 from fswgen.io.yaml_file import YamlError, as_number, parse_yaml
 from fswgen.robot.description import BodyInertia, Drives, Frame, Friction, Limits, Robot
 from fswgen.robot.expressions import RESERVED, closest, parse_expression
+from fswgen.robot.payload import Payload, lump_payloads
 
 INERTIA_KEYS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
 FRAME_REQUIRED = ("j", "ant", "sigma", "mu", "alpha", "d", "theta", "r")
 FRAME_OPTIONAL = ("gamma", "b")
 TOP_REQUIRED = ("name", "gravity", "frames", "geometry", "inertia", "limits")
-TOP_OPTIONAL = ("friction", "drives", "joint_torques", "base")
+TOP_OPTIONAL = ("friction", "drives", "joint_torques", "base", "payload")
+PAYLOAD_KEYS = ("frame", "mass", "com", "inertia")
 BASE_KEYS = ("xyz", "rpy")
 DRIVE_REQUIRED = ("ratio", "rotor_inertia", "stiffness", "torque_constant")
 DRIVE_OPTIONAL = ("damping", "friction")
@@ -54,8 +56,47 @@ def bundled_robot_names() -> list[str]:
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
 
 
-def load_robot(path: str | Path) -> Robot:
-    """Read and validate a robot file. Raises RobotFileError with a one-line message."""
+def load_robot(path: str | Path, payload: str | Path | None = None) -> Robot:
+    """Read and validate a robot file, with the payloads of the file ``payload`` (its ``payload``
+    section: the robot file's format) added to the robot file's own. Raises RobotFileError with a
+    one-line message naming the file."""
+    robot = _load_robot_file(path)
+    if payload is None:
+        return robot
+    raw = _read_bytes(payload)
+    parser = _Parser(str(payload), robot.sha256)
+    try:
+        data = parse_yaml(raw.decode("utf-8"))
+    except (YamlError, UnicodeDecodeError) as exc:
+        raise RobotFileError(str(payload), None, f"not a payload file: {exc}") from None
+    section = parser.mapping(data, "top level")
+    parser.keys(section, "", ("payload",))
+    extra = parser.payloads(section["payload"], robot.frames, "payload")
+    digest = hashlib.sha256(robot.sha256.encode() + b"\0payload\0" + raw).hexdigest()
+    from dataclasses import replace
+
+    return replace(
+        robot,
+        inertia=lump_payloads(robot.inertia, robot.frames, extra),
+        payloads=robot.payloads + extra,
+        sha256=digest,
+        source=f"{robot.source} + {payload}",
+    )
+
+
+def _read_bytes(path: str | Path) -> bytes:
+    shown, p = str(path), Path(path)
+    if not p.exists():
+        raise RobotFileError(shown, None, "no such file")
+    if p.is_dir():
+        raise RobotFileError(shown, None, "is a directory, not a file")
+    try:
+        return p.read_bytes()
+    except OSError as exc:
+        raise RobotFileError(shown, None, f"cannot read: {exc.strerror}") from None
+
+
+def _load_robot_file(path: str | Path) -> Robot:
     shown = str(path)
     p = Path(path)
     if not p.exists():
@@ -192,6 +233,8 @@ class _Parser:
         geometry_expr, geometry = self.geometry(top["geometry"], joint_names)
         frames = self.frames(frame_list, n, geometry_expr, geometry)
         inertia = self.inertia(top["inertia"], n)
+        payloads = self.payloads(top.get("payload"), frames, "payload")
+        inertia = lump_payloads(inertia, frames, payloads)
         friction = self.friction(top.get("friction"), "friction", n)
         limits = self.limits(top["limits"], n, frames)
         drives = self.drives(top["drives"], n) if "drives" in top else None
@@ -211,7 +254,33 @@ class _Parser:
             joint_torques=MappingProxyType(joint_torques),
             warnings=tuple(self.warnings),
             base=tuple(tuple(float(x) for x in row) for row in base),
+            payloads=payloads,
         )
+
+    def payloads(self, raw: Any, frames: tuple[Frame, ...], where: str) -> tuple[Payload, ...]:
+        """``payload``: one ``{frame, mass, com, inertia}`` mapping or a list of them."""
+        if raw is None:
+            return ()
+        entries = raw if isinstance(raw, list) else [raw]
+        numbers = {f.j for f in frames}
+        out = []
+        for i, entry in enumerate(entries):
+            loc = f"{where}[{i}]" if isinstance(raw, list) else where
+            item = self.mapping(entry, loc)
+            self.keys(item, loc, ("frame", "mass"), ("com", "inertia"))
+            frame = self.integer(item["frame"], f"{loc}.frame")
+            if frame not in numbers:
+                raise self.fail(f"{loc}.frame", f"no frame {frame} (frames are {min(numbers)}..{max(numbers)})")
+            mass = self.real(item["mass"], f"{loc}.mass")
+            if mass < 0:
+                raise self.fail(f"{loc}.mass", f"a mass must not be negative, got {mass:g}")
+            com = self.vector(item.get("com", [0, 0, 0]), f"{loc}.com", 3)
+            inertia = self.vector(item.get("inertia", [0, 0, 0, 0, 0, 0]), f"{loc}.inertia", 6)
+            payload = Payload(frame, mass, (com[0], com[1], com[2]), tuple(inertia), self.source)  # type: ignore[arg-type]
+            if np.min(np.linalg.eigvalsh(payload.tensor())) < -1e-12 * max(1.0, float(np.abs(inertia).max())):
+                raise self.fail(f"{loc}.inertia", "the inertia about the centre of mass is not positive semidefinite")
+            out.append(payload)
+        return tuple(out)
 
     def base(self, raw: Any) -> np.ndarray:
         """``base: {xyz: [x, y, z], rpy: [roll, pitch, yaw]}``, ʷT₀ = Trans(xyz) Rz(yaw) Ry(pitch) Rx(roll)

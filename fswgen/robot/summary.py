@@ -44,6 +44,10 @@ def robot_summary(robot: Robot) -> dict[str, Any]:
         "geometry": dict(sorted(robot.geometry.items())),
         "bodies": bodies,
         "total_mass": sum(b.M for b in robot.inertia),
+        "payloads": [
+            {"frame": p.frame, "mass": p.mass, "com": list(p.com), "inertia": list(p.inertia), "source": p.source}
+            for p in robot.payloads
+        ],
         "friction": [{"Fc": f.Fc, "Fv": f.Fv} for f in robot.friction],
         "limits": {"q": robot.limits.q, "qd": robot.limits.qd, "qdd": robot.limits.qdd},
         "joint_torques": {str(j): str(e) for j, e in robot.joint_torques.items()},
