@@ -255,7 +255,9 @@ def spectrum_figure(result, column: str) -> bytes:
         ax.plot([f], [a], "v", color="#cc6677", markersize=5)
         ax.annotate(f"{f:.2f} Hz", (f, a), fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel(f"amplitude of {column} [units of the log] (trend removed)")
+    ax.set_ylabel(f"{column} amplitude [log units]")
+    ax.set_title("flat-top amplitude spectrum, linear trend removed", fontsize=9)
+    ax.margins(y=0.15)  # room above the highest peak for its label
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return png_bytes(fig)
