@@ -1,6 +1,6 @@
 """The package's layer rule (docs/developing.md), checked on every import of every module:
 io, errors <- robot <- kinematics <- dynamics <- simplify <- emit <- observer <- fsw <- sim <- force
-<- plots <- cli; no module imports another module's _private names."""
+<- plots <- cli <- __main__; no module imports another module's _private names."""
 
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ ORDER = [
     ("force",),
     ("plots",),
     ("cli",),
+    ("__main__",),  # python -m fswgen: the command line
 ]
 LAYER = {name: level for level, names in enumerate(ORDER) for name in names}
 
