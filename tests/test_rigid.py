@@ -79,7 +79,7 @@ def test_simulate_rigid_on_the_puma_from_the_command_line(tmp_path, capsys, monk
         main(["simulate", "--rigid", "-r", PUMA, "--trajectory", "p.csv", "--out", "log.csv", "--plots", "plots"])
     out = capsys.readouterr().out
     assert exc.value.code == 0
-    assert "max |q_d - q|" in out and "tool position error" in out
+    assert "max |q_d - q| [rad or m]" in out and "tool position error" in out
     header = (tmp_path / "log.csv").read_text(encoding="utf-8").splitlines()[0].split(",")
     assert header[:2] == ["t", "q1"] and "tau6" in header and header[-1] == "Pz"
     rows = np.loadtxt(tmp_path / "log.csv", delimiter=",", skiprows=1)

@@ -264,7 +264,7 @@ def _simulate_rigid(robot, traj, on_tool, controller, bandwidth, period, model_d
     )
     click.echo(
         table_rows(
-            ["joint", "max |q_d - q|", "RMS", "max |tau|"],
+            ["joint", "max |q_d - q| [rad or m]", "RMS [rad or m]", "max |tau| [N m or N]"],
             [
                 [
                     f"q{j + 1}",

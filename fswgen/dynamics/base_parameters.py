@@ -190,7 +190,7 @@ def eliminate_dependencies(
                 scale = combo.pop(name)
                 dependencies[name] = {p: -v / scale for p, v in combo.items()}
             continue
-        pivot = min(vec, key=repr)
+        pivot = next(iter(vec))  # any nonzero entry: the span, hence the result, does not depend on it
         pv = vec[pivot]
         vec = {row: v / pv for row, v in vec.items()}
         combo = {p: v / pv for p, v in combo.items()}
@@ -208,15 +208,27 @@ def drop_generators(poly: PolyElement, indices: list[int]) -> PolyElement:
 
 
 def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) -> dict[str, Harmonic]:
-    """The components with the given generators set to 0 (monomials containing them dropped)."""
-    idx = [table.index(n) for n in names]
-    if not idx:
+    """The components with the given inertial parameters set to 0 (their monomials dropped).
+
+    The model is linear in the inertial parameters, the last generators of the ring: each
+    monomial's tail holds exactly one 1, whose position names its parameter.
+    """
+    first = min(table.index(name) for name in table.inertial)
+    removed = {table.index(n) - first for n in names}
+    if not removed:
         return harmonic
+
+    def drop(poly: PolyElement) -> PolyElement:
+        if not poly:
+            return poly
+        kept = {m: c for m, c in poly.items() if m[first:].index(1) not in removed}
+        return poly if len(kept) == len(poly) else poly.ring.from_dict(kept) if kept else poly.ring(0)
+
     out: dict[str, Harmonic] = {}
     for comp, terms in harmonic.items():
         new = {}
         for key, (a, b) in terms.items():
-            a2, b2 = drop_generators(a, idx), drop_generators(b, idx)
+            a2, b2 = drop(a), drop(b)
             if a2 or b2:
                 new[key] = (a2, b2)
         out[comp] = new
@@ -239,14 +251,23 @@ def geometric_dependencies(
     rng = np.random.default_rng(20260101)
     point = {i: rng.uniform(0.5, 2.0) for i in constant_idx}
 
+    monomial_values: dict[tuple, float] = {}
+    vectors: dict[str, np.ndarray] = {}
+
     def numeric(name: str) -> np.ndarray:
+        if name in vectors:
+            return vectors[name]
         v = np.zeros(len(rows))
         for (comp, key, part, rest), coeff in columns[name].items():
-            value = float(coeff)
-            for i, e in enumerate(rest):
-                if e:
-                    value *= point[i] ** e
-            v[row_index[(comp, key, part)]] += value
+            scale = monomial_values.get(rest)
+            if scale is None:
+                scale = 1.0
+                for i, e in enumerate(rest):
+                    if e:
+                        scale *= point[i] ** e
+                monomial_values[rest] = scale
+            v[row_index[(comp, key, part)]] += float(coeff) * scale
+        vectors[name] = v
         return v
 
     def exact(name: str) -> dict[tuple, sp.Expr]:
@@ -260,19 +281,21 @@ def geometric_dependencies(
         return out
 
     independent: list[str] = []
-    basis = np.zeros((len(rows), 0))
+    orthonormal: list[np.ndarray] = []  # of the independent columns (Gram-Schmidt, twice)
     dependencies: dict[str, dict[str, sp.Expr]] = {}
     for name in order:
         v = numeric(name)
-        if basis.shape[1]:
-            beta, *_ = np.linalg.lstsq(basis, v, rcond=None)
-            residual = np.linalg.norm(v - basis @ beta)
-        else:
-            beta, residual = np.zeros(0), np.linalg.norm(v)
+        r = v.copy()
+        for _ in range(2):
+            for u in orthonormal:
+                r -= (u @ r) * u
+        residual = float(np.linalg.norm(r))
         if residual > 1e-9 * max(float(np.linalg.norm(v)), 1e-300):
             independent.append(name)
-            basis = np.column_stack([basis, v])
+            orthonormal.append(r / residual)
             continue
+        basis = np.column_stack([numeric(p) for p in independent])
+        beta, *_ = np.linalg.lstsq(basis, v, rcond=None)
         used = [independent[i] for i in range(len(independent)) if abs(beta[i]) > 1e-9 * np.abs(beta).max()]
         target = exact(name)
         cols = {p: exact(p) for p in used}
@@ -299,16 +322,21 @@ def geometric_dependencies(
 
 
 def base_parameters(
-    robot: Robot, table: SymbolTable, harmonic: dict[str, Harmonic], rules: tuple[dict, set] | None = None
+    robot: Robot,
+    table: SymbolTable,
+    harmonic: dict[str, Harmonic],
+    rules: tuple[dict, set] | None = None,
+    eliminated_are_zero: bool = False,
 ) -> tuple[BaseParameters, dict[str, Harmonic]]:
     """Base parameters and the model components rewritten in them.
 
     ``harmonic`` may be in standard parameters, or already have the parameters eliminated by
-    the rules at 0 (pass ``rules`` then, to avoid computing them twice).
+    the rules at 0 (``eliminated_are_zero``: Newton–Euler ran with them at 0); ``rules`` avoids
+    computing the rules twice.
     """
     expressions, eliminated = rules if rules is not None else regrouping_rules(robot)
     expressions = dict(expressions)
-    stage1 = zero_parameters(harmonic, table, sorted(eliminated))
+    stage1 = harmonic if eliminated_are_zero else zero_parameters(harmonic, table, sorted(eliminated))
     kept = [name for name in table.inertial if name not in eliminated]
     columns = _columns(stage1, table, kept)
     order = [n for n in kept if not n.startswith("Ia")] + [n for n in kept if n.startswith("Ia")]

@@ -106,7 +106,7 @@ def derive_model(robot: Robot) -> SymbolicModel:
     polys = {f"M{i + 1}{j + 1}": M[i][j] for i in range(n) for j in range(i + 1)}
     polys.update({f"H{i + 1}": H[i] for i in range(n)})
     harmonic = harmonic_forms(polys, table)
-    base, final = base_parameters(robot, table, harmonic, rules)
+    base, final = base_parameters(robot, table, harmonic, rules, eliminated_are_zero=True)
     removed = [p for p in base.eliminated if p not in rules[1]]
     removed_idx = [table.index(p) for p in removed]
     qd_idx = [table.index(f"qd{j}") for j in range(1, n + 1)]
