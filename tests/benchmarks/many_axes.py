@@ -1,0 +1,138 @@
+"""`make bench`: the symbolic core on 7–9 axes, as ratios against the KR500 derived in the same run.
+
+Each robot is derived, simplified (kt 5 %, kp 1 %, over its joint limits) and emitted in a fresh
+process, whose CPU time and peak resident memory are reported:
+
+- the Panda (7 axes), imported from example-robot-data's URDF by ``fswgen import urdf``;
+- the KR500 on a linear track (7 axes: a prismatic carriage along x0, then the KR500);
+- a 9-axis chain: the track, the KR500 and a 2-axis tilting head after its flange.
+
+The track and head robots are composed here with fswgen's chain builder from the KR500's joint
+axes and bodies at q = 0 (the carriage: 800 kg; the head: two 40 kg links, chosen).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[2]
+GOAL_TIME_RATIO, GOAL_RSS_MB = 3.0, 1024.0
+"""Issue: a 7-axis arm derives in at most 3x the KR500's time and 1 GB peak memory."""
+
+CHILD = r"""
+import json, resource, sys, time
+from fswgen.robot import load_robot
+from fswgen.dynamics.model import derive_model
+from fswgen.simplify.box import box_from_limits
+from fswgen.simplify.steps import Settings, simplify
+from fswgen.emit.program import emit_model
+robot = load_robot(sys.argv[1])
+out = {"n": robot.n}
+start = time.process_time()
+model = derive_model(robot)
+out["derive_s"] = time.process_time() - start
+out["terms_H"] = sum(c.expanded for name, c in model.components.items() if name.startswith("H"))
+if sys.argv[2] == "all":
+    start = time.process_time()
+    result = simplify(model, box_from_limits(robot), Settings())
+    out["simplify_s"] = time.process_time() - start
+    start = time.process_time()
+    emit_model(model, result)
+    out["emit_s"] = time.process_time() - start
+out["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps(out))
+"""
+
+
+def _measure(robot_file: Path, stages: str) -> dict:
+    result = subprocess.run(
+        [sys.executable, "-c", CHILD, str(robot_file), stages], capture_output=True, text=True, check=False
+    )
+    if result.returncode != 0:
+        return {"error": (result.stderr.strip().splitlines() or ["killed"])[-1]}
+    return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def _composed(folder: Path) -> dict[str, Path]:
+    """The KR500 on a track (7 axes) and with a 2-axis head too (9 axes), as robot files."""
+    from fswgen.kinematics.transforms import frame_transforms
+    from fswgen.robot import load_robot
+    from fswgen.robot.chain_builder import JointSpec, Part, build_chain
+    from fswgen.robot.robot_writer import robot_yaml
+
+    kr = load_robot(REPO / "robots" / "kr500_2mt.yaml")
+    T = frame_transforms(kr, np.zeros(kr.n))
+    out = {}
+    for name, head in (("kr500_track", False), ("kr500_track_head", True)):
+        joints = [JointSpec(np.zeros(3), np.array([1.0, 0, 0]), "prismatic", (0.0, 6.0), 1.0, 2.0, (0, 0), "track")]
+        parts = [Part(1, 800.0, np.eye(4), np.diag([80.0, 120.0, 150.0]), "carriage")]
+        for k, f in enumerate(kr.joint_frames):
+            pose = T[f.j]
+            joints.append(
+                JointSpec(pose[:3, 3], f.slope * pose[:3, 2], "revolute", kr.limits.q[k], 1.0, 2.0, (0, 0), f"A{f.j}")
+            )
+            body = kr.inertia[k]
+            com = body.center_of_mass() if body.M > 0 else np.zeros(3)
+            at_com = pose.copy()
+            at_com[:3, 3] = pose[:3, :3] @ com + pose[:3, 3]
+            about = body.tensor_about_com() if body.M > 0 else body.tensor()
+            parts.append(Part(k + 2, body.M, at_com, about, f"KR500 body {f.j}"))
+        tool = T[kr.tool_frame]
+        if head:
+            for extra, axis in ((8, tool[:3, 0]), (9, tool[:3, 1])):
+                joints.append(JointSpec(tool[:3, 3], axis, "revolute", (-1.5, 1.5), 1.0, 2.0, (0, 0), f"head {extra}"))
+                parts.append(Part(extra, 40.0, tool, np.diag([0.8, 0.8, 0.4]), f"head link {extra}"))
+        chain, _ = build_chain(name, "KR500", joints, parts, tool, "the KR500 tool frame")
+        path = folder / f"{name}.yaml"
+        path.write_text(robot_yaml(chain), encoding="utf-8")
+        out[name] = path
+    return out
+
+
+def _panda(folder: Path) -> Path:
+    from fswgen.robot.robot_writer import robot_yaml
+    from fswgen.robot.urdf_import import import_urdf
+
+    root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
+    urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+    path = folder / "panda.yaml"
+    path.write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
+    return path
+
+
+def bench_many_axes() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        reference = _measure(REPO / "robots" / "kr500_2mt.yaml", "all")
+        print(
+            f"KR500 (6 axes), the reference: derive {reference['derive_s']:.1f} CPU-s, simplify "
+            f"{reference['simplify_s']:.1f} s, emit {reference['emit_s']:.1f} s, peak {reference['rss_mb']:.0f} MB"
+        )
+        robots = {"panda": _panda(folder), **_composed(folder)}
+        for name, path in robots.items():
+            got = _measure(path, "all")
+            if "error" in got:
+                print(f"{name}: failed: {got['error']}")
+                continue
+            ratio = got["derive_s"] / reference["derive_s"]
+            goal = ""
+            if name == "panda":
+                met = ratio <= GOAL_TIME_RATIO and got["rss_mb"] <= GOAL_RSS_MB
+                goal = f"; goal <= {GOAL_TIME_RATIO:g}x and <= {GOAL_RSS_MB:.0f} MB: {'met' if met else 'NOT met'}"
+            print(
+                f"{name} ({got['n']} axes, H {got['terms_H']} expanded terms): derive {got['derive_s']:.1f} CPU-s "
+                f"(ratio to the KR500 {ratio:.1f}), simplify {got['simplify_s']:.1f} s, emit {got['emit_s']:.1f} s, "
+                f"peak {got['rss_mb']:.0f} MB{goal}"
+            )
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(REPO))
+    bench_many_axes()
