@@ -112,8 +112,13 @@ def test_long_commands_say_what_they_do_unless_quiet(workdir, capsys):
     assert code == 0 and out.startswith("wrote ")
     stages = err.splitlines()
     assert stages[0].startswith("fswgen: deriving the symbolic model of scara_rrpr")
-    assert stages[1] == "fswgen: simplifying over the joint limits (kt 0.05, kp 0.01)"
-    assert stages[2] == "fswgen: emitting c" and len(stages) == 3
+    assert stages[1:4] == [
+        "fswgen: Newton-Euler in the exact polynomial ring (4 joints)",
+        "fswgen: harmonic form of 14 components (140 expanded terms)",
+        "fswgen: base parameters (exact elimination of the regressor's columns)",
+    ]
+    assert stages[4] == "fswgen: simplifying over the joint limits (kt 0.05, kp 0.01)"
+    assert stages[5] == "fswgen: emitting c" and len(stages) == 6
     code, out, err = run(["emit", "-r", str(SCARA), "--lang", "c", "--out", "o", "--quiet"], capsys)
     assert code == 0 and err == "" and out.startswith("wrote ")
     code, _, err = run(["simplify", "-r", str(SCARA), "--out", "o", "--points", "500"], capsys)
@@ -148,3 +153,14 @@ def test_json_is_one_convention_file_or_stdout(workdir, capsys):
     report = json.loads(out)  # nothing but the JSON on stdout
     assert report["format"] == "fswgen-report/1" and "global" in err
     assert sorted(p.name for p in workdir.iterdir()) == ["pose.json"]
+
+
+def test_derive_stops_with_a_message_over_max_terms(workdir, capsys):
+    """A derivation larger than --max-terms stops after Newton-Euler with one line (the SCARA's
+    torques expand to 140 terms), writes nothing, and says its stages otherwise."""
+    code, _, err = run(["derive", "-r", str(SCARA), "--max-terms", "100"], capsys)
+    assert code == 2 and err.strip().splitlines()[-1].startswith("fswgen: error: ")
+    assert "expand to 140 terms, over the limit of 100" in err
+    assert not cached_model(workdir).exists()
+    code, _, err = run(["derive", "-r", str(SCARA)], capsys)
+    assert code == 0 and "harmonic form of 14 components (140 expanded terms)" in err

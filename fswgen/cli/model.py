@@ -100,6 +100,12 @@ def _format_counts(model: SymbolicModel) -> str:
 @old_out_option
 @json_option("a copy of model.json")
 @click.option("--force", is_flag=True, help="Recompute even when the cached model matches the robot file.")
+@click.option(
+    "--max-terms",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Stop a derivation whose joint torques expand to more terms (default 1,000,000, about 10 GB).",
+)
 @click.option("--quiet", is_flag=True, help="Print only where the model went.")
 def derive(
     robot_path: Path | None,
@@ -107,6 +113,7 @@ def derive(
     old_out: Path | None,
     json_target: Path | None,
     force: bool,
+    max_terms: int | None,
     quiet: bool,
 ) -> None:
     """Symbolic M, H, G in harmonic form with base parameters -> model.json in the model cache."""
@@ -117,7 +124,10 @@ def derive(
     with text_output(json_target):
         start = time.perf_counter()
         model_dir = model_dir_from(model_dir, old_out)
-        model, cached, path = model_for(robot, model_dir, force, progress=Progress(quiet).stage)
+        from fswgen.dynamics.model import MAX_TERMS
+
+        limit = MAX_TERMS if max_terms is None else max_terms
+        model, cached, path = model_for(robot, model_dir, force, progress=Progress(quiet).stage, max_terms=limit)
         elapsed = time.perf_counter() - start
         if json_target is not None and not json_to_stdout(json_target):
             write_json(json_target, dump_json(model_to_json(model)), "copy of the model")

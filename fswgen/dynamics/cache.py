@@ -14,7 +14,7 @@ import os
 from collections.abc import Callable
 from pathlib import Path
 
-from fswgen.dynamics.model import MODEL_REVISION, SymbolicModel, derive_model
+from fswgen.dynamics.model import MAX_TERMS, MODEL_REVISION, SymbolicModel, derive_model
 from fswgen.dynamics.model_json import FORMAT, model_from_json, model_to_json
 from fswgen.errors import FswgenError
 from fswgen.io.files import atomic_write_text, dump_json
@@ -56,10 +56,15 @@ def load_cached_model(robot: Robot, path: Path) -> SymbolicModel | None:
 
 
 def model_for(
-    robot: Robot, model_dir: Path | None = None, force: bool = False, progress: Callable[[str], None] | None = None
+    robot: Robot,
+    model_dir: Path | None = None,
+    force: bool = False,
+    progress: Callable[[str], None] | None = None,
+    max_terms: int = MAX_TERMS,
 ) -> tuple[SymbolicModel, bool, Path]:
     """(model, from_cache, path of model.json) in ``model_dir`` (default: the user's cache): read
-    the cache or derive and write it; ``progress(message)`` before a derivation."""
+    the cache or derive and write it; ``progress(message)`` before a derivation and at each of its
+    stages; ``max_terms``: see :func:`fswgen.dynamics.model.derive_model`."""
     path = model_dir_for(robot, model_dir) / "model.json"
     if not force:
         cached = load_cached_model(robot, path)
@@ -71,6 +76,6 @@ def model_for(
         raise FswgenError(f"{path}: cannot write: {exc.strerror}") from None
     if progress is not None:
         progress(f"deriving the symbolic model of {robot.name} (no current model.json in {path.parent})")
-    model = derive_model(robot)
+    model = derive_model(robot, progress, max_terms)
     atomic_write_text(path, dump_json(model_to_json(model)))
     return model, False, path

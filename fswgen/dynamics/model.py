@@ -10,6 +10,7 @@ defined. :func:`derive_model` builds it from a robot; :func:`model_to_json` /
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from sympy.polys.rings import PolyElement
@@ -94,18 +95,38 @@ def _compressed(terms: tuple[Term, ...]) -> int:
     return sum(1 if any(t.k) else len(t.cos) for t in terms)
 
 
-def derive_model(robot: Robot) -> SymbolicModel:
-    """Newton–Euler → M, H → harmonic form → base parameters (thesis §3.3, eq. 3.24–3.34)."""
+MAX_TERMS = 1_000_000
+"""Expanded terms of the joint torques above which a derivation stops with a message instead of
+exhausting the memory: the later stages peak at about 10 KB per term (the Panda: 124,000 terms,
+1.2 GB)."""
+
+
+def derive_model(
+    robot: Robot, progress: Callable[[str], None] | None = None, max_terms: int = MAX_TERMS
+) -> SymbolicModel:
+    """Newton–Euler → M, H → harmonic form → base parameters (thesis §3.3, eq. 3.24–3.34);
+    ``progress(message)`` as each stage starts. More than ``max_terms`` expanded terms in the
+    joint torques stops it with a one-line error."""
     if robot.n > 9:
         raise FswgenError(f"{robot.source}: frames: {robot.n} joints; the model IR supports at most 9")
+    say = progress or (lambda message: None)
     rules = regrouping_rules(robot)
+    say(f"Newton-Euler in the exact polynomial ring ({robot.n} joints)")
     dynamics = newton_euler(robot, frozenset(rules[1]))
+    total = sum(len(t) for t in dynamics.torques)
+    if total > max_terms:
+        raise FswgenError(
+            f"{robot.source}: the joint torques expand to {total} terms, over the limit of {max_terms} "
+            f"(about {total * 1e-5:.2g} GB to go on); raise it with derive --max-terms if the memory is there"
+        )
     table = dynamics.table
     M, H = split_inertia_and_bias(dynamics)
     n = robot.n
     polys = {f"M{i + 1}{j + 1}": M[i][j] for i in range(n) for j in range(i + 1)}
     polys.update({f"H{i + 1}": H[i] for i in range(n)})
+    say(f"harmonic form of {len(polys)} components ({total} expanded terms)")
     harmonic = harmonic_forms(polys, table)
+    say("base parameters (exact elimination of the regressor's columns)")
     base, final = base_parameters(robot, table, harmonic, rules, eliminated_are_zero=True)
     removed = [p for p in base.eliminated if p not in rules[1]]
     removed_idx = [table.index(p) for p in removed]

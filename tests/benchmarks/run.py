@@ -45,7 +45,7 @@ def bench_derive() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         result = subprocess.run(
-            [str(exe), "derive", "--robot", str(robot_file), "--force", "--out", tmp],
+            [str(exe), "derive", "--robot", str(robot_file), "--force", "--model-dir", tmp],
             capture_output=True,
             text=True,
             check=True,
@@ -138,6 +138,7 @@ def bench_evaluation() -> None:
 
 def main() -> None:
     from emitted import bench_emitted
+    from many_axes import bench_many_axes
     from simulation import bench_simulation
 
     bench_startup()
@@ -146,6 +147,7 @@ def main() -> None:
     bench_derive()
     bench_simplify()
     bench_evaluation()
+    bench_many_axes()
     robot = load_robot(bundled_robot_path())
     model, ids = pinocchio_model(robot)
     data = model.createData()
