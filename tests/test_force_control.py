@@ -455,3 +455,89 @@ def test_force_control_acts_along_a_tilted_tool(models, kr500_cell, cell_plant):
     print(f"moved {1000 * np.linalg.norm(moved):.2f} mm at {angle:.3f} deg from the tool axis")
     assert angle < 0.5
     assert np.mean(log.fz_measured[log.t >= 2.0]) == pytest.approx(9000.0, rel=0.01)
+
+
+MEASURED = Path(__file__).resolve().parents[1] / "robots" / "displacements" / "kr500_2mt.yaml"
+TABLE_5_2_Z = (0.9876, 0.0952, 0.6811)  # Kdis, TR, xi_R (thesis Table 5.2)
+
+
+def _phase_margin_by_hand(controller_tf, filter_time: float, delay: float, plant_z) -> float:
+    """180° + arg L(jω_c) − ω_c τ at |L(jω_c)| = 1, L = G_FC G_filter G_R G_Pc with G_R written
+    from Table 5.2 (not from the file) and evaluated with numpy, the crossover by brentq."""
+    from scipy.optimize import brentq
+
+    Kdis, TR, xi = TABLE_5_2_Z
+    num, den = (np.atleast_1d(np.squeeze(v)) for v in control.tfdata(controller_tf))
+    gpc_num, gpc_den = (np.atleast_1d(np.squeeze(v)) for v in control.tfdata(plant_z.gpc()))
+
+    def loop(w: float) -> complex:
+        s = 1j * w
+        return (
+            np.polyval(num, s)
+            / np.polyval(den, s)
+            / (1 + filter_time * s)
+            * Kdis
+            / (1 + 2 * xi * TR * s + TR**2 * s**2)
+            * np.polyval(gpc_num, s)
+            / np.polyval(gpc_den, s)
+        )
+
+    wc = brentq(lambda w: abs(loop(w)) - 1.0, 1e-3, 1e3)
+    return 180.0 + np.degrees(np.angle(loop(wc))) - np.degrees(wc * delay)
+
+
+@pytest.mark.parametrize("performance", ["slow", "medium", "fast"])
+def test_designs_on_the_measured_displacement_model_meet_their_margin(models, kr500_cell, cell_dir, performance):
+    """design-force --displacement (Table 5.2): the rise time follows the measured TR (Table 5.4:
+    7, 5, 3 x 0.0952 s) and the margin, recomputed by hand on the measured plant, is the soft
+    surface's 55 deg; the margins on the simulated cell are reported too."""
+    from fswgen.force.cell_design import design_force_controller
+    from fswgen.force.design import DesignSettings
+
+    settings = DesignSettings(performance=performance, surface="soft")
+    result = design_force_controller(
+        models["kr500_2mt"].robot, settings, PROCESS, 9000.0, "measured", cell_dir, None, MEASURED
+    )
+    factor = {"slow": 7, "medium": 5, "fast": 3}[performance]
+    assert result.controller.rise_time == pytest.approx(factor * TABLE_5_2_Z[1], rel=1e-9)
+    by_hand = _phase_margin_by_hand(result.controller.continuous, settings.filter_time, settings.delay, result.lumped)
+    assert by_hand == pytest.approx(55.0, abs=0.2)
+    assert result.margins[0].phase_margin == pytest.approx(by_hand, abs=0.05)
+    assert set(result.other_margins) == {"cell"} and not result.warnings
+    assert result.data["source"]["displacement"] == str(MEASURED)
+
+
+def test_a_cell_design_is_checked_on_the_measured_model(tmp_path, cell_dir, kr500_cell, capsys):
+    """Designed on the simulated cell (four times faster than the real position loop), the fast
+    soft controller has a negative margin on the measured model: design-force says so."""
+    with pytest.raises(SystemExit) as exc:
+        main(
+            [
+                *f"design-force --performance fast --surface soft --plant cell --displacement {MEASURED}".split(),
+                *["--model-dir", str(cell_dir), "--quiet"],
+            ]
+        )
+    out, err = capsys.readouterr()
+    assert exc.value.code == 0
+    assert "warning: designed on the linearised cell in contact while a measured displacement model" in err
+    line = next(x for x in out.splitlines() if x.startswith("the same controller on the measured plant"))
+    assert float(line.split("phase margin ")[1].split(" deg")[0]) < -20.0 and line.endswith("UNSTABLE")
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ("format: fswgen-displacement/1\nx: {Kdis: 1, TR: 0.1, xi: 0.7}", "z: the axial direction's model is required"),
+        ("format: fswgen-displacement/1\nz: {Kdis: 1, TR: -0.1, xi: 0.7}", "z.TR: must be a positive number"),
+        ("format: fswgen-displacement/1\nz: {Kdis: 1, TR: 0.1}", "z: expected {Kdis, TR, xi}"),
+        ("z: {Kdis: 1, TR: 0.1, xi: 0.7}", "format: expected fswgen-displacement/1"),
+    ],
+)
+def test_bad_displacement_files(tmp_path, text, words):
+    from fswgen.errors import FswgenError
+    from fswgen.force.displacement_file import load_displacement
+
+    path = tmp_path / "d.yaml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(FswgenError, match=words.replace("{", r"\{").replace("}", r"\}")):
+        load_displacement(path)

@@ -72,11 +72,19 @@ from fswgen.io.files import atomic_write_text
 @click.option(
     "--plant",
     "plant_kind",
-    type=click.Choice(["cell", "lumped"]),
-    default="cell",
-    show_default=True,
-    help="Design on the linearised whole cell in contact, or on the thesis' lumped G_R G_Pc (whose "
-    "designs rise about 2x slower than designed: it lacks the joint servos' compliance in contact).",
+    type=click.Choice(["cell", "lumped", "measured"]),
+    default=None,
+    help="Design on the linearised whole cell in contact (the default without --displacement), on the "
+    "thesis' lumped G_R G_Pc with the simulated G_R (whose designs rise about 2x slower than designed), "
+    "or on G_R measured on the real robot (--displacement; the default with it).",
+)
+@click.option(
+    "--displacement",
+    "displacement_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="A measured displacement model (fswgen-displacement/1; the KR500's: robots/displacements/kr500_2mt.yaml). "
+    "The margins on the simulated cell are reported too.",
 )
 @quiet_option
 def design_force(
@@ -92,6 +100,7 @@ def design_force(
     emit_dir,
     model_dir,
     plant_kind,
+    displacement_path,
     quiet,
     old_emit,
 ) -> None:
@@ -107,9 +116,13 @@ def design_force(
     with text_output(json_target):
         robot = load_robot_with_warnings(robot_path)
         settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
+        if plant_kind is None:
+            plant_kind = "measured" if displacement_path is not None else "cell"
         result = design_force_controller(
-            robot, settings, process_path, fz, plant_kind, model_dir, Progress(quiet).stage
+            robot, settings, process_path, fz, plant_kind, model_dir, Progress(quiet).stage, displacement_path
         )
+        for warning in result.warnings:
+            click.echo(f"warning: {warning}", err=True)
         ctrl, margins, plant_z = result.controller, result.margins, result.lumped
         for name, m in result.displacement.items():  # Tables 5.1-5.3
             click.echo(
@@ -117,6 +130,12 @@ def design_force(
                 f"(fit {m.fit_percent:.1f} %, RMS {m.rms * 1e6:.1f} um); "
                 f"third order fit {m.third_fit_percent:.1f} %, RMS {m.third_rms * 1e6:.1f} um"
             )
+        for name, m in result.data["plant"]["displacement"].items():
+            if name.startswith("measured_"):
+                click.echo(
+                    f"measured displacement model {name[9:]}: Kdis {m['Kdis']:.4f}, TR {m['TR']:.4f} s, "
+                    f"xi {m['xi_R']:.3f} ({displacement_path})"
+                )
         click.echo(
             f"lumped z: KRz {plant_z.KRz:.4g} N/m, fRz {plant_z.fRz:.4g} N s/m, MRz {plant_z.MRz:.4g} kg, "
             f"Ke {result.Ke:.4g} N/m, fe {result.fe:.4g} N s/m; design plant: {plant_kind}"
@@ -127,6 +146,11 @@ def design_force(
             f"(continuous, delay {delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); "
             f"required {ctrl.phase_margin:g} deg"
         )
+        for kind, (cont, disc) in result.other_margins.items():
+            click.echo(
+                f"the same controller on the {kind} plant: phase margin {cont.phase_margin:.2f} deg (continuous), "
+                f"{disc.phase_margin:.2f} deg (discrete)" + ("  UNSTABLE" if disc.phase_margin <= 0 else "")
+            )
         for case in result.robustness:
             pm = f"{case.margins.phase_margin:.1f} deg" if case.margins else "no crossover"
             click.echo(

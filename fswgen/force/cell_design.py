@@ -38,7 +38,7 @@ from fswgen.sim.cell import load_cell
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 
-PLANTS = ("cell", "lumped")
+PLANTS = ("cell", "lumped", "measured")
 
 
 def default_process_path() -> Path:
@@ -61,6 +61,10 @@ class ForceDesign:
     plant_kind: str
     loop: Any  # the open loop on the design plant, for the Bode and Nichols figures
     data: dict[str, Any]  # the controller file (fswgen-force-controller/1)
+    other_margins: dict[str, tuple[Margins, Margins]] = dataclasses.field(default_factory=dict)
+    """The same controller's margins on the other plants (with a measured displacement model: the
+    simulated cell and the measured model), by plant name."""
+    warnings: tuple[str, ...] = ()
 
 
 def design_force_controller(
@@ -71,20 +75,32 @@ def design_force_controller(
     plant_kind: str = "cell",
     model_dir: Path | None = None,
     progress: Callable[[str], None] | None = None,
+    displacement_path: Path | None = None,
 ) -> ForceDesign:
     """Design the force controller at the linear seam's start pose (§5.5).
 
     The environment (Ke, fe) is the process model's tangent at ``fz`` (eq. 5.1); the displacement
     models are fitted to simulated 2 mm steps of the tool position (eq. 5.26, Tables 5.1–5.3). On
     ``plant_kind`` ``"cell"`` the plant is the whole cell linearised in contact; on ``"lumped"``
-    it is G_R G_Pc (eq. 5.7). Robustness: Ke and the joints' stiffness and damping scaled by 0.5
-    and 2. ``progress(message)`` as each stage starts.
+    it is G_R G_Pc (eq. 5.7); on ``"measured"`` G_R is the z model of the displacement-model file
+    ``displacement_path`` (a real robot's position loop, Table 5.2), and the design targets its TR.
+    With such a file the controller's margins are also reported on the other plant (the cell, or
+    the measured model), with a warning when the design plant is the simulated cell. Robustness:
+    Ke and the joints' stiffness and damping scaled by 0.5 and 2. ``progress(message)`` as each
+    stage starts.
     """
     say = progress or (lambda message: None)
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: the force-loop design needs the flexible joints")
     if plant_kind not in PLANTS:
         raise FswgenError(f"plant: '{plant_kind}' is not one of {', '.join(PLANTS)}")
+    measured = None
+    if displacement_path is not None:
+        from fswgen.force.displacement_file import load_displacement
+
+        measured = load_displacement(displacement_path)
+    elif plant_kind == "measured":
+        raise FswgenError("--plant measured needs --displacement FILE (the measured Zd -> Zc models)")
     process_file = process_path or default_process_path()
     process = load_process(process_file)
     Ke, fe = rates_at(process.model, fz)
@@ -100,21 +116,46 @@ def design_force_controller(
     displacement = {name: fit_displacement(name, *data) for name, data in steps.items()}
     z = displacement["z"]
 
-    def system_for(environment: float = 1.0, stiffness: float = 1.0):
-        if plant_kind == "cell":
+    def system_for(kind: str, environment: float = 1.0, stiffness: float = 1.0):
+        if kind == "cell":
             # the linearised cell presses with the process model, which must be the one it is designed for
             cell_model = linear_cell(cell_plant, CascadeController(numeric), q0, fz, process, environment, stiffness)
             return cell_model.command_system()
-        return plant_system(plant_z.scaled(environment, stiffness), z)
+        return plant_system(plant_z.scaled(environment, stiffness), measured["z"] if kind == "measured" else z)
 
-    say(f"designing on the {'linearised cell in contact' if plant_kind == 'cell' else 'lumped plant'}")
-    system = system_for()
-    ctrl = design(system, z.TR, settings)
+    names = {"cell": "linearised cell in contact", "lumped": "lumped plant", "measured": "measured G_R and G_Pc"}
+    say(f"designing on the {names[plant_kind]}")
+    system = system_for(plant_kind)
+    TR = measured["z"].TR if plant_kind == "measured" else z.TR
+    ctrl = design(system, TR, settings)
     margins = check_margins(ctrl, system)
     say("robustness: Ke and the joints' stiffness scaled by 0.5 and 2")
-    cases = robustness(ctrl, {(e, r): system_for(e, r) for e in ROBUSTNESS_SCALES for r in ROBUSTNESS_SCALES})
+    cases = robustness(
+        ctrl, {(e, r): system_for(plant_kind, e, r) for e in ROBUSTNESS_SCALES for r in ROBUSTNESS_SCALES}
+    )
+    other: dict[str, tuple[Margins, Margins]] = {}
+    warnings: list[str] = []
+    if measured is not None:
+        for kind in ("cell", "measured"):
+            if kind != plant_kind:
+                other[kind] = check_margins(ctrl, system_for(kind))
+        if plant_kind != "measured":
+            warnings.append(
+                f"designed on the {names[plant_kind]} while a measured displacement model is given "
+                f"({displacement_path}): the margins on the measured model are what a real robot gets"
+            )
     source = {"robot": robot.source, "process": str(process_file), "design_plant": plant_kind, "fz": fz}
+    if displacement_path is not None:
+        source["displacement"] = str(displacement_path)
     overshoot = closed_loop_overshoot(ctrl, system)
-    data = controller_json(ctrl, plant_z, displacement, margins, source, cases, overshoot)
+    models = {**displacement, **({f"measured_{k}": m for k, m in measured.items()} if measured else {})}
+    data = controller_json(ctrl, plant_z, models, margins, source, cases, overshoot)
+    if other:
+        data["margins_on_other_plants"] = {
+            kind: {"continuous_phase_margin": m[0].phase_margin, "discrete_phase_margin": m[1].phase_margin}
+            for kind, m in other.items()
+        }
     loop = loops(ctrl, system)[0]
-    return ForceDesign(ctrl, margins, cases, overshoot, displacement, plant_z, Ke, fe, plant_kind, loop, data)
+    return ForceDesign(
+        ctrl, margins, cases, overshoot, displacement, plant_z, Ke, fe, plant_kind, loop, data, other, tuple(warnings)
+    )

@@ -334,6 +334,11 @@ def difference_equation(tf: control.TransferFunction) -> tuple[list[float], list
     return [float(v / den[0]) for v in num], [float(v / den[0]) for v in den]
 
 
+def _finite_or_none(value: float) -> float | None:
+    """A number for JSON, None where there is none (a measured model carries no fit of ours)."""
+    return float(value) if np.isfinite(value) else None
+
+
 def controller_json(
     controller: ForceController,
     plant: LumpedZ,
@@ -367,11 +372,11 @@ def controller_json(
                     "Kdis": m.Kdis,
                     "TR": m.TR,
                     "xi_R": m.xi,
-                    "fit_percent": m.fit_percent,
-                    "rms": m.rms,
+                    "fit_percent": _finite_or_none(m.fit_percent),
+                    "rms": _finite_or_none(m.rms),
                     "third_order": {"num": m.third_order[0], "den": m.third_order[1]},
-                    "third_order_fit_percent": m.third_fit_percent,
-                    "third_order_rms": m.third_rms,
+                    "third_order_fit_percent": _finite_or_none(m.third_fit_percent),
+                    "third_order_rms": _finite_or_none(m.third_rms),
                 }
                 for d, m in robots.items()
             },
