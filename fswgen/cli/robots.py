@@ -74,6 +74,42 @@ def import_dh_command(table_path, convention, name, out_path) -> None:
     click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
 
 
+@import_group.command(name="rsi")
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@robot_option
+@click.option(
+    "--currents",
+    default="MACur",
+    show_default=True,
+    help="The element of the <Rob> telegrams that carries the motor currents (attributes A1..An).",
+)
+@click.option(
+    "--current-scale",
+    type=POSITIVE,
+    default=1.0,
+    show_default=True,
+    help="Amperes per unit of that element (e.g. the rated current / 1000 for per-mill values).",
+)
+@click.option(
+    "--force",
+    default="FT",
+    show_default=True,
+    help="The element that carries the force sensor (attributes Fx Fy Fz Mx My Mz, N and N m).",
+)
+@click.option(
+    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="Robot log CSV to write."
+)
+def import_rsi_command(log_path, robot_path, currents, current_scale, force, out_path) -> None:
+    """A recorded KUKA RSI exchange (XML telegrams, one per cycle) as fswgen's robot-log CSV."""
+    from fswgen.fsw.rsi_log import rsi_log_table
+    from fswgen.io.tables import table_text
+
+    robot = load_robot_with_warnings(robot_path)
+    names, table = rsi_log_table(log_path, robot.n, currents, current_scale, force)
+    atomic_write_text(out_path, table_text(names, table))
+    click.echo(f"{table.shape[0]} telegrams over {table[-1, 0]:.3f} s -> {out_path}")
+
+
 @click.group(name="export")
 def export_group() -> None:
     """Write a robot file in another format."""

@@ -6,9 +6,8 @@
     I1 .. In                A, motor currents
     Fzm                     N, axial force on the tool measured by the wrist sensor (tool +z)
 
-``fswgen simulate`` writes these columns (and more); a KUKA RSI / trace log converts to it by
-renaming its columns and scaling to SI (degrees → rad, motor side → link side through the gear
-ratios, per-mill currents → A).
+``fswgen simulate`` writes these columns (and more), and ``fswgen import rsi`` converts a recorded
+KUKA RSI exchange into them (:mod:`fswgen.fsw.rsi_log`).
 """
 
 from __future__ import annotations
