@@ -541,3 +541,31 @@ def test_bad_displacement_files(tmp_path, text, words):
     path.write_text(text, encoding="utf-8")
     with pytest.raises(FswgenError, match=words.replace("{", r"\{").replace("}", r"\}")):
         load_displacement(path)
+
+
+def test_identify_displacement_recovers_a_known_loop_and_feeds_the_design(tmp_path, capsys):
+    """Steps of 2 mm through the thesis' z model (Table 5.2) sampled at 12 ms with 10 um noise:
+    identify-displacement recovers Kdis, TR, xi within 3 of its standard deviations, and writes a
+    file that design-force --displacement reads."""
+    from fswgen.force.displacement_file import load_displacement
+
+    Kdis, TR, xi = TABLE_5_2_Z
+    t = np.arange(0, 84) * 0.012
+    u = np.where(t >= 0.1, 2e-3, 0.0)
+    y = control.forced_response(control.tf([Kdis], [TR**2, 2 * xi * TR, 1.0]), t, u).outputs
+    y = y + np.random.default_rng(4).normal(0.0, 1e-5, t.size)
+    path = tmp_path / "steps.csv"
+    path.write_text(
+        "t,Zd,Zc\n" + "".join(f"{float(a)!r},{float(b)!r},{float(c)!r}\n" for a, b, c in zip(t, u, y, strict=True))
+    )
+    with pytest.raises(SystemExit) as exc:
+        main(["identify-displacement", str(path), "--out", str(tmp_path / "d.yaml")])
+    assert exc.value.code == 0 and "fit [%]" in capsys.readouterr().out
+    from fswgen.force.displacement_file import identify_displacement
+
+    model, std = identify_displacement(path)["z"]
+    for value, true, name in ((model.Kdis, Kdis, "Kdis"), (model.TR, TR, "TR"), (model.xi, xi, "xi")):
+        assert abs(value - true) <= 3 * std[name] and std[name] < 0.05 * true
+    loaded = load_displacement(tmp_path / "d.yaml")["z"]
+    assert loaded.fit_percent > 95.0
+    assert abs(loaded.TR - model.TR) < 1e-5 * model.TR

@@ -12,7 +12,7 @@ import click
 
 from fswgen import __version__
 from fswgen.cli.emit import emit
-from fswgen.cli.force import design_force
+from fswgen.cli.force import design_force, identify_displacement_command
 from fswgen.cli.fsw import filter_command, identify, spectrum
 from fswgen.cli.kinematics import fk, ik, trajectory
 from fswgen.cli.model import derive, info
@@ -42,6 +42,7 @@ for command in (
     filter_command,
     identify,
     design_force,
+    identify_displacement_command,
     spectrum,
     import_group,
     export_group,

@@ -17,6 +17,7 @@ from fswgen.cli.options import (
     model_dir_option,
     quiet_option,
     robot_option,
+    table,
     text_output,
     write_figures,
     write_json,
@@ -172,3 +173,34 @@ def design_force(
                 click.echo(f"wrote {Path(emit_dir) / name}")
     if json_to_stdout(json_target):
         write_json(json_target, json.dumps(result.data, indent=2, sort_keys=True) + "\n", "controller")
+
+
+@click.command(name="identify-displacement")
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--out",
+    "out_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="The displacement-model file to write (fswgen-displacement/1, the input of design-force --displacement).",
+)
+def identify_displacement_command(log_path, out_path) -> None:
+    """Displacement models Zd -> Zc from measured step responses (§5.4, Tables 5.1-5.3)."""
+    from fswgen.force.displacement_file import displacement_text, identify_displacement
+
+    identified = identify_displacement(log_path)
+    rows = [
+        [
+            d,
+            f"{m.Kdis:.4f} ± {s['Kdis']:.2g}",
+            f"{m.TR:.4f} ± {s['TR']:.2g}",
+            f"{m.xi:.3f} ± {s['xi']:.2g}",
+            f"{m.fit_percent:.1f}",
+            f"{m.rms * 1e6:.1f}",
+            f"{m.third_fit_percent:.1f}",
+        ]
+        for d, (m, s) in identified.items()
+    ]
+    click.echo(table(["direction", "Kdis", "TR [s]", "xi_R", "fit [%]", "RMS [um]", "3rd-order fit [%]"], rows))
+    atomic_write_text(out_path, displacement_text(identified, str(log_path)))
+    click.echo(f"displacement models: {out_path}")
