@@ -104,7 +104,7 @@ def _format_counts(model: SymbolicModel) -> str:
     "--max-terms",
     type=click.IntRange(min=1),
     default=None,
-    help="Stop a derivation whose joint torques expand to more terms (default 1,000,000, about 10 GB).",
+    help="Stop a derivation whose joint torques expand to more terms (default 250,000; the Panda has 124,000).",
 )
 @click.option("--quiet", is_flag=True, help="Print only where the model went.")
 def derive(

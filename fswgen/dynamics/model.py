@@ -95,10 +95,10 @@ def _compressed(terms: tuple[Term, ...]) -> int:
     return sum(1 if any(t.k) else len(t.cos) for t in terms)
 
 
-MAX_TERMS = 1_000_000
+MAX_TERMS = 250_000
 """Expanded terms of the joint torques above which a derivation stops with a message instead of
-exhausting the memory: the later stages peak at about 10 KB per term (the Panda: 124,000 terms,
-1.2 GB)."""
+exhausting the memory. Measured peaks: the Panda's 124,000 terms 1.3 GB; a 9-axis chain's 337,000
+terms over 15 GB in the harmonic stage (memory grows faster than the terms)."""
 
 
 def derive_model(
@@ -117,7 +117,8 @@ def derive_model(
     if total > max_terms:
         raise FswgenError(
             f"{robot.source}: the joint torques expand to {total} terms, over the limit of {max_terms} "
-            f"(about {total * 1e-5:.2g} GB to go on); raise it with derive --max-terms if the memory is there"
+            "(the Panda's 124,000 peak at 1.3 GB, a 9-axis chain's 337,000 at over 15 GB); "
+            "raise it with derive --max-terms if the memory is there"
         )
     table = dynamics.table
     M, H = split_inertia_and_bias(dynamics)
