@@ -10,6 +10,13 @@ from fswgen.cli.options import POSITIVE, load_robot_with_warnings, robot_option
 from fswgen.io.files import atomic_write_text
 
 
+def robot_file_out(function):
+    """``--out FILE``: the robot file an importer writes."""
+    return click.option(
+        "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="Robot file to write."
+    )(function)
+
+
 @click.group(name="import")
 def import_group() -> None:
     """Write a robot file from a URDF or a DH table."""
@@ -28,9 +35,7 @@ def import_group() -> None:
     help="Acceleration limit of every joint (rad/s^2, m/s^2): URDF has none.",
 )
 @click.option("--name", default=None, help="Robot name (an identifier; default: the URDF's).")
-@click.option(
-    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="Robot file to write."
-)
+@robot_file_out
 def import_urdf_command(urdf_path, base_link, tip_link, tool_link, qdd_limit, name, out_path) -> None:
     """A URDF's serial chain as a robot file: MDH frames, SYMORO parameters, limits, friction."""
     from fswgen.robot import parse_robot
@@ -57,9 +62,7 @@ def import_urdf_command(urdf_path, base_link, tip_link, tool_link, qdd_limit, na
     "default: the table's `convention`.",
 )
 @click.option("--name", default=None, help="Robot name (default: the table's `name`, else the file name).")
-@click.option(
-    "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="Robot file to write."
-)
+@robot_file_out
 def import_dh_command(table_path, convention, name, out_path) -> None:
     """A DH table (YAML or CSV, standard or modified) as a robot file, link inertia carried over exactly."""
     from fswgen.robot import parse_robot

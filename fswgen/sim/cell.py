@@ -141,16 +141,22 @@ def load_cell(
     name: str,
     progress: Callable[[str], None] | None = None,
 ) -> ModuleType:
-    """Write ``folder/<name>.py`` if its text changed (keeping numba's cache valid) and import it
+    """The cell module, by :func:`load_compiled_module`."""
+    return load_compiled_module(cell_text(model, simplification), folder, name, "cell module", progress, "; about 30 s")
+
+
+def load_compiled_module(
+    text: str, folder: Path, name: str, what: str, progress: Callable[[str], None] | None = None, cost: str = ""
+) -> ModuleType:
+    """Write ``folder/<name>.py`` if its ``text`` changed (keeping numba's cache valid) and import it
     under its file name (numba's cache keys on the module name); ``progress(message)`` says
     whether numba compiles it now (the first time) or loads it from its cache."""
     if progress is not None:
         if is_compiled(folder, name):
-            progress(f"loading the cell module {name}, compiled before (numba's cache)")
+            progress(f"loading the {what} {name}, compiled before (numba's cache)")
         else:
-            progress(f"compiling the cell module {name} with numba (once per model and folder; about 30 s)")
+            progress(f"compiling the {what} {name} with numba (once per model and folder{cost})")
     path = Path(folder) / f"{name}.py"
-    text = cell_text(model, simplification)
     if not path.exists() or path.read_text(encoding="utf-8") != text:
         atomic_write_text(path, text)
     return import_generated(path, name)

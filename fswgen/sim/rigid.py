@@ -23,15 +23,13 @@ from pathlib import Path
 import numpy as np
 
 from fswgen.dynamics.cache import model_dir_for, model_for
-from fswgen.emit.modules import import_generated
 from fswgen.emit.templates_text import template
 from fswgen.errors import FswgenError
-from fswgen.io.files import atomic_write_text
 from fswgen.kinematics.cycle import CYCLE
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.robot.description import Robot
-from fswgen.sim.cell import is_compiled
+from fswgen.sim.cell import load_compiled_module
 from fswgen.sim.simulator import hermite
 from fswgen.simplify.box import box_from_limits
 from fswgen.simplify.steps import Settings, simplify
@@ -130,17 +128,8 @@ def rigid_text(model, simplification) -> str:
 
 
 def load_rigid(model, simplification, folder: Path, name: str, progress: Callable[[str], None] | None = None):
-    """Write ``folder/<name>.py`` when its text changed (numba's cache stays valid) and import it."""
-    if progress is not None:
-        if is_compiled(folder, name):
-            progress(f"loading the rigid-arm module {name}, compiled before (numba's cache)")
-        else:
-            progress(f"compiling the rigid-arm module {name} with numba (once per model and folder)")
-    path = Path(folder) / f"{name}.py"
-    text = rigid_text(model, simplification)
-    if not path.exists() or path.read_text(encoding="utf-8") != text:
-        atomic_write_text(path, text)
-    return import_generated(path, name)
+    """The rigid-arm module, by :func:`fswgen.sim.cell.load_compiled_module`."""
+    return load_compiled_module(rigid_text(model, simplification), folder, name, "rigid-arm module", progress)
 
 
 def simulate_rigid(
