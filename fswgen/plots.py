@@ -167,6 +167,49 @@ def rigid_figures(log) -> dict[str, bytes]:
     return {"rigid_tracking.png": png_bytes(fig)}
 
 
+def torque_analysis_figures(log, result) -> dict[str, bytes]:
+    """Fig. 3.22 (the measured motor currents) and, per joint, the torque parts of eq. 3.46 along
+    the log: M q̈, the Coriolis and centrifugal torques, G, friction and the gearbox torque Γ."""
+    n = log.current.shape[1]
+    out = {}
+    fig, ax = plt.subplots(figsize=(7.0, 3.6))
+    for j in range(n):
+        ax.plot(log.t, log.current[:, j], linewidth=0.9, label=f"axis {j + 1}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("motor current [A]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=min(n, 6))
+    fig.tight_layout()
+    out["currents.png"] = png_bytes(fig)
+    rows = (n + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(8.0, 2.0 * rows + 0.6), sharex=True, squeeze=False)
+    labels = {
+        "TRacc": "M qdd",
+        "Hc": "Coriolis + centrifugal",
+        "G": "G",
+        "Ffr": "friction",
+        "Gamma": "Gamma (currents)",
+    }
+    for j in range(n):
+        ax = axes[j // 2][j % 2]
+        for part, label in labels.items():
+            style = {"color": "#222222", "linewidth": 1.2} if part == "Gamma" else {"linewidth": 0.8}
+            ax.plot(result.t, result.series[part][:, j], label=label, **style)
+        ax.set_ylabel(f"joint {j + 1} [N m]")
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    if n % 2:
+        axes[-1][1].set_visible(False)
+        if rows > 1:
+            axes[-2][1].set_xlabel("time [s]")
+            axes[-2][1].xaxis.set_tick_params(labelbottom=True)
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    out["torques.png"] = png_bytes(fig)
+    return out
+
+
 def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarray, title: str) -> dict[str, bytes]:
     """Fig. 4.17–4.19, 4.23 style (filtered vs fitted Fz with the error below) and Fig. 4.20–4.24
     style (error histogram with the Gaussian of the same mean and deviation)."""

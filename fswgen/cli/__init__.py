@@ -13,7 +13,7 @@ import click
 from fswgen import __version__
 from fswgen.cli.emit import emit
 from fswgen.cli.force import design_force, identify_displacement_command
-from fswgen.cli.fsw import filter_command, identify, spectrum
+from fswgen.cli.fsw import filter_command, identify, spectrum, torque_analysis_command
 from fswgen.cli.kinematics import fk, ik, trajectory
 from fswgen.cli.model import derive, info
 from fswgen.cli.robots import export_group, import_group
@@ -41,6 +41,7 @@ for command in (
     simulate,
     filter_command,
     identify,
+    torque_analysis_command,
     design_force,
     identify_displacement_command,
     spectrum,

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import click
+import numpy as np
 
 from fswgen.cli.options import (
     POSITIVE,
@@ -221,3 +222,55 @@ def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
 
         write_figures(plots_dir, {"spectrum.png": plots.spectrum_figure(result, column)})
         click.echo(f"plots: {Path(plots_dir) / 'spectrum.png'}")
+
+
+@click.command(name="torque-analysis")
+@click.argument("log_path", type=click.Path(dir_okay=False, path_type=Path))
+@robot_option
+@model_dir_option
+@json_option("the intervals and ratios")
+@click.option(
+    "--plots",
+    "plots_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Write currents.png (Fig. 3.22) and torques.png into this folder.",
+)
+@filter_options
+@quiet_option
+def torque_analysis_command(
+    log_path, robot_path, model_dir, json_target, plots_dir, rpm, median, average, lowpass, quiet
+) -> None:
+    """The torques of a robot log against the measured gearbox torque (§3.5.4, eq. 3.46-3.47)."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.fsw.robot_log import read_robot_log
+    from fswgen.fsw.torque_analysis import PARTS, torque_analysis
+
+    with text_output(json_target):
+        robot = load_robot_with_warnings(robot_path)
+        log = read_robot_log(log_path, robot.n)
+        filters = filter_settings(rpm, median, average, lowpass)
+        model = model_for(robot, model_dir, progress=Progress(quiet).stage)[0]
+        result = torque_analysis(NumericModel(model), log, filters)
+        headers = ["joint", *[f"{p} [N m]" for p in PARTS], *[f"pT {p} [%]" for p in PARTS[:-1]]]
+        rows = []
+        for j in range(robot.n):
+            intervals = [f"[{result.intervals[p][j, 0]:.4g}, {result.intervals[p][j, 1]:.4g}]" for p in PARTS]
+            rows.append([f"{j + 1}", *intervals, *[f"{result.ratios[p][j]:.3g}" for p in PARTS[:-1]]])
+        click.echo(table(headers, rows))
+        data = {
+            "format": "fswgen-torque-analysis/1",
+            "log": str(log_path),
+            "intervals": {p: result.intervals[p].tolist() for p in PARTS},
+            "ratios_percent": {p: [None if not np.isfinite(v) else float(v) for v in result.ratios[p]] for p in PARTS},
+        }
+        if json_target is not None and not json_to_stdout(json_target):
+            write_json(json_target, json.dumps(data, indent=2, sort_keys=True) + "\n", "report")
+        if plots_dir is not None:
+            from fswgen import plots
+
+            write_figures(plots_dir, plots.torque_analysis_figures(log, result))
+            click.echo(f"plots: {Path(plots_dir) / 'currents.png'}, {Path(plots_dir) / 'torques.png'}")
+    if json_to_stdout(json_target):
+        write_json(json_target, json.dumps(data, indent=2, sort_keys=True) + "\n", "report")
