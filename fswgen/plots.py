@@ -210,6 +210,20 @@ def torque_analysis_figures(log, result) -> dict[str, bytes]:
     return out
 
 
+def lumped_along_figure(along: dict) -> bytes:
+    """Fig. 5.3: the lumped robot stiffness, damping and mass along the tool's axis over a seam."""
+    fig, axes = plt.subplots(3, 1, figsize=(7.0, 6.0), sharex=True)
+    for ax, (name, unit, scale) in zip(
+        axes, (("KRz", "N/m", 1.0), ("fRz", "N s/m", 1.0), ("MRz", "kg", 1.0)), strict=True
+    ):
+        ax.plot(along["t"], along[name] * scale, color="#4477aa", linewidth=1.1)
+        ax.set_ylabel(f"{name} [{unit}]")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    return png_bytes(fig)
+
+
 def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarray, title: str) -> dict[str, bytes]:
     """Fig. 4.17–4.19, 4.23 style (filtered vs fitted Fz with the error below) and Fig. 4.20–4.24
     style (error histogram with the Gaussian of the same mean and deviation)."""

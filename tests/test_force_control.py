@@ -569,3 +569,37 @@ def test_identify_displacement_recovers_a_known_loop_and_feeds_the_design(tmp_pa
     loaded = load_displacement(tmp_path / "d.yaml")["z"]
     assert loaded.fit_percent > 95.0
     assert abs(loaded.TR - model.TR) < 1e-5 * model.TR
+
+
+def test_lumped_parameters_along_a_seam_equal_pinocchios(tmp_path, cell_dir, kr500_cell, robots, capsys):
+    """design-force --along (Fig. 5.3): KRz, fRz, MRz = eᵀ J⁻ᵀ A J⁻¹ e (eq. 5.8–5.11) at every
+    sample, recomputed with Pinocchio's Jacobian and inertia matrix, in the report's intervals."""
+    import pinocchio as pin
+    from pinocchio_reference import pinocchio_model
+
+    from fswgen.kinematics.trajectory import read_trajectory
+
+    seam = tmp_path / "seam.csv"
+    with pytest.raises(SystemExit):
+        main(["trajectory", "linear", "--duration", "1.2", "--out", str(seam), "--quiet"])
+    report = tmp_path / "c.json"
+    with pytest.raises(SystemExit) as exc:
+        main(["design-force", "--along", str(seam), "--json", str(report), "--model-dir", str(cell_dir), "--quiet"])
+    assert exc.value.code == 0 and "lumped model along" in capsys.readouterr().out
+    intervals = json.loads(report.read_text())["along"]["intervals"]
+    robot = robots["kr500_2mt"]
+    model, ids = pinocchio_model(robot)
+    data = model.createData()
+    values = {"KRz": [], "fRz": [], "MRz": []}
+    for q in read_trajectory(seam, 6).q:
+        pin.framesForwardKinematics(model, data, q)
+        tool = ids[robot.tool_frame]
+        J = pin.computeFrameJacobian(model, data, q, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        e = np.concatenate([data.oMf[tool].rotation[:, 2], np.zeros(3)])
+        w = np.linalg.solve(J, e)  # J⁻¹ e
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T - np.diag(model.armature)  # M(q) without rotor inertia
+        for name, A in (("KRz", np.diag(robot.drives.stiffness)), ("fRz", np.diag(robot.drives.damping)), ("MRz", M)):
+            values[name].append(float(w @ A @ w))
+    for name, v in values.items():
+        assert intervals[name] == pytest.approx([min(v), max(v)], rel=1e-9)

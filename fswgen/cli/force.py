@@ -80,6 +80,13 @@ from fswgen.io.files import atomic_write_text
     "or on G_R measured on the real robot (--displacement; the default with it).",
 )
 @click.option(
+    "--along",
+    "along_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="A trajectory CSV: also report the lumped KRz, fRz, MRz and GPc's standard form along it (Fig. 5.3).",
+)
+@click.option(
     "--displacement",
     "displacement_path",
     type=click.Path(dir_okay=False, path_type=Path),
@@ -101,6 +108,7 @@ def design_force(
     emit_dir,
     model_dir,
     plant_kind,
+    along_path,
     displacement_path,
     quiet,
     old_emit,
@@ -120,7 +128,15 @@ def design_force(
         if plant_kind is None:
             plant_kind = "measured" if displacement_path is not None else "cell"
         result = design_force_controller(
-            robot, settings, process_path, fz, plant_kind, model_dir, Progress(quiet).stage, displacement_path
+            robot,
+            settings,
+            process_path,
+            fz,
+            plant_kind,
+            model_dir,
+            Progress(quiet).stage,
+            displacement_path,
+            along_path,
         )
         for warning in result.warnings:
             click.echo(f"warning: {warning}", err=True)
@@ -147,6 +163,15 @@ def design_force(
             f"(continuous, delay {delay * 1000:g} ms), {margins[1].phase_margin:.2f} deg (discrete, 12 ms); "
             f"required {ctrl.phase_margin:g} deg"
         )
+        if result.along is not None:
+            units = {"KRz": "N/m", "fRz": "N s/m", "MRz": "kg", "KP": "N/m", "TP": "s", "tau_e": "s", "tau_Rz": "s"}
+            rows = [
+                [name, f"{v.min():.4g}", f"{v.max():.4g}", units.get(name, "1" if name.startswith("xi") else "rad/s")]
+                for name, v in result.along.items()
+                if name != "t"
+            ]
+            click.echo(f"lumped model along {along_path} (Fig. 5.3):")
+            click.echo(table(["parameter", "min", "max", "unit"], rows))
         for kind, (cont, disc) in result.other_margins.items():
             click.echo(
                 f"the same controller on the {kind} plant: phase margin {cont.phase_margin:.2f} deg (continuous), "
@@ -163,8 +188,11 @@ def design_force(
         if plots_dir is not None:
             from fswgen import plots
 
-            write_figures(plots_dir, plots.force_design_figures(ctrl.continuous, result.loop, delay, margins[0]))
-            click.echo(f"plots: {Path(plots_dir) / 'bode.png'}, {Path(plots_dir) / 'nichols.png'}")
+            figures = plots.force_design_figures(ctrl.continuous, result.loop, delay, margins[0])
+            if result.along is not None:
+                figures["lumped_along.png"] = plots.lumped_along_figure(result.along)
+            write_figures(plots_dir, figures)
+            click.echo("plots: " + ", ".join(str(Path(plots_dir) / name) for name in figures))
         if emit_dir is not None:
             from fswgen.emit.force_code import force_files
 

@@ -65,6 +65,8 @@ class ForceDesign:
     """The same controller's margins on the other plants (with a measured displacement model: the
     simulated cell and the measured model), by plant name."""
     warnings: tuple[str, ...] = ()
+    along: dict[str, Any] | None = None
+    """With ``along_path``: the trajectory's times and the lumped parameters at each sample."""
 
 
 def design_force_controller(
@@ -76,6 +78,7 @@ def design_force_controller(
     model_dir: Path | None = None,
     progress: Callable[[str], None] | None = None,
     displacement_path: Path | None = None,
+    along_path: Path | None = None,
 ) -> ForceDesign:
     """Design the force controller at the linear seam's start pose (§5.5).
 
@@ -84,6 +87,7 @@ def design_force_controller(
     ``plant_kind`` ``"cell"`` the plant is the whole cell linearised in contact; on ``"lumped"``
     it is G_R G_Pc (eq. 5.7); on ``"measured"`` G_R is the z model of the displacement-model file
     ``displacement_path`` (a real robot's position loop, Table 5.2), and the design targets its TR.
+    ``along_path``: a trajectory along which the lumped parameters are also computed (Fig. 5.3).
     With such a file the controller's margins are also reported on the other plant (the cell, or
     the measured model), with a warning when the design plant is the simulated cell. Robustness:
     Ke and the joints' stiffness and damping scaled by 0.5 and 2. ``progress(message)`` as each
@@ -101,6 +105,11 @@ def design_force_controller(
         measured = load_displacement(displacement_path)
     elif plant_kind == "measured":
         raise FswgenError("--plant measured needs --displacement FILE (the measured Zd -> Zc models)")
+    along_traj = None
+    if along_path is not None:
+        from fswgen.kinematics.trajectory import read_trajectory
+
+        along_traj = read_trajectory(along_path, robot.n)
     process_file = process_path or default_process_path()
     process = load_process(process_file)
     Ke, fe = rates_at(process.model, fz)
@@ -156,6 +165,30 @@ def design_force_controller(
             for kind, m in other.items()
         }
     loop = loops(ctrl, system)[0]
+    along = None
+    if along_traj is not None:
+        from fswgen.force.plant import lumped_along
+
+        say(f"the lumped parameters along {along_path} ({along_traj.t.size} samples)")
+        values = lumped_along(robot, numeric, along_traj.q, Ke, fe)
+        along = {"t": along_traj.t, **values}
+        data["along"] = {
+            "trajectory": str(along_path),
+            "intervals": {name: [float(v.min()), float(v.max())] for name, v in values.items()},
+        }
     return ForceDesign(
-        ctrl, margins, cases, overshoot, displacement, plant_z, Ke, fe, plant_kind, loop, data, other, tuple(warnings)
+        ctrl,
+        margins,
+        cases,
+        overshoot,
+        displacement,
+        plant_z,
+        Ke,
+        fe,
+        plant_kind,
+        loop,
+        data,
+        other,
+        tuple(warnings),
+        along,
     )

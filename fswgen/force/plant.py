@@ -86,6 +86,16 @@ def lumped_z(robot, model, q0: np.ndarray, Ke: float, fe: float) -> LumpedZ:
     )
 
 
+def lumped_along(robot, model, q: np.ndarray, Ke: float, fe: float) -> dict[str, np.ndarray]:
+    """KRz, fRz, MRz and the standard form of GPc (eq. 5.8–5.15) at every configuration of ``q``
+    (P, n), e.g. along a seam (Fig. 5.3): {name: (P,) array}."""
+    rows = [lumped_z(robot, model, qk, Ke, fe) for qk in np.asarray(q, dtype=float)]
+    out = {name: np.array([getattr(r, name) for r in rows]) for name in ("KRz", "fRz", "MRz")}
+    forms = [r.standard_form() for r in rows]
+    out.update({name: np.array([f[name] for f in forms]) for name in forms[0]})
+    return out
+
+
 @dataclass(frozen=True)
 class DisplacementModel:
     """Kdis / (1 + 2 ξR TR s + TR² s²) (eq. 5.26) and the 3rd-order fit, with their fit quality."""
