@@ -6,7 +6,6 @@ import json
 from pathlib import Path
 
 import click
-import numpy as np
 
 from fswgen.cli.options import (
     POSITIVE,
@@ -242,6 +241,8 @@ def torque_analysis_command(
     log_path, robot_path, model_dir, json_target, plots_dir, rpm, median, average, lowpass, quiet
 ) -> None:
     """The torques of a robot log against the measured gearbox torque (§3.5.4, eq. 3.46-3.47)."""
+    import numpy as np
+
     from fswgen.dynamics.cache import model_for
     from fswgen.dynamics.numeric import NumericModel
     from fswgen.fsw.robot_log import read_robot_log

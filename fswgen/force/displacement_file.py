@@ -76,7 +76,7 @@ def identify_displacement(path: str | Path) -> dict[str, tuple[DisplacementModel
     import numpy as np
     from scipy import optimize
 
-    from fswgen.force.plant import _response, fit_displacement
+    from fswgen.force.plant import fit_displacement, forced_response
     from fswgen.io.tables import read_table
 
     header, table = read_table(path)
@@ -93,7 +93,7 @@ def identify_displacement(path: str | Path) -> dict[str, tuple[DisplacementModel
 
         def residual(p, u=u, y=y):
             K, T, xi = p
-            return _response([K], [T * T, 2 * xi * T, 1.0], t - t[0], u) - y
+            return forced_response([K], [T * T, 2 * xi * T, 1.0], t - t[0], u) - y
 
         jac = optimize.approx_fprime([model.Kdis, model.TR, model.xi], lambda p: residual(p), 1e-7)
         res = residual([model.Kdis, model.TR, model.xi])

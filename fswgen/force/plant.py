@@ -119,7 +119,8 @@ def fit_percent(y: np.ndarray, fitted: np.ndarray) -> float:
     return float(100.0 * (1.0 - np.linalg.norm(y - fitted) / np.linalg.norm(y - np.mean(y))))
 
 
-def _response(num, den, t, u) -> np.ndarray:
+def forced_response(num, den, t, u) -> np.ndarray:
+    """The response of num/den to the input u(t) (scipy lsim), its scaling warnings silenced."""
     import warnings
 
     with warnings.catch_warnings():  # lsim warns of badly scaled coefficients on some trial points
@@ -134,7 +135,7 @@ def fit_displacement(direction: str, t: np.ndarray, u: np.ndarray, y: np.ndarray
 
     def second(p):
         K, T, xi = p
-        return _response([K], [T * T, 2 * xi * T, 1.0], t, u) - y
+        return forced_response([K], [T * T, 2 * xi * T, 1.0], t, u) - y
 
     res = optimize.least_squares(second, [1.0, 0.05, 0.7], bounds=([0.5, 1e-3, 0.05], [1.5, 2.0, 5.0]))
     K, T, xi = map(float, res.x)
@@ -145,7 +146,7 @@ def fit_displacement(direction: str, t: np.ndarray, u: np.ndarray, y: np.ndarray
         return [K3 * b, K3], list(np.polymul([T3 * T3, 2 * xi3 * T3, 1.0], [tau, 1.0]))
 
     def third(p):
-        return _response(*third_tf(p), t, u) - y
+        return forced_response(*third_tf(p), t, u) - y
 
     # K (1 + b s) / ((T² s² + 2 ξ T s + 1)(τ s + 1)): stable by construction, from the 2nd-order fit
     res3 = optimize.least_squares(
