@@ -214,3 +214,32 @@ def test_trajectory_orientation_direction_and_speed_units(tmp_path, capsys, monk
         [*common, "--orientation", "180,20,0", "--deg", "--direction", "0,0,0", "--out", "e.csv"], capsys
     )
     assert code == 2 and "is not a direction" in err and not (tmp_path / "e.csv").exists()
+
+
+def test_cascade_poles_from_the_robot_file_and_the_command_line(work, capsys):
+    """drives.cascade_poles sets the simulated cabinet's poles; --poles overrides them; poles without
+    real gains (a triple pole, eq. 5.80) or positive ones are one-line errors before any work."""
+    from fswgen.dynamics.model import derive_model
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.errors import FswgenError
+    from fswgen.robot import parse_robot
+    from fswgen.robot.robot_file import bundled_robot_path
+    from fswgen.sim.controller import CascadeController, gains_from_poles
+
+    text = bundled_robot_path("kr500_2mt").read_text(encoding="utf-8")
+    assert "\ndrives:\n" in text
+    tuned = parse_robot(text.replace("\ndrives:\n", "\ndrives:\n  cascade_poles: [-6, -20, -32]\n", 1), "tuned.yaml")
+    assert tuned.drives.cascade_poles == (-6.0, -20.0, -32.0)
+    controller = CascadeController(NumericModel(derive_model(tuned)))
+    assert controller.gains == gains_from_poles((-6.0, -20.0, -32.0))
+    with pytest.raises(FswgenError, match=r"drives.cascade_poles: the poles must be negative"):
+        parse_robot(text.replace("\ndrives:\n", "\ndrives:\n  cascade_poles: [6, -20, -32]\n", 1), "bad.yaml")
+    (work / "p.csv").write_text("t," + ",".join(f"q{j},qd{j},qdd{j}" for j in range(1, 7)) + "\n")
+    for poles, words in (("-10,-10,-10", "no real gains place them"), ("1,-2,-3", "three negative poles")):
+        code, _, err = run(["simulate", "--trajectory", "p.csv", "--out", "log.csv", "--poles", poles], capsys)
+        assert one_line_error(code, err, words), err
+    code, _, err = run(
+        ["simulate", "--rigid", "--trajectory", "p.csv", "--out", "x.csv", "--poles", "-5,-17,-27"], capsys
+    )
+    assert one_line_error(code, err, "--poles applies to the FSW cell"), err
+    assert not (work / "log.csv").exists() and not (work / "x.csv").exists()

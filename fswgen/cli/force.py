@@ -80,6 +80,13 @@ from fswgen.io.files import atomic_write_text
     "or on G_R measured on the real robot (--displacement; the default with it).",
 )
 @click.option(
+    "--poles",
+    "poles_text",
+    default=None,
+    help="The simulated cabinet's joint-loop poles p1,p2,p3 (rad/s, eq. 5.80) for the cell plant and its "
+    "displacement steps (default: the robot file's drives.cascade_poles).",
+)
+@click.option(
     "--along",
     "along_path",
     type=click.Path(dir_okay=False, path_type=Path),
@@ -108,6 +115,7 @@ def design_force(
     emit_dir,
     model_dir,
     plant_kind,
+    poles_text,
     along_path,
     displacement_path,
     quiet,
@@ -124,6 +132,11 @@ def design_force(
         emit_dir = emit_dir if emit_dir is not None else old_emit
     with text_output(json_target):
         robot = load_robot_with_warnings(robot_path)
+        if poles_text is not None:
+            from fswgen.cli.options import parse_vector
+            from fswgen.sim.controller import with_cascade_poles
+
+            robot = with_cascade_poles(robot, parse_vector(poles_text, "--poles", 3))
         settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
         if plant_kind is None:
             plant_kind = "measured" if displacement_path is not None else "cell"

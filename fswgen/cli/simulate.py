@@ -94,6 +94,13 @@ from fswgen.io.files import atomic_write_text
     help="Write force.png and tool_path.png (desired, true, estimated) here; with --rigid rigid_tracking.png.",
 )
 @click.option(
+    "--poles",
+    "poles_text",
+    default=None,
+    help="The simulated cabinet's joint-loop poles p1,p2,p3 (rad/s, eq. 5.80; default: the robot file's "
+    "drives.cascade_poles, else -15,-50,-80).",
+)
+@click.option(
     "--rigid",
     is_flag=True,
     help="The rigid arm under computed-torque control (any robot file, drives or not) instead of the FSW cell.",
@@ -139,6 +146,7 @@ def simulate(
     fz_step,
     compensate,
     plots_dir,
+    poles_text,
     rigid,
     controller,
     bandwidth,
@@ -171,6 +179,11 @@ def simulate(
             f"{robot.source}: drives: the FSW cell needs the flexible joints and motors; "
             "simulate --rigid runs the rigid arm under computed torque without them"
         )
+    if poles_text is not None:
+        from fswgen.cli.options import parse_vector
+        from fswgen.sim.controller import with_cascade_poles
+
+        robot = with_cascade_poles(robot, parse_vector(poles_text, "--poles", 3))
     traj = read_trajectory(trajectory_path, robot.n)
     on_tool = parse_wrench(wrench_spec) if wrench_spec else None
     if rigid:
@@ -225,6 +238,7 @@ CELL_ONLY = {
     "fz_initial",
     "fz_step",
     "compensate",
+    "poles_text",
 }
 RIGID_ONLY = {"controller", "bandwidth", "period"}
 
@@ -237,7 +251,7 @@ def _given_options() -> set[str]:
 
 
 def _names(params: list[str]) -> str:
-    return ", ".join("--" + p.removesuffix("_path").replace("_", "-") for p in params)
+    return ", ".join("--" + p.removesuffix("_path").removesuffix("_text").replace("_", "-") for p in params)
 
 
 def _simulate_rigid(robot, traj, on_tool, controller, bandwidth, period, model_dir, log_path, plots_dir, quiet):

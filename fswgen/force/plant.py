@@ -172,7 +172,9 @@ def fit_displacement(direction: str, t: np.ndarray, u: np.ndarray, y: np.ndarray
 STEP = 2e-3  # m, the thesis' step (§5.4)
 
 
-def displacement_steps(plant, controller, seam_start, near, duration: float = 1.0, t_step: float = 0.1):
+def displacement_steps(
+    plant, controller, seam_start, near, duration: float = 1.0, t_step: float = 0.1, directions: str = "xyz"
+):
     """{direction: (t, u, y)}: 2 mm steps of the tool position correction in x, y, z at ``t_step``
     sent every 12 ms as an external computer does (§5.4), u the desired displacement, y the
     commanded one, DGM(θl) − DGM(θl(0)) (eq. 5.16), from the simulated cell without contact."""
@@ -191,6 +193,8 @@ def displacement_steps(plant, controller, seam_start, near, duration: float = 1.
     hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, 6)), np.zeros((t.size, 6)))
     out = {}
     for axis, name in enumerate("xyz"):
+        if name not in directions:
+            continue
         unit = np.eye(3)[axis]
         log = simulate(plant, controller, hold, correction=lambda tk, *_, u=unit: STEP * u * (tk >= t_step))
         y = frame_transform(robot, log.theta_l)[:, axis, 3]

@@ -118,6 +118,9 @@ class Drives:
     damping: tuple[float, ...]
     torque_constant: tuple[float, ...]
     friction: tuple[Friction, ...]
+    cascade_poles: tuple[float, float, float] = (-15.0, -50.0, -80.0)
+    """The simulated cabinet's joint-loop poles (rad/s, eq. 5.80): the default, or tuned to a
+    measured displacement model by ``fswgen tune-cell``."""
 
     def ratio_matrix(self) -> np.ndarray:
         return np.array(self.ratio, dtype=float)

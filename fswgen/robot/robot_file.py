@@ -34,7 +34,7 @@ TOP_OPTIONAL = ("friction", "drives", "joint_torques", "base", "payload")
 PAYLOAD_KEYS = ("frame", "mass", "com", "inertia")
 BASE_KEYS = ("xyz", "rpy")
 DRIVE_REQUIRED = ("ratio", "rotor_inertia", "stiffness", "torque_constant")
-DRIVE_OPTIONAL = ("damping", "friction")
+DRIVE_OPTIONAL = ("damping", "friction", "cascade_poles")
 LIMIT_KEYS = ("q", "qd", "qdd")
 _PARAMETER_NAME = re.compile(r"^(XX|XY|XZ|YY|YZ|ZZ|MX|MY|MZ|M|Ia|Fc|Fv|Fcm|Fvm)\d+R?$")
 _JOINT_NAME = re.compile(r"^q\d+$")
@@ -552,7 +552,10 @@ class _Parser:
                     what = "must be positive" if strict else "must not be negative"
                     raise self.fail(f"drives.{name}[{i}]", f"{what}, got {v} (joint {i + 1})")
         friction = self.friction(section.get("friction"), "drives.friction", n)
-        return Drives(ratio, rotor, stiffness, damping, kt, friction)
+        poles = self.vector(section.get("cascade_poles", [-15.0, -50.0, -80.0]), "drives.cascade_poles", 3)
+        if any(p >= 0 for p in poles):
+            raise self.fail("drives.cascade_poles", f"the poles must be negative (rad/s), got {list(poles)}")
+        return Drives(ratio, rotor, stiffness, damping, kt, friction, (poles[0], poles[1], poles[2]))
 
     def joint_torques(self, raw: Any, n: int, joint_names: set[str], geometry: dict[str, float]) -> dict[int, sp.Expr]:
         if raw is None:

@@ -44,19 +44,35 @@ def gains_from_poles(poles: tuple[float, float, float]) -> tuple[float, float, f
     return float(kp), float(c2), float(c0 / kp)
 
 
+def with_cascade_poles(robot, poles) -> object:
+    """The robot with other cascade poles (``--poles``): the model is the same, so nothing is
+    derived or compiled again; the poles are checked for real gains here (eq. 5.80)."""
+    import dataclasses
+
+    if robot.drives is None:
+        raise FswgenError(f"{robot.source}: drives: --poles needs the flexible joints and motors")
+    poles = tuple(float(p) for p in poles)
+    if len(poles) != 3 or any(p >= 0 for p in poles):
+        raise FswgenError(f"--poles: three negative poles (rad/s), got {list(poles)}")
+    gains_from_poles(poles)
+    return dataclasses.replace(robot, drives=dataclasses.replace(robot.drives, cascade_poles=poles))
+
+
 @dataclass(frozen=True)
 class CascadeController:
     """The discrete cascade of Fig. 5.18 for all joints: its poles, periods and gains. The loop
     itself runs compiled in the cell kernel (:mod:`fswgen.sim.cell`, ``run_cycle``)."""
 
     model: NumericModel
-    poles: tuple[float, float, float] = DEFAULT_POLES
+    poles: tuple[float, float, float] | None = None  # None: the robot file's drives.cascade_poles
     position_period: float = 0.002
     velocity_period: float = 0.0005
 
     def __post_init__(self) -> None:
         if self.model.robot.drives is None:
             raise FswgenError(f"{self.model.robot.source}: drives: the controller needs the gear matrix and motors")
+        if self.poles is None:
+            object.__setattr__(self, "poles", tuple(self.model.robot.drives.cascade_poles))
         ratio = self.position_period / self.velocity_period
         if self.velocity_period <= 0 or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise FswgenError(
@@ -67,6 +83,7 @@ class CascadeController:
     @property
     def gains(self) -> tuple[float, float, float]:
         """(Kp, Kv, Ki) of eq. 5.80 for the poles."""
+        assert self.poles is not None  # set in __post_init__
         return gains_from_poles(self.poles)
 
     def data(self) -> ControllerData:

@@ -25,7 +25,7 @@ from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
 from fswgen.sim.cell import ContactData, no_contact
-from fswgen.sim.controller import DEFAULT_POLES, CascadeController
+from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 
 
@@ -35,7 +35,6 @@ class SimSettings:
     encoder_resolution: float = 0.0  # rad (link side); 0 = exact
     current_noise: float = 0.0  # A, standard deviation
     force_noise: float = 0.0  # N, standard deviation of the measured Fz
-    poles: tuple[float, float, float] = DEFAULT_POLES
     seed: int = 0
 
     @classmethod
