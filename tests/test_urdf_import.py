@@ -246,3 +246,24 @@ def test_export_then_import_gives_the_same_model(robots, tmp_path, capsys, name)
         np.testing.assert_allclose(
             frame_transforms(back, q)[back.tool_frame], frame_transforms(robot, q)[robot.tool_frame], atol=1e-12
         )
+
+
+def test_base_option_takes_the_chain_from_an_inner_link():
+    """--base shoulder_link: the five joints after it, poses relative to that link (Pinocchio's
+    oMf of each link seen from the shoulder link), the shoulder's own mass left out."""
+    path = ROBOTS / ARMS["ur5"][0]
+    imported = import_urdf(path, base="shoulder_link", tool_frame="tool0")
+    robot = parse_robot(robot_yaml(imported.chain), "ur5_from_shoulder.yaml")
+    assert robot.n == 5
+    reference = pin.buildModelFromUrdf(str(path))
+    data = reference.createData()
+    for q in np.random.default_rng(10).uniform(-2, 2, (20, 5)):
+        full = np.concatenate([[0.7], q])  # the shoulder pan angle does not matter in the shoulder's frame
+        pin.framesForwardKinematics(reference, data, full)
+        shoulder = data.oMf[reference.getFrameId("shoulder_link", pin.FrameType.BODY)]
+        T = frame_transforms(robot, q)
+        for link in ("upper_arm_link", "forearm_link", "wrist_3_link", "tool0"):
+            j, offset = imported.offsets[link]
+            seen = (shoulder.inverse() * data.oMf[reference.getFrameId(link, pin.FrameType.BODY)]).homogeneous
+            np.testing.assert_allclose(T[j] @ offset, seen, atol=1e-10)
+    assert sum(b.M for b in robot.inertia) == pytest.approx(8.393 + 2.275 + 1.219 + 1.219 + 0.1879)
