@@ -159,14 +159,27 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
     return result
 
 
-_PENDING: list[PolyElement] = []
+_PENDING: list[tuple] = []  # (sorted monomial items of a component, start, stop) per job
 _PENDING_TABLE: list[SymbolTable] = []
 
 
-def _harmonic_plain(index: int) -> dict:
-    """Worker: the harmonic form of the index-th pending component, as plain dicts (picklable)."""
-    terms = harmonic_form(_PENDING[index], _PENDING_TABLE[0])
-    return {key: (dict(a), dict(b)) for key, (a, b) in terms.items()}
+def _harmonic_plain(index: int) -> tuple[int, dict]:
+    """Worker: the harmonic form of the index-th pending chunk, as plain dicts (picklable). The
+    chunk is cut here from the inherited item list, so the parent holds no copy of it."""
+    items, start, stop = _PENDING[index]
+    table = _PENDING_TABLE[0]
+    terms = harmonic_form(table.ring.from_dict(dict(items[start:stop])), table)
+    return index, {key: (dict(a), dict(b)) for key, (a, b) in terms.items()}
+
+
+def _merge(target: dict, plain: dict) -> None:
+    """Add a chunk's harmonic form (plain dicts) into ``target``."""
+    for key, (a, b) in plain.items():
+        slot = target.setdefault(key, ({}, {}))
+        for part, terms in ((0, a), (1, b)):
+            acc = slot[part]
+            for monom, value in terms.items():
+                acc[monom] = acc.get(monom, _ZERO) + value
 
 
 def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: int | None = None) -> dict:
@@ -186,33 +199,31 @@ def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: i
         return {name: harmonic_form(polys[name], table) for name in names}
     ring = table.ring
     limit = max(500, size // (4 * count))
-    jobs: list[tuple[str, PolyElement]] = []
+    jobs: list[str] = []
     for name in names:
         items = sorted(polys[name].items())
         for start in range(0, max(len(items), 1), limit):
-            jobs.append((name, ring.from_dict(dict(items[start : start + limit])) if items else polys[name]))
-    _PENDING[:] = [poly for _, poly in jobs]
+            jobs.append(name)
+            _PENDING.append((items, start, start + limit))
     _PENDING_TABLE[:] = [table]
-    order = sorted(range(len(jobs)), key=lambda i: -len(_PENDING[i]))  # big jobs first
+    order = sorted(range(len(jobs)), key=lambda i: -(min(_PENDING[i][2], len(_PENDING[i][0])) - _PENDING[i][1]))
+    merged: dict[str, dict] = {name: {} for name in names}
+    done: dict[int, dict] = {}
+    following = 0  # results are added in job order (a deterministic key order), each freed once added
     try:
         with multiprocessing.get_context("fork").Pool(min(count, 4)) as pool:
-            plain = dict(zip(order, pool.map(_harmonic_plain, order, chunksize=1), strict=True))
+            for index, plain in pool.imap_unordered(_harmonic_plain, order, chunksize=1):
+                done[index] = plain
+                while following in done:
+                    _merge(merged[jobs[following]], done.pop(following))
+                    following += 1
     finally:
         _PENDING.clear()
         _PENDING_TABLE.clear()
-    merged: dict[str, dict] = {name: {} for name in names}
-    for i, (name, _) in enumerate(jobs):
-        target = merged[name]
-        for key, (a, b) in plain[i].items():
-            slot = target.setdefault(key, ({}, {}))
-            for part, terms in ((0, a), (1, b)):
-                acc = slot[part]
-                for monom, value in terms.items():
-                    acc[monom] = acc.get(monom, _ZERO) + value
     result: dict[str, dict] = {}
     for name in names:
         out = {}
-        for key, (a, b) in merged[name].items():
+        for key, (a, b) in merged.pop(name).items():  # freed as it is turned into polynomials
             a = {m: v for m, v in a.items() if v}
             b = {m: v for m, v in b.items() if v}
             if a or b:

@@ -33,20 +33,25 @@ from fswgen.dynamics.model import derive_model
 from fswgen.simplify.box import box_from_limits
 from fswgen.simplify.steps import Settings, simplify
 from fswgen.emit.program import emit_model
+def cpu():  # this process and its finished workers (the harmonic stage forks a pool)
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 robot = load_robot(sys.argv[1])
 out = {"n": robot.n}
-start = time.process_time()
+start, wall = cpu(), time.perf_counter()
 model = derive_model(robot)
-out["derive_s"] = time.process_time() - start
+out["derive_s"] = cpu() - start
+out["derive_wall_s"] = time.perf_counter() - wall
 out["terms_H"] = sum(c.expanded for name, c in model.components.items() if name.startswith("H"))
 if sys.argv[2] == "all":
-    start = time.process_time()
+    start = cpu()
     result = simplify(model, box_from_limits(robot), Settings())
-    out["simplify_s"] = time.process_time() - start
-    start = time.process_time()
+    out["simplify_s"] = cpu() - start
+    start = cpu()
     emit_model(model, result)
-    out["emit_s"] = time.process_time() - start
+    out["emit_s"] = cpu() - start
 out["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+out["worker_rss_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
 print(json.dumps(out))
 """
 
@@ -112,8 +117,10 @@ def bench_many_axes() -> None:
         folder = Path(tmp)
         reference = _measure(REPO / "robots" / "kr500_2mt.yaml", "all")
         print(
-            f"KR500 (6 axes), the reference: derive {reference['derive_s']:.1f} CPU-s, simplify "
-            f"{reference['simplify_s']:.1f} s, emit {reference['emit_s']:.1f} s, peak {reference['rss_mb']:.0f} MB"
+            f"KR500 (6 axes), the reference: derive {reference['derive_s']:.1f} CPU-s "
+            f"({reference['derive_wall_s']:.1f} s wall), simplify {reference['simplify_s']:.1f} s, emit "
+            f"{reference['emit_s']:.1f} s, peak {reference['rss_mb']:.0f} MB (largest worker "
+            f"{reference['worker_rss_mb']:.0f} MB)"
         )
         robots = {"panda": _panda(folder), **_composed(folder)}
         for name, path in robots.items():
@@ -124,12 +131,13 @@ def bench_many_axes() -> None:
             ratio = got["derive_s"] / reference["derive_s"]
             goal = ""
             if name == "panda":
-                met = ratio <= GOAL_TIME_RATIO and got["rss_mb"] <= GOAL_RSS_MB
+                met = ratio <= GOAL_TIME_RATIO and max(got["rss_mb"], got["worker_rss_mb"]) <= GOAL_RSS_MB
                 goal = f"; goal <= {GOAL_TIME_RATIO:g}x and <= {GOAL_RSS_MB:.0f} MB: {'met' if met else 'NOT met'}"
             print(
-                f"{name} ({got['n']} axes, H {got['terms_H']} expanded terms): derive {got['derive_s']:.1f} CPU-s "
-                f"(ratio to the KR500 {ratio:.1f}), simplify {got['simplify_s']:.1f} s, emit {got['emit_s']:.1f} s, "
-                f"peak {got['rss_mb']:.0f} MB{goal}"
+                f"{name} ({got['n']} axes, H {got['terms_H']} expanded terms): derive {got['derive_s']:.1f} CPU-s, "
+                f"{got['derive_wall_s']:.1f} s wall (ratio to the KR500 {ratio:.1f}), simplify "
+                f"{got['simplify_s']:.1f} s, emit {got['emit_s']:.1f} s, peak {got['rss_mb']:.0f} MB "
+                f"(largest worker {got['worker_rss_mb']:.0f} MB){goal}"
             )
 
 
