@@ -243,3 +243,29 @@ def test_cascade_poles_from_the_robot_file_and_the_command_line(work, capsys):
     )
     assert one_line_error(code, err, "--poles applies to the FSW cell"), err
     assert not (work / "log.csv").exists() and not (work / "x.csv").exists()
+
+
+def test_linear_seam_with_velocity_ramps(tmp_path, capsys, monkeypatch):
+    """--ramp 0.6: the tool starts and ends at rest, travels V (D - Tr) in all (the cosine ramps'
+    closed form), and the joint rates are the derivatives of the joint positions."""
+    from fswgen.kinematics.trajectory import read_trajectory
+    from fswgen.kinematics.transforms import frame_transform
+    from fswgen.robot import load_robot
+    from fswgen.robot.robot_file import bundled_robot_path
+
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(
+        ["trajectory", "linear", "--duration", "2.4", "--ramp", "0.6", "--out", "r.csv", "--quiet"], capsys
+    )
+    assert code == 0, err
+    kr500 = load_robot(bundled_robot_path())
+    traj = read_trajectory(tmp_path / "r.csv", 6)
+    P = frame_transform(kr500, traj.q)[:, :3, 3]
+    speed = 0.4 / 60
+    assert P[-1, 0] - P[0, 0] == pytest.approx(speed * (2.4 - 0.6), abs=1e-9)
+    np.testing.assert_allclose(P[:, 1:], np.broadcast_to(P[0, 1:], P[:, 1:].shape), atol=1e-9)
+    assert np.abs(traj.qd[0]).max() < 1e-12 and np.abs(traj.qd[-1]).max() < 1e-12
+    fd = (traj.q[2:] - traj.q[:-2]) / (2 * 0.012)
+    assert np.max(np.abs(fd - traj.qd[1:-1])) < 2e-3 * np.abs(traj.qd).max()
+    code, _, err = run(["trajectory", "linear", "--duration", "1.2", "--ramp", "0.7", "--out", "x.csv"], capsys)
+    assert one_line_error(code, err, "--ramp: 0.7 s must be between 0 and half the duration")

@@ -129,7 +129,7 @@ def _fixed(value: float, digits: int) -> str:
 
 TRAJECTORY_OPTIONS = {
     "identification": {"duration", "seed"},
-    "linear": {"duration", "start_text", "speed", "orientation_text", "direction_text", "deg"},
+    "linear": {"duration", "start_text", "speed", "orientation_text", "direction_text", "deg", "ramp"},
     "circular": {"duration", "centre_text", "radius", "orientation_text", "deg"},
     "plunge": {"duration", "start_text", "speed", "process_path"},
 }
@@ -169,6 +169,13 @@ TRAJECTORY_OPTIONS = {
     "Default: tool axis vertical, pointing down, x7 = -x0.",
 )
 @click.option("--direction", "direction_text", default=None, help="Linear seam direction x,y,z. Default 1,0,0.")
+@click.option(
+    "--ramp",
+    type=Finite(min=0),
+    default=0.0,
+    show_default=True,
+    help="Linear seam: start and end at rest through cosine velocity ramps this long (s; the thesis' tests: 0.6).",
+)
 @click.option("--deg", is_flag=True, help="--orientation in degrees.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Identification trajectory seed.")
 @click.option(
@@ -191,6 +198,7 @@ def trajectory(
     orientation_text,
     direction_text,
     deg,
+    ramp,
     seed,
     process_path,
     quiet,
@@ -216,6 +224,7 @@ def trajectory(
             "orientation_text",
             "direction_text",
             "deg",
+            "ramp",
             "seed",
             "process_path",
         )
@@ -237,9 +246,12 @@ def trajectory(
         near=defaults.near if robot.n == 6 else tuple(0.5 * (lo + hi) for lo, hi in robot.limits.q),
         orientation=tuple(parse_vector(orientation_text, "--orientation", 3, [deg] * 3)) if orientation_text else None,
         direction=tuple(parse_vector(direction_text, "--direction", 3)) if direction_text else defaults.direction,
+        ramp=ramp,
     )
     if kind != "identification":
         seconds = duration or {"linear": 20.0, "circular": 40.0, "plunge": 7.0}[kind]
+        if 2 * ramp > seconds:  # checked before the work starts (linear_seam checks it too)
+            raise FswgenError(f"--ramp: {ramp:g} s must be between 0 and half the duration ({seconds / 2:g} s)")
         Progress(quiet).stage(f"{kind} trajectory: {seconds:g} s of 12 ms points through the inverse geometric model")
     if kind == "plunge":
         from fswgen.fsw.environment import load_process

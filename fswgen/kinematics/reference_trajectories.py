@@ -41,6 +41,7 @@ class SeamSettings:
     near: tuple[float, ...] = tuple(np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0]))
     orientation: tuple[float, float, float] | None = None  # X-Y-Z fixed angles (rad); None: TOOL_DOWN
     direction: tuple[float, float, float] = (1.0, 0.0, 0.0)  # linear seam direction (normalised)
+    ramp: float = 0.0  # s: the linear seam starts and ends at rest through cosine velocity ramps (0: none)
 
     def rotation(self) -> np.ndarray:
         """The tool's constant orientation ⁰R_tool (eq. 2.21's X-Y-Z fixed angles, or TOOL_DOWN)."""
@@ -92,17 +93,43 @@ def cartesian_trajectory(
 
 
 def linear_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajectory:
-    """400 mm/min along +x for 20 s (Fig. 3.11), or along ``settings.direction``."""
-    duration = settings.duration or 20.0
+    """400 mm/min along +x for 20 s (Fig. 3.11), or along ``settings.direction``; with
+    ``settings.ramp`` the speed rises from rest as V (1 − cos(π t / Tr)) / 2 over Tr and falls the
+    same way before the end, as the thesis' seams do (0.6 s ramps, Fig. 5.23–5.26)."""
+    times = sample_times(settings.duration or 20.0)
+    duration = float(times[-1])  # the whole number of cycles the samples span
     p0 = np.array(settings.start)
-    v = settings.speed * settings.unit_direction()
+    u = settings.unit_direction()
+    V, Tr = settings.speed, settings.ramp
+    if Tr < 0 or 2 * Tr > duration:
+        raise FswgenError(f"--ramp: {Tr:g} s must be between 0 and half the duration ({duration / 2:g} s)")
+
+    def along(t: float) -> tuple[float, float, float]:
+        """(s, ṡ, s̈): the distance travelled, the speed and the acceleration at t."""
+        if Tr == 0:
+            return V * t, V, 0.0
+        w = np.pi / Tr
+
+        def rise(x: float) -> tuple[float, float, float]:
+            x = min(max(x, 0.0), Tr)
+            return V * (x / 2 - np.sin(w * x) / (2 * w)), V * (1 - np.cos(w * x)) / 2, V * w * np.sin(w * x) / 2
+
+        s1, v1, a1 = rise(t)
+        if t <= Tr:
+            return s1, v1, a1
+        cruise = V * (min(t, duration - Tr) - Tr)
+        if t <= duration - Tr:
+            return rise(Tr)[0] + cruise, V, 0.0
+        s2, v2, a2 = rise(duration - t)  # the mirror image of the start
+        return 2 * rise(Tr)[0] + V * (duration - 2 * Tr) - s2, v2, -a2
+
     return cartesian_trajectory(
         robot,
         "linear",
-        sample_times(duration),
-        lambda t: p0 + v * t,
-        lambda t: v,
-        lambda t: np.zeros(3),
+        times,
+        lambda t: p0 + u * along(t)[0],
+        lambda t: u * along(t)[1],
+        lambda t: u * along(t)[2],
         settings.rotation(),
         np.array(settings.near),
     )
