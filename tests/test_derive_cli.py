@@ -164,3 +164,13 @@ def test_derive_stops_with_a_message_over_max_terms(workdir, capsys):
     assert not cached_model(workdir).exists()
     code, _, err = run(["derive", "-r", str(SCARA)], capsys)
     assert code == 0 and "harmonic form of 14 components (140 expanded terms)" in err
+
+
+def test_a_large_derivation_counts_its_harmonic_chunks(workdir, capsys):
+    """The KR500's harmonic stage runs in chunks on worker processes: derive reports them as steps
+    (a bar with an estimate of the time left on a terminal, one line otherwise)."""
+    code, _, err = run(["derive", "-r", str(SCARA.parent / "kr500_2mt.yaml")], capsys)
+    assert code == 0
+    line = next(x for x in err.splitlines() if x.startswith("fswgen: harmonic form: "))
+    chunks = int(line.split("harmonic form: ")[1].split(" chunks")[0])
+    assert chunks > 1 and line.endswith(f"({chunks} steps)")

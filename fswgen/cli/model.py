@@ -127,7 +127,8 @@ def derive(
         from fswgen.dynamics.model import MAX_TERMS
 
         limit = MAX_TERMS if max_terms is None else max_terms
-        model, cached, path = model_for(robot, model_dir, force, progress=Progress(quiet).stage, max_terms=limit)
+        shown = Progress(quiet)
+        model, cached, path = model_for(robot, model_dir, force, shown.stage, limit, shown.steps)
         elapsed = time.perf_counter() - start
         if json_target is not None and not json_to_stdout(json_target):
             write_json(json_target, dump_json(model_to_json(model)), "copy of the model")

@@ -61,10 +61,11 @@ def model_for(
     force: bool = False,
     progress: Callable[[str], None] | None = None,
     max_terms: int = MAX_TERMS,
+    steps=None,
 ) -> tuple[SymbolicModel, bool, Path]:
     """(model, from_cache, path of model.json) in ``model_dir`` (default: the user's cache): read
     the cache or derive and write it; ``progress(message)`` before a derivation and at each of its
-    stages; ``max_terms``: see :func:`fswgen.dynamics.model.derive_model`."""
+    stages; ``max_terms``, ``steps``: see :func:`fswgen.dynamics.model.derive_model`."""
     path = model_dir_for(robot, model_dir) / "model.json"
     if not force:
         cached = load_cached_model(robot, path)
@@ -76,6 +77,6 @@ def model_for(
         raise FswgenError(f"{path}: cannot write: {exc.strerror}") from None
     if progress is not None:
         progress(f"deriving the symbolic model of {robot.name} (no current model.json in {path.parent})")
-    model = derive_model(robot, progress, max_terms)
+    model = derive_model(robot, progress, max_terms, steps)
     atomic_write_text(path, dump_json(model_to_json(model)))
     return model, False, path

@@ -9,6 +9,7 @@ monomial of cos q_j / sin q_j and collecting powers of z gives the unique form
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from functools import cache
 from typing import Any
 
@@ -182,12 +183,14 @@ def _merge(target: dict, plain: dict) -> None:
                 acc[monom] = acc.get(monom, _ZERO) + value
 
 
-def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: int | None = None) -> dict:
+def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: int | None = None, steps=None) -> dict:
     """:func:`harmonic_form` of many components, on up to ``workers`` processes (default: CPUs).
 
     The harmonic form is linear, so big components are cut into chunks of monomials whose forms
     are added back together; exact arithmetic makes the result independent of the split. Uses
     fork, so the polynomials are inherited rather than pickled; small jobs stay in this process.
+    ``steps(count, text)``, when given, is a context manager whose ``update(1)`` is called as each
+    chunk is done (a progress bar with an estimate of the time left).
     """
     import multiprocessing
     import os
@@ -210,13 +213,16 @@ def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: i
     merged: dict[str, dict] = {name: {} for name in names}
     done: dict[int, dict] = {}
     following = 0  # results are added in job order (a deterministic key order), each freed once added
+    bar: Any = steps(len(jobs), f"harmonic form: {len(jobs)} chunks of {size} terms") if steps else nullcontext()
     try:
-        with multiprocessing.get_context("fork").Pool(min(count, 4)) as pool:
+        with bar, multiprocessing.get_context("fork").Pool(min(count, 4)) as pool:
             for index, plain in pool.imap_unordered(_harmonic_plain, order, chunksize=1):
                 done[index] = plain
                 while following in done:
                     _merge(merged[jobs[following]], done.pop(following))
                     following += 1
+                if steps:
+                    bar.update(1)
     finally:
         _PENDING.clear()
         _PENDING_TABLE.clear()

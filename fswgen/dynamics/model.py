@@ -102,11 +102,12 @@ terms over 15 GB in the harmonic stage (memory grows faster than the terms)."""
 
 
 def derive_model(
-    robot: Robot, progress: Callable[[str], None] | None = None, max_terms: int = MAX_TERMS
+    robot: Robot, progress: Callable[[str], None] | None = None, max_terms: int = MAX_TERMS, steps=None
 ) -> SymbolicModel:
     """Newton–Euler → M, H → harmonic form → base parameters (thesis §3.3, eq. 3.24–3.34);
-    ``progress(message)`` as each stage starts. More than ``max_terms`` expanded terms in the
-    joint torques stops it with a one-line error."""
+    ``progress(message)`` as each stage starts, ``steps(count, text)`` a progress bar for the
+    harmonic stage (see :func:`fswgen.dynamics.harmonic.harmonic_forms`). More than ``max_terms``
+    expanded terms in the joint torques stops it with a one-line error."""
     if robot.n > 9:
         raise FswgenError(f"{robot.source}: frames: {robot.n} joints; the model IR supports at most 9")
     say = progress or (lambda message: None)
@@ -126,7 +127,7 @@ def derive_model(
     polys = {f"M{i + 1}{j + 1}": M[i][j] for i in range(n) for j in range(i + 1)}
     polys.update({f"H{i + 1}": H[i] for i in range(n)})
     say(f"harmonic form of {len(polys)} components ({total} expanded terms)")
-    harmonic = harmonic_forms(polys, table)
+    harmonic = harmonic_forms(polys, table, steps=steps)
     say("base parameters (exact elimination of the regressor's columns)")
     base, final = base_parameters(robot, table, harmonic, rules, eliminated_are_zero=True)
     removed = [p for p in base.eliminated if p not in rules[1]]
