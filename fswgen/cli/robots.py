@@ -19,7 +19,7 @@ def robot_file_out(function):
 
 @click.group(name="import")
 def import_group() -> None:
-    """Write a robot file from a URDF or a DH table."""
+    """Bring robots and logs in: a robot file from a URDF or a DH table, a robot log from KUKA RSI."""
 
 
 @import_group.command(name="urdf")
