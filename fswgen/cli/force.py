@@ -15,6 +15,7 @@ from fswgen.cli.options import (
     json_to_stdout,
     load_robot_with_warnings,
     model_dir_option,
+    plots_option,
     quiet_option,
     robot_option,
     table,
@@ -54,13 +55,7 @@ from fswgen.io.files import atomic_write_text
 @click.option("--filter-time", type=POSITIVE, default=0.01, show_default=True, help="Force filter time constant (s).")
 @click.option("--delay", type=NON_NEGATIVE, default=0.006, show_default=True, help="Digital delay (s).")
 @json_option("the controller file (fswgen-force-controller/1, the input of simulate --force-control)")
-@click.option(
-    "--plots",
-    "plots_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Write bode.png and nichols.png into this folder.",
-)
+@plots_option("bode.png and nichols.png (and lumped_along.png with --along)")
 @click.option(
     "--out",
     "emit_dir",

@@ -17,6 +17,7 @@ from fswgen.cli.options import (
     json_to_stdout,
     load_robot_with_warnings,
     model_dir_option,
+    plots_option,
     quiet_option,
     robot_option,
     table,
@@ -81,13 +82,7 @@ def filter_command(log_path, out_path, columns, rpm, median, average, lowpass) -
     default=None,
     help="Write the identified dynamic model as a process file (for simulate/design-force --process).",
 )
-@click.option(
-    "--plots",
-    "plots_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Write the fit and residual figures into this folder.",
-)
+@plots_option("the fit and residual figures")
 @model_dir_option
 @click.option(
     "--rate-lowpass",
@@ -195,13 +190,7 @@ def _identified_line(label: str, r) -> str:
 @click.option("--column", default="Fzm", show_default=True, help="The column to analyse.")
 @click.option("--from", "t_from", type=Finite(), default=0.0, show_default=True, help="Skip the rows before (s).")
 @click.option("--peaks", type=click.IntRange(min=1), default=5, show_default=True, help="How many peaks to list.")
-@click.option(
-    "--plots",
-    "plots_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Write spectrum.png into this folder.",
-)
+@plots_option("spectrum.png")
 def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
     """Amplitude spectrum of a log column and its peaks (Fig. 5.28)."""
     from fswgen.fsw.spectrum import amplitude_spectrum
@@ -228,13 +217,7 @@ def spectrum(log_path, column, t_from, peaks, plots_dir) -> None:
 @robot_option
 @model_dir_option
 @json_option("the intervals and ratios")
-@click.option(
-    "--plots",
-    "plots_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Write currents.png (Fig. 3.22) and torques.png into this folder.",
-)
+@plots_option("currents.png (Fig. 3.22) and torques.png")
 @filter_options
 @quiet_option
 def torque_analysis_command(

@@ -364,5 +364,20 @@ def write_json(target: Path | None, text: str, label: str) -> None:
     click.echo(f"{label}: {target}")
 
 
+def plots_option(what: str):
+    """``--plots DIR``, the one figure convention: ``what`` says which figures go there."""
+
+    def decorate(function):
+        return click.option(
+            "--plots",
+            "plots_dir",
+            type=click.Path(file_okay=False, path_type=Path),
+            default=None,
+            help=f"Write {what} into this folder.",
+        )(function)
+
+    return decorate
+
+
 def quiet_option(function):
     return click.option("--quiet", is_flag=True, help="No progress lines on stderr.")(function)

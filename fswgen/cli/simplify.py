@@ -18,6 +18,7 @@ from fswgen.cli.options import (
     model_dir_from,
     model_dir_option,
     old_out_option,
+    plots_option,
     quiet_option,
     robot_option,
     simplification_options,
@@ -68,13 +69,7 @@ def run_analysis(
     default=None,
     help="Write a Markdown report here.",
 )
-@click.option(
-    "--plots",
-    "plots_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Write PNGs here: components along each trajectory, histogram of term-norm ratios.",
-)
+@plots_option("PNGs (the components along each trajectory, the histogram of term-norm ratios)")
 @click.option(
     "--histogram",
     "histogram_component",

@@ -13,6 +13,7 @@ from fswgen.cli.options import (
     Progress,
     load_robot_with_warnings,
     model_dir_option,
+    plots_option,
     quiet_option,
     robot_option,
     write_figures,
@@ -86,13 +87,7 @@ from fswgen.io.files import atomic_write_text
     is_flag=True,
     help="Observer-based deflection compensation (Fig. 3.23): the tool, not the motor side, follows.",
 )
-@click.option(
-    "--plots",
-    "plots_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=None,
-    help="Write force.png and tool_path.png (desired, true, estimated) here; with --rigid rigid_tracking.png.",
-)
+@plots_option("force.png and tool_path.png (desired, true, estimated); with --rigid rigid_tracking.png")
 @click.option(
     "--poles",
     "poles_text",
