@@ -53,6 +53,13 @@ def cell_plant(models, kr500_cell):
     return system
 
 
+def _without_spindle(text: str) -> str:
+    """The process file with its spindle oscillation switched off (Az = 0)."""
+    import re
+
+    return re.sub(r"(\n  amplitude: )[0-9.]+( *# N)", r"\g<1>0.0\2", text)
+
+
 ROBOT_Z = DisplacementModel("z", 0.998, 0.0234, 1.18, 96.0, 0.0, ([1.0], [1.0]), 96.0, 0.0)
 
 
@@ -277,14 +284,14 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant,
     12 ms linear loop, and for the soft surface (55°) no more than a second-order loop with that
     margin (13.3 %; for 65° the linear loops themselves overshoot 6.7–7.6 % against the
     second-order 4.7 %: the cell is not second order); the force settles on 9 kN. The spindle
-    oscillation is off: it is a disturbance, not the response (Az = 150 N would add ±2 %)."""
+    oscillation is off: it is a disturbance, not the response (Az = 1250 N would add ±14 %)."""
     from fswgen.force.design import closed_loop_overshoot, controller_json, implied_overshoot
 
     seam = tmp_path / "seam.csv"
     with pytest.raises(SystemExit):
         main(["trajectory", "linear", "--duration", "2.0", "--out", str(seam)])
     process = tmp_path / "flat.yaml"
-    process.write_text(PROCESS.read_text().replace("amplitude: 150.0  # N (estimate)", "amplitude: 0.0"))
+    process.write_text(_without_spindle(PROCESS.read_text()))
     system = cell_plant()
     rises = {}
     for performance in ("slow", "medium", "fast"):
@@ -378,10 +385,9 @@ def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cel
     cascade = CascadeController(numeric)
     process_file = tmp_path / "disturbed.yaml"
     process_file.write_text(
-        PROCESS.read_text()
+        _without_spindle(PROCESS.read_text())
         .replace("amplitude: 0.0    # m", "amplitude: 1.4e-4")
         .replace("omega: 0.0        # rad/s", "omega: 115.19")
-        .replace("amplitude: 150.0  # N (estimate)", "amplitude: 0.0")
     )
     process = load_process(process_file)
     assert process.amplitude == 1.4e-4 and process.spindle.amplitude == 0.0

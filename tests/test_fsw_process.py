@@ -2,7 +2,7 @@
 
 Synthetic logs: `fswgen trajectory plunge` (the §4.5 excitation: 4000 → 9000 N, a 16.7 mm/s z pulse
 for 72 ms at 4.1 s, v = 400 mm/min) and `fswgen simulate --process … --noise` with the nonlinear
-model of eq. 4.52 (and a linear model) in the loop, Ω = 1100 rpm with a 150 N spindle oscillation.
+model of eq. 4.52 (and a linear model) in the loop, Ω = 1100 rpm with the 1250 N spindle oscillation of §5.7.
 """
 
 from __future__ import annotations
@@ -138,9 +138,10 @@ def test_identification_from_the_estimated_plunge_depth(logs, simplified):
     that differentiation brings into ḋp biases the regression (errors in the variables): β 8 % low
     on the nonlinear run. With ḋp low-passed at 4 Hz (the excitation is slower) every parameter is
     within 3 widened deviations. How far that is depends on the noise: over the sensor-noise seeds
-    0-5, A is 2.8-12.7 % low (biased: the noise left in ḋp), α 0.6-2.8 %, β 3.0-14 %; Ke within
-    2.2 %, fe 0.3-8.2 %, the linear offset C 3.4-20 %. The relative bounds hold for every one of them."""
-    bounds = {"nonlinear": np.array([0.15, 0.04, 0.16]), "linear": np.array([0.04, 0.09, 0.22])}
+    0-5 (with the 1250 N spindle oscillation), A is 1.3-9.6 % off, α 0.3-2.0 %, β 3.6-15.8 % (low in
+    every seed: the noise left in ḋp), Ke within 2.6 %, fe 0.4-9.3 %, the linear offset C 2.3-23 %,
+    all within 2.1 widened deviations. The relative bounds hold for every one of them."""
+    bounds = {"nonlinear": np.array([0.12, 0.03, 0.18]), "linear": np.array([0.04, 0.11, 0.26])}
     for kind in ("nonlinear", "linear"):
         log_path, process = logs[kind]
         log = read_robot_log(log_path, 6)
@@ -171,7 +172,7 @@ def test_filters_remove_the_spindle_frequency_of_the_simulated_force(logs):
     window = np.hanning(raw.size)
     before = np.abs(np.fft.rfft((raw - raw.mean()) * window))[band].max()
     after = np.abs(np.fft.rfft((filtered - filtered.mean()) * window))[band].max()
-    assert before > 20 * after, (before, after)  # the 150 N oscillation is there, then gone
+    assert before > 20 * after, (before, after)  # the 1250 N oscillation is there, then gone
     lag = np.argmax(np.correlate(filtered - filtered.mean(), raw - raw.mean(), "full")) - (raw.size - 1)
     assert lag == 0
 

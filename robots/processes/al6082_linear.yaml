@@ -8,5 +8,5 @@ surface:
   z0: start
 spindle:
   rpm: 1100
-  amplitude: 150.0  # N (estimate)
+  amplitude: 1250.0 # N: Az at Fz0 = 9000 N, thesis §5.7 (Fig. 5.27-5.28)
 force_scale: 20000
