@@ -16,8 +16,10 @@ from fswgen.cli.options import (
     load_robot_with_warnings,
     model_dir_option,
     plots_option,
+    poles_option,
     quiet_option,
     robot_option,
+    robot_with_poles,
     table,
     text_output,
     write_figures,
@@ -74,13 +76,7 @@ from fswgen.io.files import atomic_write_text
     "thesis' lumped G_R G_Pc with the simulated G_R (whose designs rise about 2x slower than designed), "
     "or on G_R measured on the real robot (--displacement; the default with it).",
 )
-@click.option(
-    "--poles",
-    "poles_text",
-    default=None,
-    help="The simulated cabinet's joint-loop poles p1,p2,p3 (rad/s, eq. 5.80) for the cell plant and its "
-    "displacement steps (default: the robot file's drives.cascade_poles).",
-)
+@poles_option
 @click.option(
     "--along",
     "along_path",
@@ -126,12 +122,7 @@ def design_force(
         )
         emit_dir = emit_dir if emit_dir is not None else old_emit
     with text_output(json_target):
-        robot = load_robot_with_warnings(robot_path)
-        if poles_text is not None:
-            from fswgen.cli.options import parse_vector
-            from fswgen.sim.controller import with_cascade_poles
-
-            robot = with_cascade_poles(robot, parse_vector(poles_text, "--poles", 3))
+        robot = robot_with_poles(load_robot_with_warnings(robot_path), poles_text)
         settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
         if plant_kind is None:
             plant_kind = "measured" if displacement_path is not None else "cell"

@@ -379,5 +379,25 @@ def plots_option(what: str):
     return decorate
 
 
+def poles_option(function):
+    """``--poles p1,p2,p3``: the simulated cabinet's joint-loop poles (simulate, design-force)."""
+    return click.option(
+        "--poles",
+        "poles_text",
+        default=None,
+        help="The simulated cabinet's joint-loop poles p1,p2,p3 (rad/s, eq. 5.80; default: the robot file's "
+        "drives.cascade_poles, else -15,-50,-80).",
+    )(function)
+
+
+def robot_with_poles(robot: Robot, poles_text: str | None) -> Robot:
+    """The robot with the ``--poles`` of the command line, when given (see ``with_cascade_poles``)."""
+    if poles_text is None:
+        return robot
+    from fswgen.sim.controller import with_cascade_poles
+
+    return with_cascade_poles(robot, parse_vector(poles_text, "--poles", 3))
+
+
 def quiet_option(function):
     return click.option("--quiet", is_flag=True, help="No progress lines on stderr.")(function)

@@ -14,8 +14,10 @@ from fswgen.cli.options import (
     load_robot_with_warnings,
     model_dir_option,
     plots_option,
+    poles_option,
     quiet_option,
     robot_option,
+    robot_with_poles,
     write_figures,
 )
 from fswgen.cli.options import table as table_rows
@@ -88,13 +90,7 @@ from fswgen.io.files import atomic_write_text
     help="Observer-based deflection compensation (Fig. 3.23): the tool, not the motor side, follows.",
 )
 @plots_option("force.png and tool_path.png (desired, true, estimated); with --rigid rigid_tracking.png")
-@click.option(
-    "--poles",
-    "poles_text",
-    default=None,
-    help="The simulated cabinet's joint-loop poles p1,p2,p3 (rad/s, eq. 5.80; default: the robot file's "
-    "drives.cascade_poles, else -15,-50,-80).",
-)
+@poles_option
 @click.option(
     "--rigid",
     is_flag=True,
@@ -174,11 +170,7 @@ def simulate(
             f"{robot.source}: drives: the FSW cell needs the flexible joints and motors; "
             "simulate --rigid runs the rigid arm under computed torque without them"
         )
-    if poles_text is not None:
-        from fswgen.cli.options import parse_vector
-        from fswgen.sim.controller import with_cascade_poles
-
-        robot = with_cascade_poles(robot, parse_vector(poles_text, "--poles", 3))
+    robot = robot_with_poles(robot, poles_text)
     traj = read_trajectory(trajectory_path, robot.n)
     on_tool = parse_wrench(wrench_spec) if wrench_spec else None
     if rigid:

@@ -33,6 +33,7 @@ from fswgen.io.tables import read_table
 from fswgen.io.yaml_file import YamlError, parse_yaml
 from fswgen.robot.chain_builder import JointSpec, Part, build_chain
 from fswgen.robot.expressions import parse_expression
+from fswgen.robot.mdh_frames import rot_x, rot_z, translation
 from fswgen.robot.robot_writer import ChainDescription, identifier
 
 CONVENTIONS = ("standard", "modified")
@@ -43,27 +44,11 @@ class DhImportError(FswgenError):
     """A DH table that cannot become a robot file: names the file, the row and the field."""
 
 
-def _rz(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-
-
-def _rx(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
-
-
-def _t(x, y, z):
-    T = np.eye(4)
-    T[:3, 3] = (x, y, z)
-    return T
-
-
 def link_transform(convention: str, a: float, alpha: float, d: float, theta: float) -> np.ndarray:
     """T_{i-1,i} of one row (standard: Rz θ Tz d Tx a Rx α; modified: Rx α Tx a Rz θ Tz d)."""
     if convention == "standard":
-        return _rz(theta) @ _t(0, 0, d) @ _t(a, 0, 0) @ _rx(alpha)
-    return _rx(alpha) @ _t(a, 0, 0) @ _rz(theta) @ _t(0, 0, d)
+        return rot_z(theta) @ translation(0, 0, d) @ translation(a, 0, 0) @ rot_x(alpha)
+    return rot_x(alpha) @ translation(a, 0, 0) @ rot_z(theta) @ translation(0, 0, d)
 
 
 class _Rows:
@@ -198,7 +183,7 @@ def import_dh(
         Ixx, Iyy, Izz, Ixy, Iyz, Ixz = row["inertia"]
         inertia = np.array([[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]])
         if row["m"] > 0 or np.any(inertia):
-            pose = T @ _t(*row["com"])
+            pose = T @ translation(*row["com"])
             parts.append(Part(i + 1, row["m"], pose, inertia, f"row {i + 1}"))
     tool = T
     if "tool" in data:

@@ -39,26 +39,29 @@ class MdhRow:
 
     def transform(self) -> np.ndarray:
         return (
-            _rz(self.gamma)
-            @ _translation(0, 0, self.b)
-            @ _rx(self.alpha)
-            @ _translation(self.d, 0, 0)
-            @ _rz(self.theta)
-            @ _translation(0, 0, self.r)
+            rot_z(self.gamma)
+            @ translation(0, 0, self.b)
+            @ rot_x(self.alpha)
+            @ translation(self.d, 0, 0)
+            @ rot_z(self.theta)
+            @ translation(0, 0, self.r)
         )
 
 
-def _rz(a: float) -> np.ndarray:
+def rot_z(a: float) -> np.ndarray:
+    """Rot(z, a) as a 4 × 4 homogeneous transform."""
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
 
 
-def _rx(a: float) -> np.ndarray:
+def rot_x(a: float) -> np.ndarray:
+    """Rot(x, a) as a 4 × 4 homogeneous transform."""
     c, s = math.cos(a), math.sin(a)
     return np.array([[1, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1.0]])
 
 
-def _translation(x: float, y: float, z: float) -> np.ndarray:
+def translation(x: float, y: float, z: float) -> np.ndarray:
+    """Trans(x, y, z) as a 4 × 4 homogeneous transform."""
     T = np.eye(4)
     T[:3, 3] = (x, y, z)
     return T
@@ -90,7 +93,7 @@ def decompose(A: np.ndarray) -> MdhRow:
         b, r = 0.0, p[2] / math.cos(alpha)
     if abs(gamma) > math.pi / 2 + 1e-12:
         gamma, alpha, d = _wrap(gamma - math.pi), -alpha, -d
-    M = (_rx(alpha)[:3, :3]).T @ (_rz(gamma)[:3, :3]).T @ R
+    M = (rot_x(alpha)[:3, :3]).T @ (rot_z(gamma)[:3, :3]).T @ R
     theta = math.atan2(M[1, 0], M[0, 0])
     row = MdhRow(*(0.0 if abs(v) < LINEAR else float(v) for v in (gamma, b, alpha, d, theta, r)))
     residual = float(np.max(np.abs(row.transform() - A)))

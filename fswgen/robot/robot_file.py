@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import math
 import re
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
@@ -73,8 +74,6 @@ def load_robot(path: str | Path, payload: str | Path | None = None) -> Robot:
     parser.keys(section, "", ("payload",))
     extra = parser.payloads(section["payload"], robot.frames, "payload")
     digest = hashlib.sha256(robot.sha256.encode() + b"\0payload\0" + raw).hexdigest()
-    from dataclasses import replace
-
     return replace(
         robot,
         inertia=lump_payloads(robot.inertia, robot.frames, extra),

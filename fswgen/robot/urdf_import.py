@@ -30,7 +30,6 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.robot.chain_builder import JointSpec, Part, build_chain
-from fswgen.robot.mdh_frames import MdhRow
 from fswgen.robot.robot_writer import ChainDescription, identifier
 
 MOVING = ("revolute", "continuous", "prismatic")
@@ -246,4 +245,4 @@ def _default_tip(path: Path, base: str, children: dict, path_to) -> str:
     raise AssertionError("unreachable")
 
 
-__all__ = ["DEFAULT_QDD_LIMIT", "MdhRow", "UrdfImport", "UrdfImportError", "import_urdf"]
+__all__ = ["DEFAULT_QDD_LIMIT", "UrdfImport", "UrdfImportError", "import_urdf"]

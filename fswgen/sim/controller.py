@@ -19,6 +19,7 @@ import numpy as np
 
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
+from fswgen.robot.description import Robot
 from fswgen.sim.cell import ControllerData
 
 DEFAULT_POLES = (-15.0, -50.0, -80.0)
@@ -44,7 +45,7 @@ def gains_from_poles(poles: tuple[float, float, float]) -> tuple[float, float, f
     return float(kp), float(c2), float(c0 / kp)
 
 
-def with_cascade_poles(robot, poles) -> object:
+def with_cascade_poles(robot: Robot, poles) -> Robot:
     """The robot with other cascade poles (``--poles``): the model is the same, so nothing is
     derived or compiled again; the poles are checked for real gains here (eq. 5.80)."""
     import dataclasses
