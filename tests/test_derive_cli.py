@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -112,13 +113,14 @@ def test_long_commands_say_what_they_do_unless_quiet(workdir, capsys):
     assert code == 0 and out.startswith("wrote ")
     stages = err.splitlines()
     assert stages[0].startswith("fswgen: deriving the symbolic model of scara_rrpr")
-    assert stages[1:4] == [
-        "fswgen: Newton-Euler in the exact polynomial ring (4 joints)",
-        "fswgen: harmonic form of 14 components (140 expanded terms)",
+    assert stages[1:5] == [
+        "fswgen: Newton-Euler at zero joint rates in the exact polynomial ring (4 joints): M and G",
+        "fswgen: harmonic form of M and G: 14 components (54 expanded terms)",
         "fswgen: base parameters (exact elimination of the regressor's columns)",
+        "fswgen: H = C(q, qd) qd + G by the Lagrange equations (Christoffel symbols of M)",
     ]
-    assert stages[4] == "fswgen: simplifying over the joint limits (kt 0.05, kp 0.01)"
-    assert stages[5] == "fswgen: emitting c" and len(stages) == 6
+    assert stages[5] == "fswgen: simplifying over the joint limits (kt 0.05, kp 0.01)"
+    assert stages[6] == "fswgen: emitting c" and len(stages) == 7
     code, out, err = run(["emit", "-r", str(SCARA), "--lang", "c", "--out", "o", "--quiet"], capsys)
     assert code == 0 and err == "" and out.startswith("wrote ")
     code, _, err = run(["simplify", "-r", str(SCARA), "--out", "o", "--points", "500"], capsys)
@@ -156,21 +158,23 @@ def test_json_is_one_convention_file_or_stdout(workdir, capsys):
 
 
 def test_derive_stops_with_a_message_over_max_terms(workdir, capsys):
-    """A derivation larger than --max-terms stops after Newton-Euler with one line (the SCARA's
-    torques expand to 140 terms), writes nothing, and says its stages otherwise."""
-    code, _, err = run(["derive", "-r", str(SCARA), "--max-terms", "100"], capsys)
+    """A derivation whose M and H expand to more than --max-terms (the totals of derive's own
+    table) stops before the harmonic form of H with one line and writes nothing."""
+    code, out, _ = run(["derive", "-r", str(SCARA), "--model-dir", "kept"], capsys)
+    totals = dict(re.findall(r"total ([MH]): expanded (\d+)", out))
+    size = int(totals["M"]) + int(totals["H"])
+    code, _, err = run(["derive", "-r", str(SCARA), "--max-terms", str(size - 1)], capsys)
     assert code == 2 and err.strip().splitlines()[-1].startswith("fswgen: error: ")
-    assert "expand to 140 terms, over the limit of 100" in err
-    assert not cached_model(workdir).exists()
-    code, _, err = run(["derive", "-r", str(SCARA)], capsys)
-    assert code == 0 and "harmonic form of 14 components (140 expanded terms)" in err
+    assert f"expands to {size} terms, over the limit of {size - 1}" in err
+    assert "H = C(q, qd) qd + G" not in err and not cached_model(workdir).exists()
+    code, _, err = run(["derive", "-r", str(SCARA), "--max-terms", str(size)], capsys)
+    assert code == 0 and cached_model(workdir).is_file()
 
 
-def test_a_large_derivation_counts_its_harmonic_chunks(workdir, capsys):
-    """The KR500's harmonic stage runs in chunks on worker processes: derive reports them as steps
-    (a bar with an estimate of the time left on a terminal, one line otherwise)."""
+def test_a_derivation_counts_the_joints_of_h_as_steps(workdir, capsys):
+    """The Lagrange stage, the longest for a 7-9 axis arm, is reported as one step per joint (a bar
+    with an estimate of the time left on a terminal, one line otherwise)."""
     code, _, err = run(["derive", "-r", str(SCARA.parent / "kr500_2mt.yaml")], capsys)
     assert code == 0
-    line = next(x for x in err.splitlines() if x.startswith("fswgen: harmonic form: "))
-    chunks = int(line.split("harmonic form: ")[1].split(" chunks")[0])
-    assert chunks > 1 and line.endswith(f"({chunks} steps)")
+    line = next(x for x in err.splitlines() if "Lagrange equations" in x)
+    assert line.endswith("(6 steps)")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 
 import numpy as np
@@ -11,9 +12,9 @@ import sympy as sp
 from pinocchio_reference import pinocchio_model
 from support import ROBOTS, random_rates, random_states
 
-from fswgen.dynamics.base_parameters import regrouping_rules
+from fswgen.dynamics.base_parameters import regrouping_rules, zero_parameters
 from fswgen.dynamics.flexible import joint_torque, link_acceleration, motor_acceleration, motor_torque
-from fswgen.dynamics.harmonic import harmonic_form
+from fswgen.dynamics.harmonic import harmonic_form, harmonic_forms
 from fswgen.dynamics.model_json import coefficient_symbols, format_polynomial, model_from_json, model_to_json
 from fswgen.dynamics.newton_euler import newton_euler, split_inertia_and_bias
 from fswgen.dynamics.numeric import (
@@ -198,6 +199,34 @@ def test_harmonic_form_equals_expanded_form_exactly(robots, name, components):
         poly = M[int(comp[1]) - 1][int(comp[2]) - 1] if comp[0] == "M" else H[int(comp[1]) - 1]
         back = _harmonic_to_trig_polynomial(harmonic_form(poly, dyn.table), dyn.table)
         assert _reduce_pythagoras(poly - back, dyn.table) == 0, comp
+
+
+@pytest.mark.parametrize("name", ["kr500_2mt", "puma560", "scara_rrpr"])
+def test_h_by_lagrange_equals_the_harmonic_form_of_newton_euler_exactly(robots, models, name):
+    """The model's H comes from M by the Lagrange equations (eq. 2.51, 2.54); the harmonic form
+    is canonical, so it must equal, coefficient for coefficient, the harmonic form of H from a
+    full Newton–Euler with q̇ (run here in parallel chunks), in the same base parameters. The
+    model's expanded form of H must have that harmonic form too."""
+    robot, model = robots[name], models[name]
+    rules = regrouping_rules(robot)
+    dyn = newton_euler(robot, frozenset(rules[1]))
+    _, H = split_inertia_and_bias(dyn)
+    polys = {f"H{i + 1}": h for i, h in enumerate(H)}
+    chunks = []
+
+    @contextlib.contextmanager
+    def steps(count, text):
+        chunks.append(count)
+        yield type("Bar", (), {"update": lambda self, k: None})()
+
+    newton = harmonic_forms(polys, dyn.table, workers=2, steps=steps, parallel_above=0)
+    newton = zero_parameters(newton, dyn.table, [p for p in model.base.eliminated if p not in rules[1]])
+    assert chunks and chunks[0] > 1  # the parallel path ran
+    for i in range(1, robot.n + 1):
+        component = model.components[f"H{i}"]
+        got = {(t.k, t.qp, t.qd): (t.cos, t.sin) for t in component.terms}
+        assert got == newton[f"H{i}"], f"H{i}"
+        assert harmonic_form(component.expanded_form, model.table) == got, f"H{i} expanded"
 
 
 def test_harmonic_form_equals_expanded_form_numerically(robots, numeric):

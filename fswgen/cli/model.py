@@ -104,7 +104,7 @@ def _format_counts(model: SymbolicModel) -> str:
     "--max-terms",
     type=click.IntRange(min=1),
     default=None,
-    help="Stop a derivation whose joint torques expand to more terms (default 250,000; the Panda has 124,000).",
+    help="Stop a derivation whose M and H expand to more terms (default 500,000; the Panda has 44,600).",
 )
 @click.option("--quiet", is_flag=True, help="Print only where the model went.")
 def derive(

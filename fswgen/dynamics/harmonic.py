@@ -183,8 +183,16 @@ def _merge(target: dict, plain: dict) -> None:
                 acc[monom] = acc.get(monom, _ZERO) + value
 
 
-def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: int | None = None, steps=None) -> dict:
-    """:func:`harmonic_form` of many components, on up to ``workers`` processes (default: CPUs).
+def harmonic_forms(
+    polys: dict[str, PolyElement],
+    table: SymbolTable,
+    workers: int | None = None,
+    steps=None,
+    parallel_above: int = 20_000,
+) -> dict:
+    """:func:`harmonic_form` of many components, on up to ``workers`` processes (default: CPUs)
+    when they hold more than ``parallel_above`` monomials in all (below, forking costs more CPU
+    than it saves: a 9-axis arm's M and G have 10,000).
 
     The harmonic form is linear, so big components are cut into chunks of monomials whose forms
     are added back together; exact arithmetic makes the result independent of the split. Uses
@@ -198,7 +206,7 @@ def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: i
     names = list(polys)
     size = sum(len(p) for p in polys.values())
     count = workers if workers is not None else (os.cpu_count() or 1)
-    if count < 2 or size < 4000 or "fork" not in multiprocessing.get_all_start_methods():
+    if count < 2 or size <= parallel_above or "fork" not in multiprocessing.get_all_start_methods():
         return {name: harmonic_form(polys[name], table) for name in names}
     ring = table.ring
     limit = max(500, size // (4 * count))
@@ -215,14 +223,14 @@ def harmonic_forms(polys: dict[str, PolyElement], table: SymbolTable, workers: i
     following = 0  # results are added in job order (a deterministic key order), each freed once added
     bar: Any = steps(len(jobs), f"harmonic form: {len(jobs)} chunks of {size} terms") if steps else nullcontext()
     try:
-        with bar, multiprocessing.get_context("fork").Pool(min(count, 4)) as pool:
+        with bar as shown, multiprocessing.get_context("fork").Pool(min(count, 4)) as pool:
             for index, plain in pool.imap_unordered(_harmonic_plain, order, chunksize=1):
                 done[index] = plain
                 while following in done:
                     _merge(merged[jobs[following]], done.pop(following))
                     following += 1
                 if steps:
-                    bar.update(1)
+                    shown.update(1)
     finally:
         _PENDING.clear()
         _PENDING_TABLE.clear()

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from contextlib import nullcontext
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from sympy.polys.rings import PolyElement
 
@@ -21,20 +23,20 @@ from fswgen.dynamics.base_parameters import (
     regrouping_rules,
 )
 from fswgen.dynamics.harmonic import harmonic_forms
+from fswgen.dynamics.lagrange import velocity_terms_expanded, velocity_terms_harmonic
 from fswgen.dynamics.newton_euler import newton_euler, split_inertia_and_bias
 from fswgen.dynamics.symbols import SymbolTable
 from fswgen.errors import FswgenError
 from fswgen.robot.description import Robot
 
-MODEL_REVISION = 1
+MODEL_REVISION = 2
 """Revision of the derivation and of the IR it produces. Bump it with any change that alters a
 derived model (Newton–Euler, base parameters, harmonic form, coefficient format): cached
 ``model.json`` files of another revision are derived again."""
 
 
-@dataclass(frozen=True)
-class Term:
-    """(a cos(k·q) + b sin(k·q)) · Π q_p^qp · Π q̇^qd."""
+class Term(NamedTuple):
+    """(a cos(k·q) + b sin(k·q)) · Π q_p^qp · Π q̇^qd (a named tuple: a 7-axis H has 10⁵)."""
 
     k: tuple[int, ...]
     qp: tuple[int, ...]
@@ -86,7 +88,7 @@ def mij(i: int, j: int) -> str:
 def _sorted_terms(terms: dict) -> tuple[Term, ...]:
     def order(item):
         (k, qp, qd), _ = item
-        return (qd, qp, tuple(abs(x) for x in k), k)
+        return (qd, qp, tuple(map(abs, k)), k)
 
     return tuple(Term(k, qp, qd, a, b) for (k, qp, qd), (a, b) in sorted(terms.items(), key=order))
 
@@ -95,64 +97,82 @@ def _compressed(terms: tuple[Term, ...]) -> int:
     return sum(1 if any(t.k) else len(t.cos) for t in terms)
 
 
-MAX_TERMS = 250_000
-"""Expanded terms of the joint torques above which a derivation stops with a message instead of
-exhausting the memory. Measured peaks: the Panda's 124,000 terms 1.3 GB; a 9-axis chain's 337,000
-terms over 15 GB in the harmonic stage (memory grows faster than the terms)."""
+MAX_TERMS = 500_000
+"""Expanded terms of the model (M and H) above which a derivation stops with a message instead of
+exhausting the memory. Measured peaks: the Panda's 44,600 terms 0.8 GB, a 9-axis chain's 107,000
+terms 1 GB (the harmonic form of H, made after this check, is what takes the memory)."""
+
+
+def _without(poly: PolyElement, indices: list[int]) -> PolyElement:
+    kept = {m: c for m, c in poly.items() if not any(m[i] for i in indices)}
+    return poly.ring.from_dict(kept) if kept else poly.ring(0)
+
+
+def _merged(velocity: dict, gravity: dict) -> dict:
+    out = dict(velocity)
+    for key, (a, b) in gravity.items():
+        if key in out:
+            a, b = out[key][0] + a, out[key][1] + b
+        if a or b:
+            out[key] = (a, b)
+    return out
 
 
 def derive_model(
     robot: Robot, progress: Callable[[str], None] | None = None, max_terms: int = MAX_TERMS, steps=None
 ) -> SymbolicModel:
-    """Newton–Euler → M, H → harmonic form → base parameters (thesis §3.3, eq. 3.24–3.34);
+    """Newton–Euler → M, G → harmonic form → base parameters → H (thesis §3.3, eq. 3.24–3.34).
+
+    Newton–Euler runs with q̇ = 0, which gives M and G; the velocity part of H follows from M by
+    the Lagrange equations (eq. 2.51, 2.54; :mod:`fswgen.dynamics.lagrange`), in the harmonic form
+    and in the expanded form. The base parameters come from M and G, which determine H.
     ``progress(message)`` as each stage starts, ``steps(count, text)`` a progress bar for the
     harmonic stage (see :func:`fswgen.dynamics.harmonic.harmonic_forms`). More than ``max_terms``
-    expanded terms in the joint torques stops it with a one-line error."""
+    expanded terms stops it with a one-line error."""
     if robot.n > 9:
         raise FswgenError(f"{robot.source}: frames: {robot.n} joints; the model IR supports at most 9")
     say = progress or (lambda message: None)
     rules = regrouping_rules(robot)
-    say(f"Newton-Euler in the exact polynomial ring ({robot.n} joints)")
-    dynamics = newton_euler(robot, frozenset(rules[1]))
-    total = sum(len(t) for t in dynamics.torques)
-    if total > max_terms:
-        raise FswgenError(
-            f"{robot.source}: the joint torques expand to {total} terms, over the limit of {max_terms} "
-            "(the Panda's 124,000 peak at 1.3 GB, a 9-axis chain's 337,000 at over 15 GB); "
-            "raise it with derive --max-terms if the memory is there"
-        )
+    say(f"Newton-Euler at zero joint rates in the exact polynomial ring ({robot.n} joints): M and G")
+    dynamics = newton_euler(robot, frozenset(rules[1]), velocities=False)
     table = dynamics.table
-    M, H = split_inertia_and_bias(dynamics)
+    M, G = split_inertia_and_bias(dynamics)
     n = robot.n
     polys = {f"M{i + 1}{j + 1}": M[i][j] for i in range(n) for j in range(i + 1)}
-    polys.update({f"H{i + 1}": H[i] for i in range(n)})
-    say(f"harmonic form of {len(polys)} components ({total} expanded terms)")
+    polys.update({f"G{i + 1}": G[i] for i in range(n)})
+    total = sum(len(p) for p in polys.values())
+    say(f"harmonic form of M and G: {len(polys)} components ({total} expanded terms)")
     harmonic = harmonic_forms(polys, table, steps=steps)
     say("base parameters (exact elimination of the regressor's columns)")
     base, final = base_parameters(robot, table, harmonic, rules, eliminated_are_zero=True)
-    removed = [p for p in base.eliminated if p not in rules[1]]
-    removed_idx = [table.index(p) for p in removed]
-    qd_idx = [table.index(f"qd{j}") for j in range(1, n + 1)]
-
-    def expanded(poly: PolyElement, gravity_only: bool = False) -> PolyElement:
-        kept = {}
-        for m, c in poly.items():
-            if any(m[i] for i in removed_idx):
-                continue
-            if gravity_only and any(m[i] for i in qd_idx):
-                continue
-            kept[m] = c
-        return table.ring.from_dict(kept) if kept else table.ring(0)
-
+    removed_idx = [table.index(p) for p in base.eliminated if p not in rules[1]]
+    M_final = {(i, j): final[f"M{i + 1}{j + 1}"] for i in range(n) for j in range(i + 1)}
+    M_expanded = {(i, j): _without(M[i][j], removed_idx) for i in range(n) for j in range(i + 1)}
+    gravity = [_without(G[i], removed_idx) for i in range(n)]
+    H_expanded = [v + g for v, g in zip(velocity_terms_expanded(M_expanded, table), gravity, strict=True)]
+    size = sum(len(p) for p in M_expanded.values()) + sum(len(p) for p in H_expanded)
+    if size > max_terms:
+        raise FswgenError(
+            f"{robot.source}: the model expands to {size} terms, over the limit of {max_terms} "
+            "(a 9-axis chain's 107,000 peak at 1 GB); raise it with derive --max-terms if the memory is there"
+        )
+    text = "H = C(q, qd) qd + G by the Lagrange equations (Christoffel symbols of M)"
+    if steps is None:
+        say(text)
+    with steps(n, text) if steps is not None else nullcontext() as bar:
+        velocity = velocity_terms_harmonic(M_final, table, (lambda: bar.update(1)) if steps is not None else None)
     components: dict[str, Component] = {}
-    for name in polys:
-        terms = _sorted_terms(final[name])
-        form = expanded(polys[name])
-        components[name] = Component(name, terms, len(form), _compressed(terms), form)
-    for i in range(1, n + 1):
-        g_terms = tuple(t for t in components[f"H{i}"].terms if not any(t.qd))
-        form = expanded(H[i - 1], True)
-        components[f"G{i}"] = Component(f"G{i}", g_terms, len(form), _compressed(g_terms), form)
+    for i in range(n):
+        for j in range(i + 1):
+            name = f"M{i + 1}{j + 1}"
+            terms = _sorted_terms(final[name])
+            components[name] = Component(name, terms, len(M_expanded[(i, j)]), _compressed(terms), M_expanded[(i, j)])
+    for i in range(n):
+        terms = _sorted_terms(_merged(velocity[i], final[f"G{i + 1}"]))
+        components[f"H{i + 1}"] = Component(f"H{i + 1}", terms, len(H_expanded[i]), _compressed(terms), H_expanded[i])
+    for i in range(n):
+        g_terms = tuple(t for t in components[f"H{i + 1}"].terms if not any(t.qd))
+        components[f"G{i + 1}"] = Component(f"G{i + 1}", g_terms, len(gravity[i]), _compressed(g_terms), gravity[i])
     ordered = {name: components[name] for name in component_names(n)}
     return SymbolicModel(robot, table, base, ordered)
 

@@ -40,7 +40,7 @@ class InverseDynamics:
     torques: tuple[PolyElement, ...]
 
 
-def newton_euler(robot: Robot, eliminated: frozenset[str] = frozenset()) -> InverseDynamics:
+def newton_euler(robot: Robot, eliminated: frozenset[str] = frozenset(), velocities: bool = True) -> InverseDynamics:
     """Khalil's recursive Newton–Euler in modified DH (thesis §2.4; Khalil & Dombre ch. 9).
 
     Forward: ω_j = ʲR_{j−1} ω_{j−1} + σ̄_j q̇_j z, ω̇_j = ʲR_{j−1} ω̇_{j−1} + σ̄_j (q̈_j z +
@@ -51,12 +51,16 @@ def newton_euler(robot: Robot, eliminated: frozenset[str] = frozenset()) -> Inve
     frame by −q̇_j, and its generalised force is −(n_j·z).
 
     Parameters in ``eliminated`` are 0 from the start: the same polynomial as substituting 0 at
-    the end (evaluation commutes with ring arithmetic), with much smaller intermediates.
+    the end (evaluation commutes with ring arithmetic), with much smaller intermediates. With
+    ``velocities=False`` every q̇_j is 0: Γ = M(q) q̈ + G(q), the part the derivation needs
+    (:mod:`fswgen.dynamics.lagrange` gets the rest of H from M).
     """
     table, frames = build_symbol_table(robot)
     R = table.ring
     zero = R(0)
     g = {name: (zero if name in eliminated else gen) for name, gen in table.gens.items()}
+    if not velocities:
+        g.update({f"qd{j}": zero for j in range(1, robot.n + 1)})
     gravity = [g.get(f"G{i + 1}", zero) for i in range(3)]
     w = {0: [zero] * 3}
     dw = {0: [zero] * 3}

@@ -7,6 +7,9 @@ process, whose CPU time and peak resident memory are reported:
 - the KR500 on a linear track (7 axes: a prismatic carriage along x0, then the KR500);
 - a 9-axis chain: the track, the KR500 and a 2-axis tilting head after its flange.
 
+The derivation's output, H's harmonic form, is printed beside each: the Panda's is 18x the KR500's,
+which bounds its time ratio (docs/method.md, "Cost").
+
 The track and head robots are composed here with fswgen's chain builder from the KR500's joint
 axes and bodies at q = 0 (the carriage: 800 kg; the head: two 40 kg links, chosen).
 """
@@ -43,6 +46,7 @@ model = derive_model(robot)
 out["derive_s"] = cpu() - start
 out["derive_wall_s"] = time.perf_counter() - wall
 out["terms_H"] = sum(c.expanded for name, c in model.components.items() if name.startswith("H"))
+out["harmonic_H"] = sum(c.compressed for name, c in model.components.items() if name.startswith("H"))
 if sys.argv[2] == "all":
     start = cpu()
     result = simplify(model, box_from_limits(robot), Settings())
@@ -120,7 +124,7 @@ def bench_many_axes() -> None:
             f"KR500 (6 axes), the reference: derive {reference['derive_s']:.1f} CPU-s "
             f"({reference['derive_wall_s']:.1f} s wall), simplify {reference['simplify_s']:.1f} s, emit "
             f"{reference['emit_s']:.1f} s, peak {reference['rss_mb']:.0f} MB (largest worker "
-            f"{reference['worker_rss_mb']:.0f} MB)"
+            f"{reference['worker_rss_mb']:.0f} MB); H {reference['harmonic_H']} harmonic terms"
         )
         robots = {"panda": _panda(folder), **_composed(folder)}
         for name, path in robots.items():
@@ -134,7 +138,8 @@ def bench_many_axes() -> None:
                 met = ratio <= GOAL_TIME_RATIO and max(got["rss_mb"], got["worker_rss_mb"]) <= GOAL_RSS_MB
                 goal = f"; goal <= {GOAL_TIME_RATIO:g}x and <= {GOAL_RSS_MB:.0f} MB: {'met' if met else 'NOT met'}"
             print(
-                f"{name} ({got['n']} axes, H {got['terms_H']} expanded terms): derive {got['derive_s']:.1f} CPU-s, "
+                f"{name} ({got['n']} axes, H {got['terms_H']} expanded terms, {got['harmonic_H']} harmonic: "
+                f"{got['harmonic_H'] / reference['harmonic_H']:.1f}x the KR500's): derive {got['derive_s']:.1f} CPU-s, "
                 f"{got['derive_wall_s']:.1f} s wall (ratio to the KR500 {ratio:.1f}), simplify "
                 f"{got['simplify_s']:.1f} s, emit {got['emit_s']:.1f} s, peak {got['rss_mb']:.0f} MB "
                 f"(largest worker {got['worker_rss_mb']:.0f} MB){goal}"
