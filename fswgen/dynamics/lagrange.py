@@ -16,7 +16,8 @@ products that make H the largest part of the expanded model are never formed.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from typing import TypeVar
 
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
@@ -25,6 +26,7 @@ from fswgen.dynamics.symbols import SymbolTable
 
 Harmonic = dict[tuple, tuple[PolyElement, PolyElement]]
 _HALF = QQ(1, 2)
+T = TypeVar("T")
 _ZERO = QQ(0)
 
 
@@ -55,7 +57,7 @@ def _scaled(poly: PolyElement, scale) -> PolyElement:
     return poly.new({m: c * scale for m, c in poly.items()})
 
 
-def _lower(M: dict[tuple[int, int], object], a: int, b: int):
+def _lower(M: Mapping[tuple[int, int], T], a: int, b: int) -> T:
     return M[(max(a, b), min(a, b))]
 
 
@@ -63,7 +65,7 @@ def velocity_terms_expanded(M: dict[tuple[int, int], PolyElement], table: Symbol
     """H_i − G_i as expanded polynomials, from the expanded M_ab (0-based (a ≥ b) keys)."""
     n = table.n
     R = table.ring
-    trig = {}
+    trig: dict[int, tuple] = {}
     for j in range(1, n + 1):
         if j in table.revolute:
             trig[j - 1] = ("r", table.index(f"c{j}"), table.index(f"s{j}"))

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
-from contextlib import nullcontext
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -159,8 +158,10 @@ def derive_model(
     text = "H = C(q, qd) qd + G by the Lagrange equations (Christoffel symbols of M)"
     if steps is None:
         say(text)
-    with steps(n, text) if steps is not None else nullcontext() as bar:
-        velocity = velocity_terms_harmonic(M_final, table, (lambda: bar.update(1)) if steps is not None else None)
+        velocity = velocity_terms_harmonic(M_final, table)
+    else:
+        with steps(n, text) as bar:
+            velocity = velocity_terms_harmonic(M_final, table, lambda: bar.update(1))
     components: dict[str, Component] = {}
     for i in range(n):
         for j in range(i + 1):
