@@ -194,7 +194,8 @@ def test_trajectory_orientation_direction_and_speed_units(tmp_path, capsys, monk
 
     monkeypatch.chdir(tmp_path)
     puma = load_robot(PUMA)
-    common = ["trajectory", "linear", "-r", PUMA, "--start", "0.45,0.15,0.1", "--duration", "1.2", "--quiet"]
+    common = ["trajectory", "linear", "-r", PUMA, "--start", "0.45,0.15,0.1", "--duration", "1.2", "--ramp", "0"]
+    common.append("--quiet")
     tilt = ["--orientation", "180,20,0", "--deg", "--direction", "1,1,0"]
     for name, speed in (("a.csv", "6mm/s"), ("b.csv", "360mm/min"), ("c.csv", "0.006m/s")):
         code, _, err = run([*common, *tilt, "--speed", speed, "--out", name], capsys)
@@ -262,10 +263,36 @@ def test_linear_seam_with_velocity_ramps(tmp_path, capsys, monkeypatch):
     traj = read_trajectory(tmp_path / "r.csv", 6)
     P = frame_transform(kr500, traj.q)[:, :3, 3]
     speed = 0.4 / 60
-    assert P[-1, 0] - P[0, 0] == pytest.approx(speed * (2.4 - 0.6), abs=1e-9)
+    assert P[0, 0] - P[-1, 0] == pytest.approx(speed * (2.4 - 0.6), abs=1e-9)  # along -x (IS1709J)
     np.testing.assert_allclose(P[:, 1:], np.broadcast_to(P[0, 1:], P[:, 1:].shape), atol=1e-9)
     assert np.abs(traj.qd[0]).max() < 1e-12 and np.abs(traj.qd[-1]).max() < 1e-12
     fd = (traj.q[2:] - traj.q[:-2]) / (2 * 0.012)
     assert np.max(np.abs(fd - traj.qd[1:-1])) < 2e-3 * np.abs(traj.qd).max()
     code, _, err = run(["trajectory", "linear", "--duration", "1.2", "--ramp", "0.7", "--out", "x.csv"], capsys)
     assert one_line_error(code, err, "--ramp: 0.7 s must be between 0 and half the duration")
+
+
+def test_seams_default_to_the_thesis_tests_and_keep_the_front_ones(tmp_path, capsys, monkeypatch):
+    """By default the linear seam is IS1709J (from (-0.14, -2.007, 0.942) m along -x, A1 moving);
+    --seams front gives the earlier one (from (1.95, 0, 0.9) m along +x, q1 constant); a seam
+    shorter than two default ramps gets ramps of half its duration."""
+    from fswgen.kinematics.trajectory import read_trajectory
+    from fswgen.kinematics.transforms import frame_transform
+    from fswgen.robot import load_robot
+    from fswgen.robot.robot_file import bundled_robot_path
+
+    monkeypatch.chdir(tmp_path)
+    kr500 = load_robot(bundled_robot_path())
+    for name, extra in (("thesis.csv", []), ("front.csv", ["--seams", "front"])):
+        code, _, err = run(["trajectory", "linear", "--duration", "0.6", *extra, "--out", name, "--quiet"], capsys)
+        assert code == 0, err
+    thesis = read_trajectory(tmp_path / "thesis.csv", 6)
+    front = read_trajectory(tmp_path / "front.csv", 6)
+    P, F = (frame_transform(kr500, t.q)[:, :3, 3] for t in (thesis, front))
+    np.testing.assert_allclose(P[0], [-0.14, -2.007, 0.942], atol=1e-9)
+    np.testing.assert_allclose(F[0], [1.95, 0.0, 0.9], atol=1e-9)
+    assert P[-1, 0] < P[0, 0] and F[-1, 0] > F[0, 0]
+    assert np.abs(thesis.qd[0]).max() < 1e-12 and np.abs(thesis.qd[-1]).max() < 1e-12  # 0.3 s ramps
+    assert P[0, 0] - P[-1, 0] == pytest.approx(0.4 / 60 * (0.6 - 0.3), abs=1e-9)
+    assert F[-1, 0] - F[0, 0] == pytest.approx(0.4 / 60 * 0.6, abs=1e-9)  # no ramps
+    assert np.ptp(front.q[:, 0]) < 1e-15 and np.ptp(thesis.q[:, 0]) > 1e-5

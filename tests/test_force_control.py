@@ -18,7 +18,7 @@ from fswgen.errors import FswgenError
 from fswgen.force.design import DesignSettings, check_margins, design, difference_equation, plant_system
 from fswgen.force.loop import DifferenceEquation
 from fswgen.force.plant import DisplacementModel, fit_displacement, lumped_z
-from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam
+from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam, seam_start_posture
 
 PROCESS = Path(__file__).resolve().parents[1] / "robots" / "processes" / "al6082_nonlinear.yaml"
 
@@ -26,7 +26,7 @@ PROCESS = Path(__file__).resolve().parents[1] / "robots" / "processes" / "al6082
 @pytest.fixture(scope="module")
 def plant(models):
     model = models["kr500_2mt"]
-    q0 = linear_seam(model.robot, SeamSettings(duration=CYCLE)).q[0]  # the seam's start pose
+    q0 = seam_start_posture(model.robot)  # the seam's start pose
     dp = 2.3e-3  # the bundled nonlinear model linearised near 9 kN
     return lumped_z(model.robot, NumericModel(model), q0, 0.87 * 9000 / dp, 9000 * 423.1)
 
@@ -41,7 +41,7 @@ def cell_plant(models, kr500_cell):
 
     model = models["kr500_2mt"]
     numeric = NumericModel(model)
-    q0 = linear_seam(model.robot, SeamSettings(duration=CYCLE)).q[0]  # the seam's start pose
+    q0 = seam_start_posture(model.robot)  # the seam's start pose
     process = load_process(PROCESS)
 
     def system(environment: float = 1.0, robot: float = 1.0):
@@ -105,7 +105,7 @@ def test_designed_loops_meet_their_phase_margin(plant, cell_plant, kind, perform
     assert abs(discrete.phase_margin - c.phase_margin) < 1.0
     assert discrete.crossover == pytest.approx(c.crossover, rel=0.02)
     assert c.rise_time == pytest.approx({"slow": 7, "medium": 5, "fast": 3}[performance] * ROBOT_Z.TR)
-    assert closed_loop_rise_time(c, system) == pytest.approx(c.rise_time, rel=0.01)
+    assert closed_loop_rise_time(c, system) == pytest.approx(c.rise_time, rel=0.02)  # 0.5 % but at a jump
 
 
 @pytest.mark.parametrize("performance", ["slow", "medium", "fast"])
@@ -160,7 +160,7 @@ def test_tangent_process_linearises_like_the_process(models, kr500_cell):
     model = models["kr500_2mt"]
     numeric = NumericModel(model)
     cell, cascade = Plant(numeric, kr500_cell), CascadeController(numeric)
-    q0 = linear_seam(model.robot, SeamSettings(duration=CYCLE)).q[0]  # the seam's start pose
+    q0 = seam_start_posture(model.robot)  # the seam's start pose
     process = load_process(PROCESS)
     exact = linear_cell(cell, cascade, q0, 9000.0, process)
     tangent = linear_cell(cell, cascade, q0, 9000.0, tangent_process(process, 9000.0))
@@ -391,7 +391,7 @@ def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cel
     )
     process = load_process(process_file)
     assert process.amplitude == 1.4e-4 and process.spindle.amplitude == 0.0
-    seam = linear_seam(robot, SeamSettings(duration=3.0))
+    seam = linear_seam(robot, SeamSettings(duration=3.0, ramp=0.0))
     linear = linear_cell(cell, cascade, seam.q[0], 9000.0, process)
     system = linear.command_system()
     c = design(system, ROBOT_Z.TR, DesignSettings(performance="fast"))  # the thesis' Fig. 5.33
@@ -435,7 +435,7 @@ def test_force_control_acts_along_a_tilted_tool(models, kr500_cell, cell_plant):
     pose = np.eye(4)
     pose[:3, :3] = rotation @ TOOL_DOWN
     pose[:3, 3] = SeamSettings().start
-    q0 = np.array(inverse_geometric_model(robot, pose, near=np.array(SeamSettings().near))[0].q)
+    q0 = np.array(inverse_geometric_model(robot, pose, near=SeamSettings().near_for(robot, pose[:3, 3]))[0].q)
     t = np.arange(round(2.5 / CYCLE) + 1) * CYCLE
     hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, 6)), np.zeros((t.size, 6)))
     c = design(cell_plant(), ROBOT_Z.TR, DesignSettings(performance="medium"))

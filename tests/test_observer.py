@@ -19,7 +19,7 @@ NOISE = SimSettings.realistic(seed=1)
 
 
 def _seam(robot) -> Trajectory:
-    return linear_seam(robot, SeamSettings(duration=0.9)).until(0.8)  # the 20 s seam's first 0.8 s
+    return linear_seam(robot, SeamSettings(duration=0.9, ramp=0.0)).until(0.8)  # 0.8 s of the seam at full speed
 
 
 def _pressing(t: float) -> np.ndarray:

@@ -33,20 +33,40 @@ def test_derivatives_match_finite_differences(seams, kind):
     scale_v = max(np.abs(traj.qd).max(), 1e-6)
     scale_a = max(np.abs(traj.qdd).max(), 1e-6)
     assert np.max(np.abs(fd_qd - traj.qd[1:-1])) <= 1e-3 * scale_v
-    assert np.max(np.abs(fd_qdd - traj.qdd[1:-1])) <= 2e-3 * scale_a + 1e-9
+    smooth = np.ones(traj.t.size - 2, bool)
+    if kind == "linear":  # the jerk jumps where the cosine ramps meet the cruise: a central difference
+        ramp, end = SeamSettings().ramp, traj.t[-1]  # of q̇ is only first-order accurate there
+        middle = traj.t[1:-1]
+        smooth = (np.abs(middle - ramp) > 0.013) & (np.abs(middle - (end - ramp)) > 0.013)
+    assert np.max(np.abs(fd_qdd - traj.qdd[1:-1])[smooth]) <= 2e-3 * scale_a + 1e-9
+
+
+def _cosine_ramp_travel(t: np.ndarray, V: float, Tr: float, D: float) -> np.ndarray:
+    """The distance of a seam at speed V with cosine velocity ramps Tr at both ends of D."""
+    w = np.pi / Tr
+
+    def rise(x):
+        x = np.clip(x, 0.0, Tr)
+        return V * (x / 2 - np.sin(w * x) / (2 * w))
+
+    total = 2 * rise(Tr) + V * (D - 2 * Tr)
+    return np.where(t <= Tr, rise(t), np.where(t <= D - Tr, rise(Tr) + V * (t - Tr), total - rise(D - t)))
 
 
 def test_linear_seam_follows_the_line(seams, robots):
+    """IS1709J: along −x from (−0.14, −2.007, 0.942) m at 400 mm/min with 0.6 s cosine ramps."""
     kr = robots["kr500_2mt"]
     traj = seams["linear"]
     s = SeamSettings()
     T = frame_transform(kr, traj.q)
-    expected = np.array(s.start) + np.outer(traj.t, [s.speed, 0.0, 0.0])
+    travel = _cosine_ramp_travel(traj.t, 0.4 / 60, 0.6, traj.t[-1])
+    expected = np.array([-0.14, -2.007, 0.942]) + np.outer(travel, [-1.0, 0.0, 0.0])
     assert np.max(np.linalg.norm(T[:, :3, 3] - expected, axis=1)) < 1e-5  # 0.01 mm
     np.testing.assert_allclose(T[:, :3, :3], np.broadcast_to(TOOL_DOWN, T[:, :3, :3].shape), atol=1e-9)
-    assert traj.t[-1] == pytest.approx(20.0, abs=0.012)
-    travel = expected[-1, 0] - expected[0, 0]
-    assert travel == pytest.approx(0.4 / 60 * traj.t[-1])  # 400 mm/min
+    assert traj.t[-1] == pytest.approx(20.0, abs=0.012) and s.ramp == 0.6
+    assert expected[0, 0] - expected[-1, 0] == pytest.approx(0.4 / 60 * (traj.t[-1] - 0.6))  # 400 mm/min
+    assert np.abs(traj.qd[0]).max() < 1e-12 and np.abs(traj.qd[-1]).max() < 1e-12  # at rest at both ends
+    assert np.ptp(traj.q[:, 0]) > np.radians(3)  # the seam runs across A1's reach: q1 moves
 
 
 def test_circular_seam_follows_the_circle(seams, robots):

@@ -65,7 +65,7 @@ def test_simulate_command_writes_the_log(tmp_path, capsys, monkeypatch, robots, 
     from fswgen.kinematics.trajectory import trajectory_csv
 
     monkeypatch.chdir(tmp_path)
-    short = linear_seam(robots["kr500_2mt"], SeamSettings(duration=0.3)).until(0.2)  # the 20 s seam's first 0.2 s
+    short = linear_seam(robots["kr500_2mt"], SeamSettings(duration=0.3, ramp=0.0)).until(0.2)  # 0.2 s at full speed
     (tmp_path / "seam.csv").write_text(trajectory_csv(short))
     with pytest.raises(SystemExit) as exc:
         args = "simulate --trajectory seam.csv --wrench Fz=9000@0.1 --out log.csv --plots p --model-dir"

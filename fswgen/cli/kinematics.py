@@ -129,8 +129,8 @@ def _fixed(value: float, digits: int) -> str:
 
 TRAJECTORY_OPTIONS = {
     "identification": {"duration", "seed"},
-    "linear": {"duration", "start_text", "speed", "orientation_text", "direction_text", "deg", "ramp"},
-    "circular": {"duration", "centre_text", "radius", "orientation_text", "deg"},
+    "linear": {"duration", "seams", "start_text", "speed", "orientation_text", "direction_text", "deg", "ramp"},
+    "circular": {"duration", "seams", "centre_text", "radius", "orientation_text", "deg"},
     "plunge": {"duration", "start_text", "speed", "process_path"},
 }
 
@@ -151,9 +151,20 @@ TRAJECTORY_OPTIONS = {
     default=None,
     help="Seconds (default: 15 identification, 20 linear, 40 circular).",
 )
-@click.option("--start", "start_text", default=None, help="Linear seam start x,y,z (m). Default 1.95,0,0.9.")
-@click.option("--centre", "centre_text", default=None, help="Circle centre x,y,z (m). Default 2.0,0,0.9.")
-@click.option("--radius", type=POSITIVE, default=0.15, show_default=True, help="Circle radius (m).")
+@click.option(
+    "--seams",
+    type=click.Choice(["thesis", "front"]),
+    default="thesis",
+    show_default=True,
+    help="Defaults of the seams: the thesis' tests IS1709J (linear: from -0.14,-2.007,0.942 along -x, 0.6 s "
+    "ramps) and IS1006P (circle: r 0.03 about 2.01,0.35,0.942), or fswgen's earlier ones in front of the robot "
+    "(from 1.95,0,0.9 along +x, no ramps; r 0.15 about 2.0,0,0.9).",
+)
+@click.option(
+    "--start", "start_text", default=None, help="Linear seam start x,y,z (m). Default: --seams (plunge: the front one)."
+)
+@click.option("--centre", "centre_text", default=None, help="Circle centre x,y,z (m). Default: --seams.")
+@click.option("--radius", type=POSITIVE, default=None, help="Circle radius (m). Default: --seams.")
 @click.option(
     "--speed",
     type=Speed(),
@@ -168,13 +179,13 @@ TRAJECTORY_OPTIONS = {
     help="Constant tool orientation gamma,beta,alpha (X-Y-Z fixed angles, rad or --deg). "
     "Default: tool axis vertical, pointing down, x7 = -x0.",
 )
-@click.option("--direction", "direction_text", default=None, help="Linear seam direction x,y,z. Default 1,0,0.")
+@click.option("--direction", "direction_text", default=None, help="Linear seam direction x,y,z. Default: --seams.")
 @click.option(
     "--ramp",
     type=Finite(min=0),
-    default=0.0,
-    show_default=True,
-    help="Linear seam: start and end at rest through cosine velocity ramps this long (s; the thesis' tests: 0.6).",
+    default=None,
+    help="Linear seam: start and end at rest through cosine velocity ramps this long (s). Default: --seams "
+    "(0.6 for the thesis' tests, at most half the duration; 0 for the front seams).",
 )
 @click.option("--deg", is_flag=True, help="--orientation in degrees.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Identification trajectory seed.")
@@ -191,6 +202,7 @@ def trajectory(
     robot_path,
     out_path,
     duration,
+    seams,
     start_text,
     centre_text,
     radius,
@@ -206,6 +218,7 @@ def trajectory(
     """The thesis' test trajectories at the 12 ms cycle: identification, linear or circular seam, and the
     plunge-depth excitation of §4.5 (4000 -> 9000 N, a 16.7 mm/s z pulse at 4.1 s) for force identification."""
     from fswgen.kinematics.reference_trajectories import (
+        FRONT_SEAMS,
         SeamSettings,
         circular_seam,
         identification_trajectory,
@@ -217,6 +230,7 @@ def trajectory(
         name
         for name in (
             "duration",
+            "seams",
             "start_text",
             "centre_text",
             "radius",
@@ -236,14 +250,15 @@ def trajectory(
         verb = "does" if len(stray) == 1 else "do"
         raise FswgenError(f"trajectory {kind}: {names} {verb} not apply to this trajectory")
     robot = load_robot_with_warnings(robot_path)
-    defaults = SeamSettings()
+    defaults = FRONT_SEAMS if seams == "front" or kind == "plunge" else SeamSettings()
+    if ramp is None:  # the default ramps, shortened to fit a seam shorter than two of them
+        ramp = min(defaults.ramp, 0.5 * (duration or 20.0)) if kind == "linear" else 0.0
     settings = SeamSettings(
         start=tuple(parse_vector(start_text, "--start", 3)) if start_text else defaults.start,
         centre=tuple(parse_vector(centre_text, "--centre", 3)) if centre_text else defaults.centre,
         speed=speed,
-        radius=radius,
+        radius=defaults.radius if radius is None else radius,
         duration=duration,
-        near=defaults.near if robot.n == 6 else tuple(0.5 * (lo + hi) for lo, hi in robot.limits.q),
         orientation=tuple(parse_vector(orientation_text, "--orientation", 3, [deg] * 3)) if orientation_text else None,
         direction=tuple(parse_vector(direction_text, "--direction", 3)) if direction_text else defaults.direction,
         ramp=ramp,

@@ -31,7 +31,7 @@ from fswgen.force.linearized import linear_cell
 from fswgen.force.plant import DisplacementModel, LumpedZ, displacement_steps, fit_displacement, lumped_z
 from fswgen.fsw.environment import load_process
 from fswgen.fsw.process import rates_at
-from fswgen.kinematics.reference_trajectories import CYCLE, SeamSettings, linear_seam
+from fswgen.kinematics.reference_trajectories import SeamSettings, seam_start_posture
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_path
 from fswgen.sim.cell import load_cell
@@ -116,12 +116,12 @@ def design_force_controller(
     model = model_for(robot, model_dir, progress=progress)[0]
     numeric = NumericModel(model)
     seam = SeamSettings()
-    q0 = linear_seam(robot, dataclasses.replace(seam, duration=CYCLE)).q[0]  # the seam's start pose
+    q0 = seam_start_posture(robot, seam)
     plant_z = lumped_z(robot, numeric, q0, Ke, fe)
     cell = load_cell(model, None, model_dir_for(robot, model_dir), f"{robot.name}_cell", progress)
     cell_plant = Plant(numeric, cell)
     say("simulating 2 mm steps of the tool position in x, y, z (the displacement models, Tables 5.1-5.3)")
-    steps = displacement_steps(cell_plant, CascadeController(numeric), seam.start, seam.near)
+    steps = displacement_steps(cell_plant, CascadeController(numeric), seam.start, seam.near_for(robot, seam.start))
     displacement = {name: fit_displacement(name, *data) for name, data in steps.items()}
     z = displacement["z"]
 

@@ -106,21 +106,44 @@ def design(system, TR: float, settings: DesignSettings = DesignSettings()) -> Fo
     requests the plant cannot meet.
 
     ωg starts at 2.2/tr and is then corrected until the designed loop's 12 ms closed-loop step
-    response (reference → force, linear plant) rises in tr (10–90 %): the first-order rule is
-    off by about 2× for these loops (a 55–65° margin with the lead–lag stages rises faster)."""
+    response (reference → force, linear plant) rises in tr (10–90 %) within 0.5 %: the first-order
+    rule is off by about 2× for these loops (a 55–65° margin with the lead–lag stages rises
+    faster). Where a flat stretch of the 12 ms response at 10 or 90 % makes the rise time jump past
+    tr as ωg grows, the closer side of the jump is kept if it is within 2 %."""
     if settings.performance not in RISE_FACTORS:
         raise FswgenError(f"--performance: '{settings.performance}' is not slow, medium or fast")
     if settings.surface not in PHASE_MARGINS:
         raise FswgenError(f"--surface: '{settings.surface}' is not soft, medium or stiff")
     rise = RISE_FACTORS[settings.performance] * TR
     wg = 2.2 / rise
-    for _ in range(30):
-        controller = _design_at(system, TR, settings, rise, wg)
-        achieved = closed_loop_rise_time(controller, system)
+    tried: list[tuple[float, float, ForceController]] = []  # (wg, achieved rise time, controller)
+
+    def attempt(w: float) -> float:
+        controller = _design_at(system, TR, settings, rise, w)
+        tried.append((w, closed_loop_rise_time(controller, system), controller))
+        return tried[-1][1]
+
+    for _ in range(30):  # the fixed point: the rise time falls as ωg grows
+        achieved = attempt(wg)
         if abs(achieved - rise) <= 0.005 * rise:
-            return controller
+            return tried[-1][2]
         wg *= (achieved / rise) ** 0.8
-    raise FswgenError(f"force controller: no crossover gives the rise time {rise:.3f} s (last {achieved:.3f} s)")
+    # The 12 ms step response can have a flat stretch at 10 or 90 %, where the rise time jumps
+    # by part of a sample as ωg crosses it: bisect for the jump and keep the closer side.
+    slow = [x for x in tried if x[1] > rise]
+    fast = [x for x in tried if x[1] < rise]
+    if slow and fast:
+        lo, hi = max(slow, key=lambda x: x[0]), min(fast, key=lambda x: x[0])
+        for _ in range(40):
+            if hi[0] - lo[0] <= 1e-9 * hi[0]:
+                break
+            attempt(float(np.sqrt(lo[0] * hi[0])))
+            lo, hi = (tried[-1], hi) if tried[-1][1] > rise else (lo, tried[-1])
+        best = min((lo, hi), key=lambda x: abs(x[1] - rise))
+        if abs(best[1] - rise) <= 0.02 * rise:
+            return best[2]
+        achieved = best[1]
+    raise FswgenError(f"force controller: no crossover gives the rise time {rise:.3f} s (closest {achieved:.3f} s)")
 
 
 def _chain(*parts):

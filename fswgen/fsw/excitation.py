@@ -20,7 +20,13 @@ import numpy as np
 
 from fswgen.fsw.process import LinearAxialModel, NonlinearAxialModel
 from fswgen.kinematics.jacobians import jacobian
-from fswgen.kinematics.reference_trajectories import TOOL_DOWN, SeamSettings, cartesian_trajectory, sample_times
+from fswgen.kinematics.reference_trajectories import (
+    FRONT_SEAMS,
+    TOOL_DOWN,
+    SeamSettings,
+    cartesian_trajectory,
+    sample_times,
+)
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.robot.description import Robot
 
@@ -59,10 +65,13 @@ def identification_seam(
     seam: SeamSettings | None = None,
     excitation: ExcitationSettings = ExcitationSettings(),
 ) -> Trajectory:
-    """The joint trajectory of the §4.5 excitation (12 ms points) from the seam's start point."""
-    seam = seam or SeamSettings()
+    """The joint trajectory of the §4.5 excitation (12 ms points) from the seam's start point. The
+    thesis does not give the pose of its test (IS1505I): by default it runs from the start of
+    fswgen's front seam (:data:`FRONT_SEAMS`), 400 mm/min along +x."""
+    seam = seam or FRONT_SEAMS
     start = np.array(seam.start)
-    near = np.array(seam.near)
+    near = seam.near_for(robot, start)
+    along = seam.unit_direction()
     T = np.eye(4)
     T[:3, :3] = TOOL_DOWN
     T[:3, 3] = start
@@ -77,7 +86,7 @@ def identification_seam(
         return float(model.depth_for(f) + compliance * f + pulse)
 
     def position(t: float) -> np.ndarray:
-        return start + np.array([seam.speed * t, 0.0, -depth(t)])
+        return start + seam.speed * t * along - np.array([0.0, 0.0, depth(t)])
 
     h = 1e-5
 

@@ -1,10 +1,16 @@
 """The thesis' three test trajectories, sampled at the 12 ms robot cycle (thesis §3.5, Fig. 3.6,
 3.11, 3.17).
 
-- ``linear``: an FSW seam, the tool tip moving along +x at 400 mm/min for 20 s with constant
-  orientation (tool axis vertical, pointing down onto a horizontal workpiece); the direction and
-  the orientation can be chosen (``SeamSettings.direction``, ``SeamSettings.orientation``).
-- ``circular``: a 40 s circle in a horizontal plane at constant orientation (the same choice).
+- ``linear``: the thesis' test IS1709J (Fig. 3.11, 5.23–5.27): an FSW seam along −x at
+  400 mm/min for 20 s with 0.6 s velocity ramps, at Y = −2.007 m, Z = 0.942 m from X = −0.14 m
+  (the figure's X axis runs −140 to −240 mm, its Y −2005 to −2009 mm, its Z 938–944 mm), with
+  constant orientation (tool axis vertical, pointing down onto a horizontal workpiece); the start,
+  direction, speed, ramps and orientation can be chosen.
+- ``circular``: the thesis' test IS1006P (Fig. 3.17): a 40 s circle of radius 30 mm about
+  (2.010, 0.350, 0.942) m in a horizontal plane (the figure's X spans 1980–2040 mm, its Y
+  320–380 mm, its Z about 942 mm), at constant orientation (the same choice).
+- ``FRONT_SEAMS``: fswgen's earlier seams in front of the robot (A1 = 0: the linear one keeps
+  q1, q4, q6 constant), kept as ``trajectory --seams front``.
 - ``identification``: 15 s of exciting multi-joint motion (a finite Fourier series per joint,
   the classical excitation for identification), over a large part of each joint range and within
   the velocity and acceleration limits.
@@ -31,17 +37,41 @@ TOOL_DOWN = np.column_stack([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]
 """Tool frame orientation with z7 up (the tool points down) and x7 = −x0."""
 
 
+NOMINAL_POSTURE = tuple(np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0]))
+"""A 6-axis arm's reference posture for the IGM (elbow up, wrist bent down); A1 is turned to face
+the seam (:meth:`SeamSettings.near_for`)."""
+
+
 @dataclass(frozen=True)
 class SeamSettings:
-    start: tuple[float, float, float] = (1.95, 0.0, 0.9)  # m, tool tip at t = 0 (linear)
-    centre: tuple[float, float, float] = (2.0, 0.0, 0.9)  # m (circular)
+    """The thesis' seams by default: IS1709J (linear) and IS1006P (circular)."""
+
+    start: tuple[float, float, float] = (-0.14, -2.007, 0.942)  # m, tool tip at t = 0 (linear)
+    centre: tuple[float, float, float] = (2.01, 0.35, 0.942)  # m (circular)
     speed: float = 0.4 / 60.0  # m/s (400 mm/min)
-    radius: float = 0.15  # m
+    radius: float = 0.03  # m
     duration: float | None = None  # s; default 20 (linear), 40 (circular), 15 (identification)
-    near: tuple[float, ...] = tuple(np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0]))
+    near: tuple[float, ...] | None = None  # IGM reference posture; None: near_for()
     orientation: tuple[float, float, float] | None = None  # X-Y-Z fixed angles (rad); None: TOOL_DOWN
-    direction: tuple[float, float, float] = (1.0, 0.0, 0.0)  # linear seam direction (normalised)
-    ramp: float = 0.0  # s: the linear seam starts and ends at rest through cosine velocity ramps (0: none)
+    direction: tuple[float, float, float] = (-1.0, 0.0, 0.0)  # linear seam direction (normalised)
+    ramp: float = 0.6  # s: the linear seam starts and ends at rest through cosine velocity ramps (0: none)
+
+    def near_for(self, robot: Robot, point) -> np.ndarray:
+        """The IGM's reference posture for a path that starts at ``point`` (world, m): ``near`` when
+        given; for a 6-axis arm :data:`NOMINAL_POSTURE` with q1 turned so that the arm's plane
+        (x1, z1 at q = 0 rotated about axis 1) contains the point; otherwise mid-limits."""
+        if self.near is not None:
+            return np.array(self.near, dtype=float)
+        if robot.n != 6:
+            return np.array([0.5 * (lo + hi) for lo, hi in robot.limits.q])
+        near = np.array(NOMINAL_POSTURE)
+        from fswgen.kinematics.transforms import frame_transform
+
+        T1 = frame_transform(robot, np.zeros(6), 1)
+        x1, z1 = T1[:3, 0], T1[:3, 2]
+        rel = np.asarray(point, dtype=float) - T1[:3, 3]
+        near[0] = np.arctan2(rel @ np.cross(z1, x1), rel @ x1)
+        return near
 
     def rotation(self) -> np.ndarray:
         """The tool's constant orientation ⁰R_tool (eq. 2.21's X-Y-Z fixed angles, or TOOL_DOWN)."""
@@ -93,7 +123,7 @@ def cartesian_trajectory(
 
 
 def linear_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajectory:
-    """400 mm/min along +x for 20 s (Fig. 3.11), or along ``settings.direction``; with
+    """400 mm/min along −x for 20 s (IS1709J, Fig. 3.11), or along ``settings.direction``; with
     ``settings.ramp`` the speed rises from rest as V (1 − cos(π t / Tr)) / 2 over Tr and falls the
     same way before the end, as the thesis' seams do (0.6 s ramps, Fig. 5.23–5.26)."""
     times = sample_times(settings.duration or 20.0)
@@ -131,12 +161,12 @@ def linear_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajec
         lambda t: u * along(t)[1],
         lambda t: u * along(t)[2],
         settings.rotation(),
-        np.array(settings.near),
+        settings.near_for(robot, p0),
     )
 
 
 def circular_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Trajectory:
-    """One circle in a horizontal plane in 40 s (Fig. 3.17)."""
+    """One circle in a horizontal plane in 40 s (IS1006P, Fig. 3.17)."""
     duration = settings.duration or 40.0
     c, r = np.array(settings.centre), settings.radius
     w = 2 * np.pi / duration
@@ -158,8 +188,24 @@ def circular_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Traj
         velocity,
         acceleration,
         settings.rotation(),
-        np.array(settings.near),
+        settings.near_for(robot, position(0.0)),
     )
+
+
+def seam_start_posture(robot: Robot, settings: SeamSettings = SeamSettings()) -> np.ndarray:
+    """q at the linear seam's start point (the IGM solution nearest ``near_for``)."""
+    T = np.eye(4)
+    T[:3, :3] = settings.rotation()
+    T[:3, 3] = settings.start
+    chosen, _ = inverse_geometric_model(robot, T, near=settings.near_for(robot, settings.start))
+    return np.array(chosen.q)
+
+
+FRONT_SEAMS = SeamSettings(
+    start=(1.95, 0.0, 0.9), centre=(2.0, 0.0, 0.9), radius=0.15, direction=(1.0, 0.0, 0.0), ramp=0.0
+)
+"""fswgen's earlier seams, in front of the robot: 400 mm/min along +x from (1.95, 0, 0.9) m without
+ramps, and a 150 mm circle about (2.0, 0, 0.9) m."""
 
 
 def identification_trajectory(
