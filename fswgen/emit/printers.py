@@ -105,6 +105,8 @@ def output_shape(name: str, n: int, size: int) -> tuple[int, int]:
         return 4, 4
     if name == "J":
         return 6, n
+    if name in ("Y", "Ys"):
+        return n, size // n
     return (n, n) if size == n * n and size > n else (size, 0)
 
 

@@ -27,6 +27,13 @@ from fswgen.emit.recursive import (
     tool_pose_and_jacobian,
     wrench_torques,
 )
+from fswgen.emit.regressor_code import (
+    column_tables,
+    column_tables_c,
+    column_tables_py,
+    regressor_columns,
+    regressor_function,
+)
 from fswgen.emit.templates_text import template
 from fswgen.simplify.steps import Simplification
 
@@ -40,6 +47,7 @@ PARAMS = {
     "JtF": ["q", "F", "JtF"],
     "DGM": ["q", "T"],
     "J": ["q", "J"],
+    "Y": ["q", "qd", "qdd", "Y"],
 }
 
 
@@ -189,6 +197,19 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
         else:
             choices.append(f"{f.name}: {shape} with named intermediates, cost {cost(f)}{note}")
         functions.append((f, PARAMS[key], {"M": n * n, "Me": n * n, "DGM": 16, "J": 6 * n}.get(key, n)))
+    columns = regressor_columns(model)
+    Y = regressor_function(
+        model, columns, "Y", "regressor: T = Y(q, qd, qdd) beta, beta = the base parameters, then Fc, Fv per joint"
+    )
+    choices.append(f"Y: recursive Newton-Euler per parameter, {len(columns)} columns, cost {cost(Y)}")
+    functions.append((Y, PARAMS["Y"], n * len(columns)))
+    if simplification is not None:
+        reduced = regressor_columns(model, simplification.negligible)
+        Ys = regressor_function(
+            model, reduced, "Ys", "regressor without the simplification's negligible parameters (kp step)"
+        )
+        choices.append(f"Ys: Y without {', '.join(simplification.negligible) or 'nothing'}, cost {cost(Ys)}")
+        functions.append((Ys, PARAMS["Y"], n * len(reduced)))
     if simplification is not None:
         simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")
         direct = harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)
@@ -255,6 +276,10 @@ def c_files(model: SymbolicModel, simplification: Simplification | None, emitted
     proto, body = joint_torques_c(model, prefix)
     protos += "\n\n" + proto
     bodies += "\n\n" + body
+    negligible = simplification.negligible if simplification is not None else None
+    decl, defs = column_tables_c(prefix, column_tables(model, negligible))
+    protos += "\n\n" + decl
+    bodies += "\n\n" + defs
     fields = {"prefix": prefix, "n": model.n, "nn": model.n * model.n}
     protos += "\n\n" + template("forward.h.tmpl").substitute(fields).rstrip("\n")
     bodies += "\n\n" + template("forward.c.tmpl").substitute(fields).rstrip("\n")
@@ -288,6 +313,7 @@ def numba_file(model: SymbolicModel, simplification: Simplification | None, emit
             f"        out[p] = {f.name}({rows})\n"
             f"    return out"
         )
+    parts.append(column_tables_py(column_tables(model, simplification.negligible if simplification else None)))
     parts.append(joint_torques_numba(model))
     parts.append(template("forward.py.tmpl").substitute(n=n).rstrip("\n"))
     if model.robot.drives is not None:

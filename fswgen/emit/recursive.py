@@ -99,13 +99,12 @@ def _body(params: dict[str, float], j: int):
     return J, [p["MX"], p["MY"], p["MZ"]], p["M"]
 
 
-def newton_euler_torques(b: Builder, model: SymbolicModel, chain: Chain, qd: list, qdd: list, gravity: bool) -> list:
-    """Γ by recursive Newton–Euler (same recursion as fswgen.dynamics, on builder values)."""
+def link_kinematics(b: Builder, model: SymbolicModel, chain: Chain, qd: list, qdd: list, gravity: bool) -> tuple:
+    """The forward recursion of Newton–Euler (thesis §2.4): ω_j, ω̇_j and V̇_j − g of every link in
+    its own frame, {j: [x, y, z]} each (gravity as an upward acceleration of the base)."""
     robot = model.robot
-    params = parameter_values(model)
     g = [float(x) for x in robot.gravity] if gravity else [0.0, 0.0, 0.0]
     w, dw, dv = {0: [0.0] * 3}, {0: [0.0] * 3}, {0: [-x for x in g]}
-    forces, moments = {}, {}
     for f in robot.joint_frames:
         j, ant = f.j, f.ant
         R, P = chain.R[j], chain.P[j]
@@ -124,6 +123,17 @@ def newton_euler_torques(b: Builder, model: SymbolicModel, chain: Chain, qd: lis
             w[j], dw[j] = w_ant, dw_ant
             cor = chain.cross(w_ant, [0.0, 0.0, b.mul(2.0, rate)])
             dv[j] = [b.add(lin[0], cor[0]), b.add(lin[1], cor[1]), b.add(b.add(lin[2], acc), cor[2])]
+    return w, dw, dv
+
+
+def newton_euler_torques(b: Builder, model: SymbolicModel, chain: Chain, qd: list, qdd: list, gravity: bool) -> list:
+    """Γ by recursive Newton–Euler (same recursion as fswgen.dynamics, on builder values)."""
+    robot = model.robot
+    params = parameter_values(model)
+    w, dw, dv = link_kinematics(b, model, chain, qd, qdd, gravity)
+    forces, moments = {}, {}
+    for f in robot.joint_frames:
+        j = f.j
         J, MS, mass = _body(params, j)
         U_MS = chain.vadd(chain.cross(dw[j], MS), chain.cross(w[j], chain.cross(w[j], MS)))
         forces[j] = [b.add(b.mul(mass, dv[j][i]), U_MS[i]) for i in range(3)]

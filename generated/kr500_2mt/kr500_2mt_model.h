@@ -12,6 +12,8 @@
  *   JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
  *   DGM: 37 adds, 67 multiplies, 12 negations, 12 trig, 0 other
  *   J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
+ *   Y: 381 adds, 594 multiplies, 66 negations, 10 trig, 6 other
+ *   Ys: 377 adds, 592 multiplies, 66 negations, 10 trig, 6 other
  *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
  *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
  *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -24,6 +26,8 @@
  *   JtF: recursive Newton-Euler with named intermediates, cost 279
  *   DGM: the product of the MDH transforms with named intermediates, cost 356
  *   J: the MDH transforms' axes and origins with named intermediates, cost 340
+ *   Y: recursive Newton-Euler per parameter, 48 columns, cost 1247
+ *   Ys: Y without YZ2, cost 1241
  *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
  *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
  *   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -61,6 +65,12 @@ void kr500_2mt_DGM(const double q[], double T[]);
 /* geometric Jacobian of the tool origin, rows [v; w] in frame 0 (eq. 2.43-2.46) */
 void kr500_2mt_J(const double q[], double J[]);
 
+/* regressor: T = Y(q, qd, qdd) beta, beta = the base parameters, then Fc, Fv per joint */
+void kr500_2mt_Y(const double q[], const double qd[], const double qdd[], double Y[]);
+
+/* regressor without the simplification's negligible parameters (kp step) */
+void kr500_2mt_Ys(const double q[], const double qd[], const double qdd[], double Y[]);
+
 /* simplified inertia matrix M(q), symmetric */
 void kr500_2mt_Ms(const double q[], double M[]);
 
@@ -72,6 +82,16 @@ void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], doubl
 
 /* robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none */
 void kr500_2mt_Textra(const double q[], double Textra[]);
+
+/* Y's columns: their names and the values that make Y beta the model's torque */
+#define KR500_2MT_NY 48
+extern const char *const kr500_2mt_Y_names[48];
+extern const double kr500_2mt_Y_beta[48];
+
+/* Ys's columns: their names and the values that make Ys beta the model's torque */
+#define KR500_2MT_NYS 47
+extern const char *const kr500_2mt_Ys_names[47];
+extern const double kr500_2mt_Ys_beta[47];
 
 /* Forward dynamics (eq. 2.52 with rigid joints): qdd = M(q)^-1 (tau - H(q, qd) - Ffr(qd) - Textra(q)),
  * by a Cholesky solve on the exact M.
