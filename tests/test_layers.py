@@ -1,5 +1,5 @@
 """The package's layer rule (docs/developing.md), checked on every import of every module:
-io, errors <- robot <- kinematics <- dynamics <- simplify <- emit <- observer <- fsw <- sim <- force
+io, errors <- robot <- kinematics <- dynamics <- simplify <- emit <- observer <- fsw <- sim <- identify <- force
 <- plots <- cli <- __main__; no module imports another module's _private names."""
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ ORDER = [
     ("observer",),
     ("fsw",),
     ("sim",),
+    ("identify",),
     ("force",),
     ("plots",),
     ("cli",),

@@ -17,10 +17,12 @@ from fswgen.cli.options import (
     json_option,
     json_to_stdout,
     load_robot_with_warnings,
+    model_dir_option,
     parse_vector,
     quiet_option,
     revolute_mask,
     robot_option,
+    text_output,
     write_json,
 )
 from fswgen.errors import FswgenError
@@ -132,11 +134,21 @@ TRAJECTORY_OPTIONS = {
     "linear": {"duration", "seams", "start_text", "speed", "orientation_text", "direction_text", "deg", "ramp"},
     "circular": {"duration", "seams", "centre_text", "radius", "orientation_text", "deg"},
     "plunge": {"duration", "start_text", "speed", "process_path"},
+    "excitation": {
+        "seed",
+        "harmonics",
+        "period",
+        "optimize",
+        "drop_negligible",
+        "iterations",
+        "model_dir",
+        "json_target",
+    },
 }
 
 
 @click.command()
-@click.argument("kind", type=click.Choice(["identification", "linear", "circular", "plunge"]))
+@click.argument("kind", type=click.Choice(["identification", "linear", "circular", "plunge", "excitation"]))
 @robot_option
 @click.option(
     "--out",
@@ -188,7 +200,29 @@ TRAJECTORY_OPTIONS = {
     "(0.6 for the thesis' tests, at most half the duration; 0 for the front seams).",
 )
 @click.option("--deg", is_flag=True, help="--orientation in degrees.")
-@click.option("--seed", type=int, default=0, show_default=True, help="Identification trajectory seed.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Identification and excitation seed.")
+@click.option(
+    "--harmonics", type=click.IntRange(min=1), default=5, show_default=True, help="excitation: harmonics per joint."
+)
+@click.option("--period", type=Finite(min=CYCLE), default=10.0, show_default=True, help="excitation: period (s).")
+@click.option(
+    "--optimize",
+    type=click.Choice(["cond", "logdet"]),
+    default="cond",
+    show_default=True,
+    help="excitation: minimise the stacked regressor's condition number, or maximise log det(W^T W).",
+)
+@click.option(
+    "--drop-negligible",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="excitation: excite only the parameters a simplification kept (its simplified.json).",
+)
+@click.option(
+    "--iterations", type=click.IntRange(min=1), default=150, show_default=True, help="excitation: optimiser iterations."
+)
+@model_dir_option
+@json_option("the excitation report (condition number, per-parameter excitation)")
 @click.option(
     "--process",
     "process_path",
@@ -212,6 +246,13 @@ def trajectory(
     deg,
     ramp,
     seed,
+    harmonics,
+    period,
+    optimize,
+    drop_negligible,
+    iterations,
+    model_dir,
+    json_target,
     process_path,
     quiet,
 ) -> None:
@@ -240,6 +281,13 @@ def trajectory(
             "deg",
             "ramp",
             "seed",
+            "harmonics",
+            "period",
+            "optimize",
+            "drop_negligible",
+            "iterations",
+            "model_dir",
+            "json_target",
             "process_path",
         )
         if click.get_current_context().get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
@@ -250,6 +298,21 @@ def trajectory(
         verb = "does" if len(stray) == 1 else "do"
         raise FswgenError(f"trajectory {kind}: {names} {verb} not apply to this trajectory")
     robot = load_robot_with_warnings(robot_path)
+    if kind == "excitation":
+        _excitation(
+            robot,
+            out_path,
+            harmonics,
+            period,
+            optimize,
+            drop_negligible,
+            iterations,
+            seed,
+            model_dir,
+            json_target,
+            quiet,
+        )
+        return
     defaults = FRONT_SEAMS if seams == "front" or kind == "plunge" else SeamSettings()
     if ramp is None:  # the default ramps, shortened to fit a seam shorter than two of them
         ramp = min(defaults.ramp, 0.5 * (duration or 20.0)) if kind == "linear" else 0.0
@@ -287,3 +350,29 @@ def trajectory(
     if duration is not None and abs(traj.t[-1] - duration) > 1e-9:
         rounded = f" (--duration {duration:g} s rounded to the nearest whole number of 12 ms cycles)"
     click.echo(f"{kind} trajectory: {traj.t.size} samples over {traj.t[-1]:.3f} s{rounded} -> {out_path}")
+
+
+def _excitation(
+    robot, out_path, harmonics, period, optimize, drop_negligible, iterations, seed, model_dir, json_target, quiet
+):
+    """``trajectory excitation``: the optimised Fourier excitation, its CSV and report."""
+    from fswgen.identify.excitation import ExcitationSettings, design_excitation, excitation_json
+    from fswgen.kinematics.trajectory import trajectory_csv
+
+    progress = Progress(quiet or json_to_stdout(json_target))
+    settings = ExcitationSettings(harmonics, period, optimize, iterations=iterations, seed=seed)
+    result = design_excitation(robot, settings, model_dir, drop_negligible, progress.stage, progress.steps)
+    atomic_write_text(out_path, trajectory_csv(result.trajectory))
+    with text_output(json_target):
+        t = result.trajectory
+        click.echo(
+            f"excitation trajectory: {t.t.size} samples over {t.t[-1]:.3f} s, {harmonics} harmonics per joint, "
+            f"{len(result.names)} regressor columns -> {out_path}"
+        )
+        click.echo(
+            f"condition number of the stacked regressor: {result.condition:.1f} "
+            f"(start {result.start_condition:.1f}, {result.iterations} iterations)"
+        )
+        worst = sorted(zip(result.sigma_per_unit_noise, result.names, strict=True), reverse=True)[:5]
+        click.echo("least excited (sigma per 1 N m of torque noise): " + ", ".join(f"{n} {s:.3g}" for s, n in worst))
+        write_json(json_target, json.dumps(excitation_json(result), indent=2, sort_keys=True) + "\n", "report")

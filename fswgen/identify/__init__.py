@@ -1,0 +1,1 @@
+"""Identification of the robot's own dynamic parameters: excitation trajectories and IDIM."""
