@@ -258,6 +258,22 @@ def identification_figures(t: np.ndarray, measured: np.ndarray, fitted: np.ndarr
     return out
 
 
+def robot_identification_figures(t: np.ndarray, measured: np.ndarray, predicted: np.ndarray) -> dict[str, bytes]:
+    """Measured and predicted joint torques of ``identify-robot``, one panel per joint, and the error."""
+    n = measured.shape[1]
+    fig, axes = plt.subplots(n, 1, figsize=(7.0, 1.6 * n + 0.6), sharex=True)
+    for j, ax in enumerate(np.atleast_1d(axes)):
+        ax.plot(t, measured[:, j], color="#222222", linewidth=0.9, label="measured")
+        ax.plot(t, predicted[:, j], color="#cc3311", linestyle="--", linewidth=0.9, label="predicted (Y beta)")
+        ax.plot(t, measured[:, j] - predicted[:, j], color="#4477aa", linewidth=0.7, label="error")
+        ax.set_ylabel(f"joint {j + 1} [N m]", fontsize=8)
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].legend(fontsize=7, loc="upper right")
+    np.atleast_1d(axes)[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    return {"torques.png": png_bytes(fig)}
+
+
 def force_design_figures(controller, loop, delay: float, margins=None) -> dict[str, bytes]:
     """Bode diagrams of the force controller and of the open loop (Fig. 5.14–5.15) and the open
     loop's Nichols plot (Fig. 5.13), the delay included in the loop's phase; with ``margins``

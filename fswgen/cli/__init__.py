@@ -16,6 +16,7 @@ from fswgen.cli.force import design_force, identify_displacement_command
 from fswgen.cli.fsw import filter_command, identify, spectrum, torque_analysis_command
 from fswgen.cli.kinematics import fk, ik, trajectory
 from fswgen.cli.model import derive, info
+from fswgen.cli.robot_identification import identify_robot_command
 from fswgen.cli.robots import export_group, import_group
 from fswgen.cli.simplify import check, pareto, simplify_command
 from fswgen.cli.simulate import simulate
@@ -41,6 +42,7 @@ for command in (
     simulate,
     filter_command,
     identify,
+    identify_robot_command,
     torque_analysis_command,
     design_force,
     identify_displacement_command,

@@ -1,0 +1,187 @@
+"""identify-robot on a log simulated by fswgen's flexible cell (realistic sensor noise) for a KR500
+whose inertias and friction are not the bundled ones, excited by trajectory excitation: the
+parameters against the truth, the torques on another trajectory, the identified robot file
+through derive and check, plain OLS for comparison, and bad input."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fswgen.cli import main
+from fswgen.robot.robot_file import bundled_robot_path
+
+SCALES = {1: 1.1, 2: 0.9, 3: 1.15, 4: 0.85, 5: 1.2, 6: 0.8}  # every parameter of body j scaled (stays consistent)
+FRICTION = {1: (250.0, 420.0), 2: (400.0, 330.0), 3: (200.0, 360.0), 4: (75.0, 45.0), 5: (40.0, 65.0), 6: (35.0, 20.0)}
+
+
+def _other_kr500(path: Path) -> Path:
+    """The bundled KR500 with each body's inertial parameters scaled and other link friction."""
+    text = bundled_robot_path().read_text(encoding="utf-8")
+
+    def body(match: re.Match) -> str:
+        j, fields = int(match.group(1)), match.group(2)
+        scaled = re.sub(
+            r"(XX|XY|XZ|YY|YZ|ZZ|MX|MY|MZ|M): (-?[0-9.eE+-]+)", lambda m: f"{m[1]}: {float(m[2]) * SCALES[j]!r}", fields
+        )
+        return f"  {j}: {{{scaled}}}"
+
+    text = re.sub(r"^  (\d): \{(XX.*)\}", body, text, flags=re.M)
+    for j, (fc, fv) in FRICTION.items():
+        text = re.sub(
+            rf"^  {j}: {{Fc: [0-9.]+, Fv: [0-9.]+}}", f"  {j}: {{Fc: {fc}, Fv: {fv}}}", text, count=1, flags=re.M
+        )
+    path.write_text(text.replace("name: kr500_2mt", "name: kr500_other"), encoding="utf-8")
+    return path
+
+
+def _run(args: list[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main([*args, "--quiet"])
+    assert exc.value.code == 0
+
+
+@pytest.fixture(scope="module")
+def identified(tmp_path_factory):
+    """(folder, robot file): the excitation, the simulated log and identify-robot's outputs."""
+    folder = tmp_path_factory.mktemp("identify")
+    robot = _other_kr500(folder / "other.yaml")
+    common = ["-r", str(robot), "--model-dir", str(folder / "model")]
+    log, out = str(folder / "log.csv"), str(folder / "identified.yaml")
+    _run(["trajectory", "excitation", *common, "--iterations", "60", "--out", str(folder / "exc.csv")])
+    _run(["simulate", *common, "--trajectory", str(folder / "exc.csv"), "--noise", "--observer", "none", "--out", log])
+    reports = ["--json", str(folder / "report.json"), "--markdown", str(folder / "report.md"), "--plots", str(folder)]
+    _run(["identify-robot", log, *common, "--out", out, *reports])
+    return folder, robot
+
+
+def _truth(folder: Path, robot: Path):
+    """The robot's model, its compiled regressor and the true column values (checked against
+    Pinocchio in test_regressor)."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.identify.regressor import compiled_regressor
+    from fswgen.robot import load_robot
+
+    model, _, _ = model_for(load_robot(robot), folder / "model")
+    module = compiled_regressor(model, folder / "model")
+    return model, module, dict(zip(module.Y_NAMES, module.Y_BETA, strict=True))
+
+
+def test_well_excited_parameters_are_within_3_sigma_and_5_percent(identified):
+    """Every kept estimate within 3 σ (σ widened for the correlated residuals); those with
+    %σ ≤ 5 % (the well-excited ones, at least 15: the arm's inertias and gravity, the friction)
+    also within 5 % of the truth; the dropped ones are the poorly excited (%σ above 30 %)."""
+    folder, robot = identified
+    _, _, truth = _truth(folder, robot)
+    report = json.loads((folder / "report.json").read_text())
+    good = 0
+    for p in report["parameters"]:
+        if not p["kept"]:
+            assert "%sigma" in p["dropped_because"]
+            continue
+        error = p["value"] - truth[p["name"]]
+        assert abs(error) <= 3 * p["sigma"], p
+        if p["relative_sigma_percent"] <= 5.0:
+            good += 1
+            assert abs(error) <= 0.05 * abs(truth[p["name"]]), p
+    assert good >= 15
+
+
+def test_identified_model_predicts_another_trajectory_within_3_percent(identified):
+    """On the 15 s identification trajectory (not the excitation), Y β̂ is within 3 % RMS of the
+    true torques on every joint; a plain OLS on the unfiltered log does worse on every wrist joint."""
+    from fswgen.kinematics.reference_trajectories import identification_trajectory
+    from fswgen.robot import load_robot
+
+    folder, robot = identified
+    _, module, _ = _truth(folder, robot)
+    report = json.loads((folder / "report.json").read_text())
+    traj = identification_trajectory(load_robot(robot), 15.0, seed=5)
+    Y = module.Y_batch(traj.q, traj.qd, traj.qdd)
+    true = Y @ module.Y_BETA
+    rms = np.sqrt(np.mean(true**2, axis=0))
+    idim = np.sqrt(np.mean((Y @ np.array([p["value"] for p in report["parameters"]]) - true) ** 2, axis=0)) / rms
+    ols = (
+        np.sqrt(np.mean((Y @ np.array([p["ols_unfiltered"] for p in report["parameters"]]) - true) ** 2, axis=0)) / rms
+    )
+    print("relative RMS torque error per joint: IDIM", idim.round(4), "plain OLS", ols.round(4))
+    assert np.all(idim <= 0.03)
+    assert np.all(idim[3:] < ols[3:])
+
+
+def test_identified_robot_file_runs_through_the_pipeline(identified, tmp_path):
+    """The written robot file loads, derives to the identified base parameters (one realisation:
+    each on the standard parameter that stands for it) and passes `check` with the budgets the
+    true robot passes."""
+    from fswgen.dynamics.model import derive_model
+    from fswgen.robot import load_robot
+
+    folder, robot = identified
+    report = json.loads((folder / "report.json").read_text())
+    model = derive_model(load_robot(folder / "identified.yaml"))
+    estimated = {p["name"]: p["value"] for p in report["parameters"]}
+    for p in model.base.parameters:
+        assert p.value == pytest.approx(estimated[p.name], rel=1e-9, abs=1e-9)
+    assert (folder / "torques.png").is_file() and "| parameter |" in (folder / "report.md").read_text()
+    budget = tmp_path / "budget.yaml"
+    budget.write_text("global: {M: 0.03, H: 0.05, T: 0.05}\n")
+    for path in (robot, folder / "identified.yaml"):
+        _run(["check", "-r", str(path), "--budget", str(budget), "--points", "2000"])
+
+
+def test_bad_logs_are_one_line_errors(identified, tmp_path, capsys):
+    """A log without the needed columns, with NaNs, or from a trajectory that does not excite the
+    parameters (rank-deficient: the error names them)."""
+    folder, robot = identified
+    lines = (folder / "log.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    cases = {
+        "missing": [",".join(c for c in header if c != "I3")]
+        + [",".join(v for c, v in zip(header, row.split(","), strict=True) if c != "I3") for row in lines[1:]],
+        "nan": [lines[0], lines[1].replace(lines[1].split(",")[header.index("I2")], "nan", 1), *lines[2:]],
+    }
+    expected = {"missing": "missing column I3", "nan": "column I2: non-finite value"}
+    for name, content in cases.items():
+        path = tmp_path / f"{name}.csv"
+        path.write_text("\n".join(content) + "\n")
+        with pytest.raises(SystemExit) as exc:
+            main(
+                [
+                    "identify-robot",
+                    str(path),
+                    "-r",
+                    str(robot),
+                    "--model-dir",
+                    str(folder / "model"),
+                    "--out",
+                    str(tmp_path / "x.yaml"),
+                ]
+            )
+        err = capsys.readouterr().err.strip().splitlines()
+        assert exc.value.code == 2 and len(err) == 1 and err[0].startswith("fswgen: error: "), err
+        assert expected[name] in err[0] and not (tmp_path / "x.yaml").exists()
+    still = tmp_path / "still.csv"
+    rows = [lines[0]] + [",".join(lines[1].split(",")[:1] + lines[1].split(",")[1:]) for _ in range(100)]
+    t = 0.012 * np.arange(100)
+    still.write_text(
+        "\n".join([rows[0]] + [",".join([repr(float(t[k])), *lines[1].split(",")[1:]]) for k in range(100)]) + "\n"
+    )
+    with pytest.raises(SystemExit) as exc:
+        main(
+            [
+                "identify-robot",
+                str(still),
+                "-r",
+                str(robot),
+                "--model-dir",
+                str(folder / "model"),
+                "--out",
+                str(tmp_path / "x.yaml"),
+            ]
+        )
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "does not excite" in err and "ZZ1R" in err
