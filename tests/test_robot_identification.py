@@ -185,3 +185,28 @@ def test_bad_logs_are_one_line_errors(identified, tmp_path, capsys):
         )
     err = capsys.readouterr().err
     assert exc.value.code == 2 and "does not excite" in err and "ZZ1R" in err
+
+
+def test_offsets_recover_a_current_offset(identified, tmp_path, capsys):
+    """--offsets: 0.5 A added to the logged current of motor 2 is a torque offset N22 kt2 0.5 on
+    joint 2 (the gear matrix's column 2 holds only N22); identified within 5 %."""
+    from fswgen.robot import load_robot
+
+    folder, robot = identified
+    drives = load_robot(robot).drives
+    lines = (folder / "log.csv").read_text().splitlines()
+    column = lines[0].split(",").index("I2")
+    shifted = [lines[0]]
+    for row in lines[1:]:
+        values = row.split(",")
+        values[column] = repr(float(values[column]) + 0.5)
+        shifted.append(",".join(values))
+    log = tmp_path / "offset.csv"
+    log.write_text("\n".join(shifted) + "\n")
+    report = tmp_path / "r.json"
+    args = ["identify-robot", str(log), "-r", str(robot), "--model-dir", str(folder / "model"), "--offsets"]
+    _run([*args, "--out", str(tmp_path / "o.yaml"), "--json", str(report)])
+    capsys.readouterr()
+    values = {p["name"]: p for p in json.loads(report.read_text())["parameters"]}
+    expected = drives.ratio_matrix()[1, 1] * drives.torque_constant[1] * 0.5
+    assert values["Off2"]["kept"] and values["Off2"]["value"] == pytest.approx(expected, rel=0.05)

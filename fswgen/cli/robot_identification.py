@@ -66,6 +66,9 @@ from fswgen.io.files import atomic_write_text
     help="Drop parameters whose %sigma exceeds this, one at a time (0: keep all).",
 )
 @click.option(
+    "--offsets", is_flag=True, help="Identify a constant torque offset per joint too (e.g. a current sensor's)."
+)
+@click.option(
     "--markdown",
     "markdown_path",
     type=click.Path(dir_okay=False, path_type=Path),
@@ -85,6 +88,7 @@ def identify_robot_command(
     decimation,
     positions,
     max_sigma,
+    offsets,
     markdown_path,
     json_target,
     plots_dir,
@@ -98,7 +102,11 @@ def identify_robot_command(
     robot = load_robot_with_warnings(robot_path)
     progress = Progress(quiet or json_to_stdout(json_target))
     settings = IdentificationSettings(
-        cutoff=cutoff, decimation=decimation, positions=positions, max_relative_sigma=max_sigma or None
+        cutoff=cutoff,
+        decimation=decimation,
+        positions=positions,
+        max_relative_sigma=max_sigma or None,
+        offsets=offsets,
     )
     run = identify_robot(robot, log_path, settings, model_dir, simplified, progress.stage)
     atomic_write_text(out_path, run.robot_text)

@@ -46,6 +46,7 @@ class IdentificationSettings:
     dropped: tuple[str, ...] = ()  # parameters left out (e.g. a simplification's negligible ones)
     filtered: bool = True  # False: plain OLS on unfiltered data (for comparison)
     weighted: bool = True
+    offsets: bool = False  # a constant torque offset per joint, identified with the rest
     slow: float = 0.15  # rows of joint j left out where a motor driving it turns slower than this
     # fraction of its top speed (the sign of Coulomb friction is uncertain there)
 

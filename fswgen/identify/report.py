@@ -48,7 +48,7 @@ def identify_robot(
         negligible = tuple(read_simplified(simplified, robot).get("negligible_parameters", []))
         settings = dataclasses.replace(settings, dropped=tuple(settings.dropped) + negligible)
     model, _, _ = model_for(robot, model_dir, progress=progress)
-    module = compiled_regressor(model, model_dir_for(robot, model_dir), progress=progress)
+    module = compiled_regressor(model, model_dir_for(robot, model_dir), offsets=settings.offsets, progress=progress)
     names = tuple(module.Y_NAMES)
     if progress is not None:
         progress(f"identifying {len(names)} parameters from {log_path} (IDIM, weighted least squares)")

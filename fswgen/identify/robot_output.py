@@ -35,12 +35,15 @@ def identified_robot_text(source: str, model: SymbolicModel, identified: Identif
         for j in range(1, model.n + 1)
     }
     data.pop("payload", None)
+    offsets = [float(value_of[f"Off{j}"]) for j in range(1, model.n + 1) if f"Off{j}" in value_of]
     header = [
         f"# {model.robot.name}: parameters identified by fswgen identify-robot from {log}",
         f"# (geometry, limits and drives from {source}). Inertia: each identified base parameter on the",
         "# standard parameter that stands for it, every other one 0 (one realisation of the base",
         "# parameters: the dynamic model is the same). Friction: link side, as identified.",
     ]
+    if offsets:
+        header.append("# Identified torque offsets (not part of the model): " + ", ".join(f"{x:.6g}" for x in offsets))
     body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120, allow_unicode=True)
     return "\n".join(header) + "\n" + body
 
