@@ -210,3 +210,35 @@ def test_offsets_recover_a_current_offset(identified, tmp_path, capsys):
     values = {p["name"]: p for p in json.loads(report.read_text())["parameters"]}
     expected = drives.ratio_matrix()[1, 1] * drives.torque_constant[1] * 0.5
     assert values["Off2"]["kept"] and values["Off2"]["value"] == pytest.approx(expected, rel=0.05)
+
+
+def test_consistent_estimate_is_physical_and_close_to_the_unconstrained_one(identified, tmp_path, capsys):
+    """--consistent: every body of the written robot file is physically realisable (the robot
+    file's own checks find nothing: positive masses, inertia about the centre of mass positive
+    definite, triangle inequalities), where the unconstrained realisation is not; its base
+    parameters are the report's consistent values, within 3 σ of the unconstrained estimate
+    for every kept one, and it predicts the other trajectory within 5 % per joint (measured:
+    at most 3.7 %, joint 6; the constraints cost a little on the poorly excited wrist)."""
+    from fswgen.dynamics.model import derive_model
+    from fswgen.kinematics.reference_trajectories import identification_trajectory
+    from fswgen.robot import load_robot
+
+    folder, robot = identified
+    out, report = tmp_path / "consistent.yaml", tmp_path / "r.json"
+    args = ["identify-robot", str(folder / "log.csv"), "-r", str(robot), "--model-dir", str(folder / "model")]
+    _run([*args, "--consistent", "--out", str(out), "--json", str(report)])
+    capsys.readouterr()
+    data = json.loads(report.read_text())["consistent"]
+    physical = load_robot(out)
+    assert physical.warnings == () and load_robot(folder / "identified.yaml").warnings != ()
+    for name, distance in data["distance_sigma"].items():
+        assert distance <= 3.0, name
+    model = derive_model(physical)
+    for p in model.base.parameters:
+        assert p.value == pytest.approx(data["values"][p.name], rel=1e-8, abs=1e-8)
+    _, module, _ = _truth(folder, robot)
+    traj = identification_trajectory(physical, 15.0, seed=5)
+    Y = module.Y_batch(traj.q, traj.qd, traj.qdd)
+    true = Y @ module.Y_BETA
+    error = Y @ np.array([data["values"][x] for x in module.Y_NAMES]) - true
+    assert np.all(np.sqrt(np.mean(error**2, axis=0)) <= 0.05 * np.sqrt(np.mean(true**2, axis=0)))

@@ -66,6 +66,11 @@ from fswgen.io.files import atomic_write_text
     help="Drop parameters whose %sigma exceeds this, one at a time (0: keep all).",
 )
 @click.option(
+    "--consistent",
+    is_flag=True,
+    help="Write the physically consistent estimate (every body's pseudo-inertia positive definite) instead.",
+)
+@click.option(
     "--offsets", is_flag=True, help="Identify a constant torque offset per joint too (e.g. a current sensor's)."
 )
 @click.option(
@@ -88,6 +93,7 @@ def identify_robot_command(
     decimation,
     positions,
     max_sigma,
+    consistent,
     offsets,
     markdown_path,
     json_target,
@@ -108,7 +114,7 @@ def identify_robot_command(
         max_relative_sigma=max_sigma or None,
         offsets=offsets,
     )
-    run = identify_robot(robot, log_path, settings, model_dir, simplified, progress.stage)
+    run = identify_robot(robot, log_path, settings, model_dir, simplified, progress.stage, consistent)
     atomic_write_text(out_path, run.robot_text)
     with text_output(json_target):
         r = run.result
@@ -126,6 +132,13 @@ def identify_robot_command(
                 f"{100 * e / max(t, 1e-300):.2f} %" for e, t in zip(run.ols.residual_rms, r.torque_rms, strict=True)
             )
         )
+        if run.consistent is not None:
+            c = run.consistent
+            click.echo(
+                f"physically consistent estimate: weighted residual RMS {c.residual_rms:.4g} "
+                f"(unconstrained {c.unconstrained_residual_rms:.4g}); the unconstrained estimate is within "
+                f"{c.distance_sigma.max():.2f} sigma of it"
+            )
         if markdown_path is not None:
             atomic_write_text(markdown_path, identification_markdown(run))
             click.echo(f"report: {markdown_path}")

@@ -63,6 +63,7 @@ class IdentifiedParameters:
     joint_sigma: np.ndarray  # σ_j of each joint's torque error (N m or N)
     residual_rms: np.ndarray  # RMS of (measured − predicted) torque per joint on the log
     torque_rms: np.ndarray  # RMS of the measured torque per joint
+    system: tuple[np.ndarray, np.ndarray, np.ndarray]  # (W, τ, weights) of the rows used, all columns
     t: np.ndarray  # the decimated samples' times
     measured: np.ndarray  # (P, n) decimated measured torques
     predicted: np.ndarray  # (P, n) W β̂ at those samples
@@ -281,6 +282,7 @@ def identify_parameters(
     values[columns], sigmas[columns] = beta, sigma
     predicted = (W_all @ values).reshape(rows, n)
     tau_c = max(correlation_time(tau[:, j] - predicted[:, j]) for j in range(n))
+    weights = 1.0 / np.maximum(joint_sigma[joint], 1e-12) if settings.weighted else np.ones(joint.size)
     return IdentifiedParameters(
         tuple(all_names),
         values,
@@ -292,6 +294,7 @@ def identify_parameters(
         joint_sigma,
         np.sqrt(np.mean((tau - predicted) ** 2, axis=0)),
         np.sqrt(np.mean(tau**2, axis=0)),
+        (W_used, tau_used, weights),
         t,
         tau,
         predicted,

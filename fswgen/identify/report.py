@@ -24,6 +24,7 @@ class RobotIdentification:
     ols: IdentifiedParameters  # plain OLS on the unfiltered log, for comparison
     robot_text: str
     log: str
+    consistent: object | None = None  # fswgen.identify.consistent.ConsistentEstimate
 
 
 def identify_robot(
@@ -33,6 +34,7 @@ def identify_robot(
     model_dir: Path | None = None,
     simplified: Path | None = None,
     progress: Callable[[str], None] | None = None,
+    consistent: bool = False,
 ) -> RobotIdentification:
     """The model and compiled regressor of ``robot``, the log, IDIM-WLS (with the negligible
     parameters of ``simplified`` dropped), a plain OLS for comparison, the identified robot file."""
@@ -55,9 +57,15 @@ def identify_robot(
     result = identify_parameters(model, log, module.Y_batch, names, settings)
     plain = dataclasses.replace(settings, filtered=False, weighted=False, max_relative_sigma=None, slow=0.0)
     ols = identify_parameters(model, log, module.Y_batch, names, plain)
-    return RobotIdentification(
-        model, result, ols, identified_robot_text(robot.source, model, result, str(log_path)), str(log_path)
-    )
+    estimate = None
+    if consistent:
+        from fswgen.identify.consistent import consistent_estimate
+
+        if progress is not None:
+            progress("the physically consistent estimate (pseudo-inertias through their Cholesky factors)")
+        estimate = consistent_estimate(model, result)
+    text = identified_robot_text(robot.source, model, result, str(log_path), estimate)
+    return RobotIdentification(model, result, ols, text, str(log_path), estimate)
 
 
 def identification_json(run: RobotIdentification) -> dict:
@@ -98,6 +106,15 @@ def identification_json(run: RobotIdentification) -> dict:
         "torque_rms": [float(x) for x in r.torque_rms],
         "ols_unfiltered_residual_rms": [float(x) for x in run.ols.residual_rms],
         "parameters": columns,
+        "consistent": None
+        if run.consistent is None
+        else {
+            "values": dict(zip(r.names, (float(v) for v in run.consistent.values), strict=True)),
+            "distance_sigma": dict(zip(r.names, (float(v) for v in run.consistent.distance_sigma), strict=True)),
+            "weighted_residual_rms": run.consistent.residual_rms,
+            "unconstrained_weighted_residual_rms": run.consistent.unconstrained_residual_rms,
+            "bodies": {str(j): values for j, values in run.consistent.standard.items()},
+        },
     }
 
 

@@ -23,13 +23,21 @@ def realised_standard_parameters(model: SymbolicModel, identified: IdentifiedPar
     return bodies
 
 
-def identified_robot_text(source: str, model: SymbolicModel, identified: IdentifiedParameters, log: str) -> str:
+def identified_robot_text(
+    source: str, model: SymbolicModel, identified: IdentifiedParameters, log: str, consistent=None
+) -> str:
     """The robot file ``source`` with its ``inertia`` and ``friction`` replaced by the identified
-    ones (and its ``payload`` removed: the estimate already holds it)."""
+    ones (and its ``payload`` removed: the estimate already holds it); with ``consistent`` (a
+    :class:`fswgen.identify.consistent.ConsistentEstimate`) its physically consistent bodies."""
     data = read_yaml(source, "robot file")
-    bodies = realised_standard_parameters(model, identified)
+    if consistent is None:
+        bodies = realised_standard_parameters(model, identified)
+        value_of = dict(zip(identified.names, identified.values, strict=True))
+    else:
+        rotor = {b.j: b.Ia for b in model.robot.inertia}
+        bodies = {j: {**values, "Ia": rotor[j]} for j, values in consistent.standard.items()}
+        value_of = dict(zip(identified.names, consistent.values, strict=True))
     data["inertia"] = {j: {k: _number(v) for k, v in values.items()} for j, values in bodies.items()}
-    value_of = dict(zip(identified.names, identified.values, strict=True))
     data["friction"] = {
         j: {"Fc": _number(value_of.get(f"Fc{j}", 0.0)), "Fv": _number(value_of.get(f"Fv{j}", 0.0))}
         for j in range(1, model.n + 1)
@@ -42,6 +50,11 @@ def identified_robot_text(source: str, model: SymbolicModel, identified: Identif
         "# standard parameter that stands for it, every other one 0 (one realisation of the base",
         "# parameters: the dynamic model is the same). Friction: link side, as identified.",
     ]
+    if consistent is not None:
+        header[2:4] = [
+            "# physically consistent estimate: every body's pseudo-inertia positive definite (positive",
+            "# mass, inertia about the centre of mass positive definite, triangle inequalities).",
+        ]
     if offsets:
         header.append("# Identified torque offsets (not part of the model): " + ", ".join(f"{x:.6g}" for x in offsets))
     body = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120, allow_unicode=True)
