@@ -242,3 +242,29 @@ def test_consistent_estimate_is_physical_and_close_to_the_unconstrained_one(iden
     true = Y @ module.Y_BETA
     error = Y @ np.array([data["values"][x] for x in module.Y_NAMES]) - true
     assert np.all(np.sqrt(np.mean(error**2, axis=0)) <= 0.05 * np.sqrt(np.mean(true**2, axis=0)))
+
+
+def test_the_commanded_trajectory_can_feed_the_regressor(identified, tmp_path, capsys):
+    """--trajectory: the excitation's own q, q̇, q̈ in the regressor (the torques from the log)
+    also predict the other trajectory within 3 % per joint; a log longer than the trajectory is
+    a one-line error."""
+    from fswgen.kinematics.reference_trajectories import identification_trajectory
+    from fswgen.robot import load_robot
+
+    folder, robot = identified
+    report = tmp_path / "r.json"
+    args = ["identify-robot", str(folder / "log.csv"), "-r", str(robot), "--model-dir", str(folder / "model")]
+    _run([*args, "--trajectory", str(folder / "exc.csv"), "--out", str(tmp_path / "t.yaml"), "--json", str(report)])
+    capsys.readouterr()
+    values = {p["name"]: p["value"] for p in json.loads(report.read_text())["parameters"]}
+    _, module, _ = _truth(folder, robot)
+    traj = identification_trajectory(load_robot(robot), 15.0, seed=5)
+    Y = module.Y_batch(traj.q, traj.qd, traj.qdd)
+    true = Y @ module.Y_BETA
+    error = Y @ np.array([values[x] for x in module.Y_NAMES]) - true
+    assert np.all(np.sqrt(np.mean(error**2, axis=0)) <= 0.03 * np.sqrt(np.mean(true**2, axis=0)))
+    short = tmp_path / "short.csv"
+    short.write_text("\n".join((folder / "exc.csv").read_text().splitlines()[:300]) + "\n")
+    with pytest.raises(SystemExit) as exc:
+        main([*args, "--trajectory", str(short), "--out", str(tmp_path / "x.yaml")])
+    assert exc.value.code == 2 and "beyond the trajectory" in capsys.readouterr().err

@@ -66,6 +66,13 @@ from fswgen.io.files import atomic_write_text
     help="Drop parameters whose %sigma exceeds this, one at a time (0: keep all).",
 )
 @click.option(
+    "--trajectory",
+    "trajectory_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="The trajectory the robot was commanded to follow: its q, qd, qdd feed the regressor.",
+)
+@click.option(
     "--consistent",
     is_flag=True,
     help="Write the physically consistent estimate (every body's pseudo-inertia positive definite) instead.",
@@ -93,6 +100,7 @@ def identify_robot_command(
     decimation,
     positions,
     max_sigma,
+    trajectory_path,
     consistent,
     offsets,
     markdown_path,
@@ -114,7 +122,7 @@ def identify_robot_command(
         max_relative_sigma=max_sigma or None,
         offsets=offsets,
     )
-    run = identify_robot(robot, log_path, settings, model_dir, simplified, progress.stage, consistent)
+    run = identify_robot(robot, log_path, settings, model_dir, simplified, progress.stage, consistent, trajectory_path)
     atomic_write_text(out_path, run.robot_text)
     with text_output(json_target):
         r = run.result

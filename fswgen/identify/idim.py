@@ -208,8 +208,12 @@ def identify_parameters(
     Y_batch,
     names: tuple[str, ...],
     settings: IdentificationSettings = IdentificationSettings(),
+    reference=None,
 ) -> IdentifiedParameters:
-    """IDIM-WLS on a log (module docstring); ``Y_batch`` the compiled regressor of ``model``."""
+    """IDIM-WLS on a log (module docstring); ``Y_batch`` the compiled regressor of ``model``.
+    ``reference``, the trajectory the robot was commanded to follow, gives the regressor its
+    q, q̇, q̈ (its exact derivatives, interpolated at the log's times) instead of the measured
+    positions and their differences; the torques still come from the log."""
     from scipy.signal import decimate
 
     numeric = NumericModel(model)
@@ -241,6 +245,16 @@ def identify_parameters(
                 q = theta_l - tau / np.asarray(drives.stiffness)
     qd = _derivative(q, period)
     qdd = _derivative(qd, period)
+    if reference is not None:
+        if log.t[0] < reference.t[0] - 1e-9 or log.t[-1] > reference.t[-1] + 1e-9:
+            raise FswgenError(
+                f"{log.path}: the log spans {log.t[0]:g}-{log.t[-1]:g} s, beyond the trajectory's "
+                f"{reference.t[0]:g}-{reference.t[-1]:g} s"
+            )
+        q, qd, qdd = (
+            np.column_stack([np.interp(log.t, reference.t, x[:, j]) for j in range(n)])
+            for x in (reference.q, reference.qd, reference.qdd)
+        )
     edge = 2 * settings.order * 3 if settings.filtered else 1  # the filters' start-up at both ends
     keep_rows = slice(edge, len(log.t) - edge)
     q, qd, qdd, tau, t = q[keep_rows], qd[keep_rows], qdd[keep_rows], tau[keep_rows], log.t[keep_rows]

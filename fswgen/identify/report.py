@@ -35,6 +35,7 @@ def identify_robot(
     simplified: Path | None = None,
     progress: Callable[[str], None] | None = None,
     consistent: bool = False,
+    trajectory: Path | None = None,
 ) -> RobotIdentification:
     """The model and compiled regressor of ``robot``, the log, IDIM-WLS (with the negligible
     parameters of ``simplified`` dropped), a plain OLS for comparison, the identified robot file."""
@@ -54,7 +55,12 @@ def identify_robot(
     names = tuple(module.Y_NAMES)
     if progress is not None:
         progress(f"identifying {len(names)} parameters from {log_path} (IDIM, weighted least squares)")
-    result = identify_parameters(model, log, module.Y_batch, names, settings)
+    reference = None
+    if trajectory is not None:
+        from fswgen.kinematics.trajectory import read_trajectory
+
+        reference = read_trajectory(trajectory, robot.n)
+    result = identify_parameters(model, log, module.Y_batch, names, settings, reference)
     plain = dataclasses.replace(settings, filtered=False, weighted=False, max_relative_sigma=None, slow=0.0)
     ols = identify_parameters(model, log, module.Y_batch, names, plain)
     estimate = None
