@@ -115,8 +115,8 @@ def test_identified_model_predicts_another_trajectory_within_3_percent(identifie
 
 def test_identified_robot_file_runs_through_the_pipeline(identified, tmp_path):
     """The written robot file loads, derives to the identified base parameters (one realisation:
-    each on the standard parameter that stands for it) and passes `check` with the budgets the
-    true robot passes."""
+    each on the standard parameter that stands for it), passes `check` with the budgets the
+    true robot passes, and emits its code."""
     from fswgen.dynamics.model import derive_model
     from fswgen.robot import load_robot
 
@@ -131,6 +131,8 @@ def test_identified_robot_file_runs_through_the_pipeline(identified, tmp_path):
     budget.write_text("global: {M: 0.03, H: 0.05, T: 0.05}\n")
     for path in (robot, folder / "identified.yaml"):
         _run(["check", "-r", str(path), "--budget", str(budget), "--points", "2000"])
+    _run(["emit", "-r", str(folder / "identified.yaml"), "--lang", "c", "--out", str(tmp_path / "code")])
+    assert (tmp_path / "code" / "kr500_other_model.c").is_file()
 
 
 def test_bad_logs_are_one_line_errors(identified, tmp_path, capsys):
