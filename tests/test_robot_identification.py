@@ -71,6 +71,20 @@ def _truth(folder: Path, robot: Path):
     return model, module, dict(zip(module.Y_NAMES, module.Y_BETA, strict=True))
 
 
+def _torque_errors(folder: Path, robot: Path, values: dict[str, float]) -> np.ndarray:
+    """Per joint, RMS(Y β − true torque) / RMS(true torque) on the 15 s identification trajectory
+    (seed 5, not the excitation), β the columns' ``values``."""
+    from fswgen.kinematics.reference_trajectories import identification_trajectory
+    from fswgen.robot import load_robot
+
+    _, module, _ = _truth(folder, robot)
+    traj = identification_trajectory(load_robot(robot), 15.0, seed=5)
+    Y = module.Y_batch(traj.q, traj.qd, traj.qdd)
+    true = Y @ module.Y_BETA
+    error = Y @ np.array([values[x] for x in module.Y_NAMES]) - true
+    return np.sqrt(np.mean(error**2, axis=0)) / np.sqrt(np.mean(true**2, axis=0))
+
+
 def test_well_excited_parameters_are_within_3_sigma_and_5_percent(identified):
     """Every kept estimate within 3 σ (σ widened for the correlated residuals); those with
     %σ ≤ 5 % (the well-excited ones, at least 15: the arm's inertias and gravity, the friction)
@@ -94,20 +108,10 @@ def test_well_excited_parameters_are_within_3_sigma_and_5_percent(identified):
 def test_identified_model_predicts_another_trajectory_within_3_percent(identified):
     """On the 15 s identification trajectory (not the excitation), Y β̂ is within 3 % RMS of the
     true torques on every joint; a plain OLS on the unfiltered log does worse on every wrist joint."""
-    from fswgen.kinematics.reference_trajectories import identification_trajectory
-    from fswgen.robot import load_robot
-
     folder, robot = identified
-    _, module, _ = _truth(folder, robot)
-    report = json.loads((folder / "report.json").read_text())
-    traj = identification_trajectory(load_robot(robot), 15.0, seed=5)
-    Y = module.Y_batch(traj.q, traj.qd, traj.qdd)
-    true = Y @ module.Y_BETA
-    rms = np.sqrt(np.mean(true**2, axis=0))
-    idim = np.sqrt(np.mean((Y @ np.array([p["value"] for p in report["parameters"]]) - true) ** 2, axis=0)) / rms
-    ols = (
-        np.sqrt(np.mean((Y @ np.array([p["ols_unfiltered"] for p in report["parameters"]]) - true) ** 2, axis=0)) / rms
-    )
+    parameters = json.loads((folder / "report.json").read_text())["parameters"]
+    idim = _torque_errors(folder, robot, {p["name"]: p["value"] for p in parameters})
+    ols = _torque_errors(folder, robot, {p["name"]: p["ols_unfiltered"] for p in parameters})
     print("relative RMS torque error per joint: IDIM", idim.round(4), "plain OLS", ols.round(4))
     assert np.all(idim <= 0.03)
     assert np.all(idim[3:] < ols[3:])
@@ -135,6 +139,14 @@ def test_identified_robot_file_runs_through_the_pipeline(identified, tmp_path):
     assert (tmp_path / "code" / "kr500_other_model.c").is_file()
 
 
+def _fails(log: Path, folder: Path, robot: Path, out: Path, capsys) -> str:
+    """identify-robot on ``log``: exit code 2, nothing written; its stderr."""
+    with pytest.raises(SystemExit) as exc:
+        main(["identify-robot", str(log), "-r", str(robot), "--model-dir", str(folder / "model"), "--out", str(out)])
+    assert exc.value.code == 2 and not out.exists()
+    return capsys.readouterr().err
+
+
 def test_bad_logs_are_one_line_errors(identified, tmp_path, capsys):
     """A log without the needed columns, with NaNs, or from a trajectory that does not excite the
     parameters (rank-deficient: the error names them)."""
@@ -150,43 +162,13 @@ def test_bad_logs_are_one_line_errors(identified, tmp_path, capsys):
     for name, content in cases.items():
         path = tmp_path / f"{name}.csv"
         path.write_text("\n".join(content) + "\n")
-        with pytest.raises(SystemExit) as exc:
-            main(
-                [
-                    "identify-robot",
-                    str(path),
-                    "-r",
-                    str(robot),
-                    "--model-dir",
-                    str(folder / "model"),
-                    "--out",
-                    str(tmp_path / "x.yaml"),
-                ]
-            )
-        err = capsys.readouterr().err.strip().splitlines()
-        assert exc.value.code == 2 and len(err) == 1 and err[0].startswith("fswgen: error: "), err
-        assert expected[name] in err[0] and not (tmp_path / "x.yaml").exists()
-    still = tmp_path / "still.csv"
-    rows = [lines[0]] + [",".join(lines[1].split(",")[:1] + lines[1].split(",")[1:]) for _ in range(100)]
+        err = _fails(path, folder, robot, tmp_path / "x.yaml", capsys).strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("fswgen: error: ") and expected[name] in err[0], err
+    still = tmp_path / "still.csv"  # the robot at rest: only gravity is seen
     t = 0.012 * np.arange(100)
-    still.write_text(
-        "\n".join([rows[0]] + [",".join([repr(float(t[k])), *lines[1].split(",")[1:]]) for k in range(100)]) + "\n"
-    )
-    with pytest.raises(SystemExit) as exc:
-        main(
-            [
-                "identify-robot",
-                str(still),
-                "-r",
-                str(robot),
-                "--model-dir",
-                str(folder / "model"),
-                "--out",
-                str(tmp_path / "x.yaml"),
-            ]
-        )
-    err = capsys.readouterr().err
-    assert exc.value.code == 2 and "does not excite" in err and "ZZ1R" in err
+    still.write_text("\n".join([lines[0]] + [",".join([repr(float(x)), *lines[1].split(",")[1:]]) for x in t]) + "\n")
+    err = _fails(still, folder, robot, tmp_path / "x.yaml", capsys)
+    assert "does not excite" in err and "ZZ1R" in err
 
 
 def test_offsets_recover_a_current_offset(identified, tmp_path, capsys):
@@ -222,7 +204,6 @@ def test_consistent_estimate_is_physical_and_close_to_the_unconstrained_one(iden
     for every kept one, and it predicts the other trajectory within 5 % per joint (measured:
     at most 3.7 %, joint 6; the constraints cost a little on the poorly excited wrist)."""
     from fswgen.dynamics.model import derive_model
-    from fswgen.kinematics.reference_trajectories import identification_trajectory
     from fswgen.robot import load_robot
 
     folder, robot = identified
@@ -238,20 +219,13 @@ def test_consistent_estimate_is_physical_and_close_to_the_unconstrained_one(iden
     model = derive_model(physical)
     for p in model.base.parameters:
         assert p.value == pytest.approx(data["values"][p.name], rel=1e-8, abs=1e-8)
-    _, module, _ = _truth(folder, robot)
-    traj = identification_trajectory(physical, 15.0, seed=5)
-    Y = module.Y_batch(traj.q, traj.qd, traj.qdd)
-    true = Y @ module.Y_BETA
-    error = Y @ np.array([data["values"][x] for x in module.Y_NAMES]) - true
-    assert np.all(np.sqrt(np.mean(error**2, axis=0)) <= 0.05 * np.sqrt(np.mean(true**2, axis=0)))
+    assert np.all(_torque_errors(folder, robot, data["values"]) <= 0.05)
 
 
 def test_the_commanded_trajectory_can_feed_the_regressor(identified, tmp_path, capsys):
     """--trajectory: the excitation's own q, q̇, q̈ in the regressor (the torques from the log)
     also predict the other trajectory within 3 % per joint; a log longer than the trajectory is
     a one-line error."""
-    from fswgen.kinematics.reference_trajectories import identification_trajectory
-    from fswgen.robot import load_robot
 
     folder, robot = identified
     report = tmp_path / "r.json"
@@ -259,12 +233,7 @@ def test_the_commanded_trajectory_can_feed_the_regressor(identified, tmp_path, c
     _run([*args, "--trajectory", str(folder / "exc.csv"), "--out", str(tmp_path / "t.yaml"), "--json", str(report)])
     capsys.readouterr()
     values = {p["name"]: p["value"] for p in json.loads(report.read_text())["parameters"]}
-    _, module, _ = _truth(folder, robot)
-    traj = identification_trajectory(load_robot(robot), 15.0, seed=5)
-    Y = module.Y_batch(traj.q, traj.qd, traj.qdd)
-    true = Y @ module.Y_BETA
-    error = Y @ np.array([values[x] for x in module.Y_NAMES]) - true
-    assert np.all(np.sqrt(np.mean(error**2, axis=0)) <= 0.03 * np.sqrt(np.mean(true**2, axis=0)))
+    assert np.all(_torque_errors(folder, robot, values) <= 0.03)
     short = tmp_path / "short.csv"
     short.write_text("\n".join((folder / "exc.csv").read_text().splitlines()[:300]) + "\n")
     with pytest.raises(SystemExit) as exc:

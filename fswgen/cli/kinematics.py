@@ -269,27 +269,7 @@ def trajectory(
 
     given = {
         name
-        for name in (
-            "duration",
-            "seams",
-            "start_text",
-            "centre_text",
-            "radius",
-            "speed",
-            "orientation_text",
-            "direction_text",
-            "deg",
-            "ramp",
-            "seed",
-            "harmonics",
-            "period",
-            "optimize",
-            "drop_negligible",
-            "iterations",
-            "model_dir",
-            "json_target",
-            "process_path",
-        )
+        for name in sorted(set().union(*TRAJECTORY_OPTIONS.values()))
         if click.get_current_context().get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
     }
     stray = sorted(given - TRAJECTORY_OPTIONS[kind])

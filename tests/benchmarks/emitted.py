@@ -183,7 +183,11 @@ def _time_candidates(model, result, folder: Path) -> dict[str, float]:
     functions = candidate_functions(model, result)
     labels = ["rec", "harm", "shared", "direct"]
     params = {name: PARAMS[name.split("_")[0]] for name in functions}
-    source = "#include <math.h>\n" + "\n\n".join(c_function(f, "cand", params[name]) for name, f in functions.items())
+    n = model.n
+    sizes = {name: n * n if name.startswith("M") else n for name in functions}
+    source = "#include <math.h>\n" + "\n\n".join(
+        c_function(f, "cand", params[name], n, sizes[name]) for name, f in functions.items()
+    )
     (folder / "candidates.c").write_text(source)
     protos = "\n".join(c_prototype(f, "cand", params[name]) for name, f in functions.items())
     (folder / "cdriver.c").write_text(
