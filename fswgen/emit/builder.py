@@ -38,6 +38,8 @@ class Function:
     doc: str
     calls: str | None = None  # another emitted function whose outputs this one adds constants to
     constants: tuple[tuple[int, float], ...] = ()  # (output element, constant) added after the call
+    select: tuple[int, ...] = ()  # with ``calls``: the columns of its (rows x width) output kept
+    width: int = 0  # the called function's number of columns (with ``select``)
 
     def counts(self) -> dict[str, int]:
         out = {"adds": len(self.constants), "multiplies": 0, "negations": 0, "trig": 0, "other": 0}

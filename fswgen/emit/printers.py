@@ -129,6 +129,22 @@ def doc_lines(function: Function, params: list[str], n: int, out_size: int) -> l
 
 def c_function(function: Function, prefix: str, params: list[str], n: int, out_size: int) -> str:
     head = ["/* " + "\n * ".join(doc_lines(function, params, n, out_size)) + " */"]
+    if function.calls is not None and function.select:
+        out, rows, kept = params[-1], n, len(function.select)
+        columns = ", ".join(str(c) for c in function.select)
+        lines = [
+            *head,
+            f"void {prefix}_{function.name}({_c_signature(params)})",
+            "{",
+            f"    const int kept[{kept}] = {{{columns}}};",
+            f"    double full[{rows * function.width}];",
+            f"    {prefix}_{function.calls}({', '.join(params[:-1])}, full);",
+            f"    for (int i = 0; i < {rows}; ++i)",
+            f"        for (int k = 0; k < {kept}; ++k)",
+            f"            {out}[i * {kept} + k] = full[i * {function.width} + kept[k]];",
+            "}",
+        ]
+        return "\n".join(lines)
     if function.calls is not None:
         out = params[-1]
         lines = [
@@ -175,6 +191,10 @@ def numba_function(function: Function, params: list[str], n: int, out_size: int,
         f"def {function.name}({', '.join(params[:-1])}):",
         '    """' + "\n    ".join(doc) + '\n    """',
     ]
+    if function.calls is not None and function.select:
+        columns = ", ".join(str(c) for c in function.select)
+        call = f"{function.calls}({', '.join(params[:-1])})"
+        return "\n".join([*head, f"    return np.ascontiguousarray({call}[:, np.array([{columns}])])"])
     if function.calls is not None:
         lines = [*head, f"    out = {function.calls}({', '.join(params[:-1])}).ravel().copy()"]
         lines += [f"    out[{element}] += {literal(value)}" for element, value in function.constants]

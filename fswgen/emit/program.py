@@ -205,10 +205,20 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
     functions.append((Y, PARAMS["Y"], n * len(columns)))
     if simplification is not None:
         reduced = regressor_columns(model, simplification.negligible)
-        Ys = regressor_function(
-            model, reduced, "Ys", "regressor without the simplification's negligible parameters (kp step)"
+        kept = tuple(columns.names.index(x) for x in reduced.names)
+        listing = ", ".join(reduced.names)
+        Ys = Function(
+            "Ys",
+            Y.inputs,
+            (),
+            (),
+            f"regressor without the simplification's negligible parameters (kp step): a call of Y, "
+            f"its columns {', '.join(str(k) for k in kept)}\ncolumns: {listing}",
+            calls="Y",
+            select=kept,
+            width=len(columns),
         )
-        choices.append(f"Ys: Y without {', '.join(simplification.negligible) or 'nothing'}, cost {cost(Ys)}")
+        choices.append(f"Ys: a call of Y without the columns of {', '.join(simplification.negligible) or 'nothing'}")
         functions.append((Ys, PARAMS["Y"], n * len(reduced)))
     if simplification is not None:
         simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")

@@ -13,7 +13,7 @@
  *   DGM: 37 adds, 67 multiplies, 12 negations, 12 trig, 0 other
  *   J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
  *   Y: 381 adds, 594 multiplies, 66 negations, 10 trig, 6 other
- *   Ys: 377 adds, 592 multiplies, 66 negations, 10 trig, 6 other
+ *   Ys: 0 adds, 0 multiplies, 0 negations, 0 trig, 0 other
  *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
  *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
  *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
@@ -27,7 +27,7 @@
  *   DGM: the product of the MDH transforms with named intermediates, cost 356
  *   J: the MDH transforms' axes and origins with named intermediates, cost 340
  *   Y: recursive Newton-Euler per parameter, 48 columns, cost 1247
- *   Ys: Y without YZ2, cost 1241
+ *   Ys: a call of Y without the columns of YZ2
  *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
  *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
  *   Ts: shared complex products of each joint's cos/sin, cost 1210
@@ -68,7 +68,7 @@ void kr500_2mt_J(const double q[], double J[]);
 /* regressor: T = Y(q, qd, qdd) beta, beta = the base parameters, then Fc, Fv per joint */
 void kr500_2mt_Y(const double q[], const double qd[], const double qdd[], double Y[]);
 
-/* regressor without the simplification's negligible parameters (kp step) */
+/* regressor without the simplification's negligible parameters (kp step): a call of Y, its columns 0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47 */
 void kr500_2mt_Ys(const double q[], const double qd[], const double qdd[], double Y[]);
 
 /* simplified inertia matrix M(q), symmetric */
