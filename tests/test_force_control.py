@@ -609,3 +609,35 @@ def test_lumped_parameters_along_a_seam_equal_pinocchios(tmp_path, cell_dir, kr5
             values[name].append(float(w @ A @ w))
     for name, v in values.items():
         assert intervals[name] == pytest.approx([min(v), max(v)], rel=1e-9)
+
+
+def test_the_thesis_medium_controller_eq_5_56(tmp_path):
+    """Eq. 5.56, G_med = 1.446e-5 (1 + 1.1898 s) / (s (1 + 6.3242 s)), on the thesis' plant as its
+    text supports it (docs/force-control.md): G_R from Table 5.2 (z), the lumped model of Fig. 5.3
+    (KP 1.4e6 N/m, MRz 1550 kg, ωP 64 rad/s, ξP 1.8, whence KRz + Ke = MRz ωP², Ke KRz = KP (KRz +
+    Ke), fRz + fe = 2 ξP √(MRz (KRz + Ke)); the larger root is Ke). With the crossover rule
+    ωg = 1.8/tr and the published K_FC (its rule is lost), the medium/soft design is a lag stage
+    whose T1 and T2 are within 10 % of eq. 5.56 and whose margin is 55°."""
+    import math
+
+    from fswgen.force.displacement_file import load_displacement
+    from fswgen.force.plant import LumpedZ
+
+    measured = load_displacement(Path(__file__).resolve().parents[1] / "robots" / "displacements" / "kr500_2mt.yaml")
+    MRz, wP, KP, xiP = 1550.0, 64.0, 1.4e6, 1.8
+    total = MRz * wP**2
+    root = math.sqrt(total**2 - 4 * KP * total)
+    Ke, KRz = (total + root) / 2, (total - root) / 2
+    fRz = 1354.0  # the bundled KR500's, N s/m: small beside fe
+    plant = LumpedZ(KRz, fRz, MRz, Ke, 2 * xiP * math.sqrt(MRz * total) - fRz)
+    assert plant.standard_form()["KP"] == pytest.approx(KP, rel=1e-9)
+    settings = DesignSettings(
+        performance="medium", surface="soft", crossover_rule="thesis", gain=1.446e-5, filter_time=0.0
+    )
+    c = design(plant_system(plant, measured["z"]), measured["z"].TR, settings)
+    assert c.structure == "lag" and c.gain == 1.446e-5
+    ((T1, T2),) = c.stages
+    assert pytest.approx(1.1898, rel=0.10) == T1 and pytest.approx(6.3242, rel=0.10) == T2
+    continuous, _ = check_margins(c, plant_system(plant, measured["z"]))
+    assert continuous.phase_margin == pytest.approx(55.0, abs=0.5)
+    print(f"eq. 5.56 reproduced: T1 {T1:.4f} (1.1898), T2 {T2:.4f} (6.3242), crossover {c.crossover:.3f} rad/s")

@@ -56,6 +56,14 @@ from fswgen.io.files import atomic_write_text
 )
 @click.option("--filter-time", type=POSITIVE, default=0.01, show_default=True, help="Force filter time constant (s).")
 @click.option("--delay", type=NON_NEGATIVE, default=0.006, show_default=True, help="Digital delay (s).")
+@click.option(
+    "--crossover-rule",
+    type=click.Choice(["closed-loop", "thesis"]),
+    default="closed-loop",
+    show_default=True,
+    help="closed-loop: the crossover corrected until the 12 ms loop rises in tr; thesis: wg = 1.8/tr (eq. 5.56).",
+)
+@click.option("--gain", "kfc", type=POSITIVE, default=None, help="K_FC given instead of wg/(KP Kdis) (m/(N s)).")
 @json_option("the controller file (fswgen-force-controller/1, the input of simulate --force-control)")
 @plots_option("bode.png and nichols.png (and lumped_along.png with --along)")
 @click.option(
@@ -101,6 +109,8 @@ def design_force(
     fz,
     filter_time,
     delay,
+    crossover_rule,
+    kfc,
     json_target,
     plots_dir,
     emit_dir,
@@ -123,7 +133,14 @@ def design_force(
         emit_dir = emit_dir if emit_dir is not None else old_emit
     with text_output(json_target):
         robot = robot_with_poles(load_robot_with_warnings(robot_path), poles_text)
-        settings = DesignSettings(performance=performance, surface=surface, filter_time=filter_time, delay=delay)
+        settings = DesignSettings(
+            performance=performance,
+            surface=surface,
+            filter_time=filter_time,
+            delay=delay,
+            crossover_rule=crossover_rule,
+            gain=kfc,
+        )
         if plant_kind is None:
             plant_kind = "measured" if displacement_path is not None else "cell"
         result = design_force_controller(

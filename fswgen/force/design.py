@@ -52,6 +52,9 @@ class DesignSettings:
     gain_offset: float | None = None  # dB, Og of the lead-lag design (default: automatic)
     phase_offset: float | None = None  # deg, Oφ
     period: float = CYCLE
+    crossover_rule: str = "closed-loop"  # "closed-loop": ωg corrected until the loop rises in tr;
+    # "thesis": ωg = 1.8/tr, as reconstructed from eq. 5.56 (no correction)
+    gain: float | None = None  # K_FC given (the thesis' rule for it is lost); None: ωg/(KP Kdis)
 
 
 @dataclass(frozen=True)
@@ -105,7 +108,9 @@ def design(system, TR: float, settings: DesignSettings = DesignSettings()) -> Fo
     linearised cell of :mod:`fswgen.force.linearized`), TR the displacement model's; refuses
     requests the plant cannot meet.
 
-    ωg starts at 2.2/tr and is then corrected until the designed loop's 12 ms closed-loop step
+    With ``crossover_rule="thesis"`` ωg = 1.8/tr, the rule that eq. 5.56 implies (docs/force-control.md),
+    and K_FC may be given (``gain``). Otherwise ωg starts at 2.2/tr and is then corrected until the
+    designed loop's 12 ms closed-loop step
     response (reference → force, linear plant) rises in tr (10–90 %) within 0.5 %: the first-order
     rule is off by about 2× for these loops (a 55–65° margin with the lead–lag stages rises
     faster). Where a flat stretch of the 12 ms response at 10 or 90 % makes the rise time jump past
@@ -115,6 +120,10 @@ def design(system, TR: float, settings: DesignSettings = DesignSettings()) -> Fo
     if settings.surface not in PHASE_MARGINS:
         raise FswgenError(f"--surface: '{settings.surface}' is not soft, medium or stiff")
     rise = RISE_FACTORS[settings.performance] * TR
+    if settings.crossover_rule == "thesis":
+        return _design_at(system, TR, settings, rise, 1.8 / rise)
+    if settings.crossover_rule != "closed-loop":
+        raise FswgenError(f"--crossover-rule: '{settings.crossover_rule}' is not closed-loop or thesis")
     wg = 2.2 / rise
     tried: list[tuple[float, float, ForceController]] = []  # (wg, achieved rise time, controller)
 
@@ -223,7 +232,7 @@ def _design_at(system, TR: float, settings: DesignSettings, rise: float, wg: flo
         )
     parts = _with_filter(system, settings)
     static = abs(_response(system, 0.0))
-    gain = wg / static
+    gain = wg / static if settings.gain is None else settings.gain
     L0 = gain / (1j * wg) * _response(parts, wg) * np.exp(-1j * wg * settings.delay)
     dgn = 1.0 / abs(L0)
     dphi = (-180.0 + pm) - math.degrees(np.angle(L0))
