@@ -239,3 +239,37 @@ def test_the_commanded_trajectory_can_feed_the_regressor(identified, tmp_path, c
     with pytest.raises(SystemExit) as exc:
         main([*args, "--trajectory", str(short), "--out", str(tmp_path / "x.yaml")])
     assert exc.value.code == 2 and "beyond the trajectory" in capsys.readouterr().err
+
+
+def test_a_robot_without_drives_from_measured_torques(tmp_path, capsys):
+    """The PUMA 560 (no drives): its optimised excitation under `simulate --rigid`, whose log holds
+    the joint torques (tau<j>) and link positions (q<j>), identified with --positions q: the
+    torques are reproduced on the log within 0.5 % RMS per joint and every estimate with %σ ≤ 5 %
+    is within 5 % of the truth (the log has no noise: its residual, the 12 ms sampling of torques
+    held for 1 ms, is not white, so σ says little here and is not tested)."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.identify.regressor import compiled_regressor
+    from fswgen.robot import load_robot
+
+    robot = Path(__file__).resolve().parents[1] / "robots" / "puma560.yaml"
+    common = ["-r", str(robot), "--model-dir", str(tmp_path / "model")]
+    _run(["trajectory", "excitation", *common, "--iterations", "30", "--out", str(tmp_path / "exc.csv")])
+    _run(
+        ["simulate", "--rigid", *common, "--trajectory", str(tmp_path / "exc.csv"), "--out", str(tmp_path / "log.csv")]
+    )
+    report = tmp_path / "r.json"
+    outputs = ["--out", str(tmp_path / "p.yaml"), "--json", str(report)]
+    _run(["identify-robot", str(tmp_path / "log.csv"), *common, "--positions", "q", *outputs])
+    capsys.readouterr()
+    data = json.loads(report.read_text())
+    assert np.all(np.array(data["residual_rms"]) <= 0.005 * np.array(data["torque_rms"]))
+    model, _, _ = model_for(load_robot(robot), tmp_path / "model")
+    module = compiled_regressor(model, tmp_path / "model")
+    truth = dict(zip(module.Y_NAMES, module.Y_BETA, strict=True))
+    checked = 0
+    for p in data["parameters"]:
+        if p["kept"] and p["relative_sigma_percent"] <= 5.0:
+            checked += 1
+            error = p["value"] - truth[p["name"]]
+            assert abs(error) <= 0.05 * abs(truth[p["name"]]), p
+    assert checked >= 10

@@ -1,23 +1,25 @@
 """Identification of the base parameters from a robot log: Gautier's IDIM with weighted least squares.
 
-1. Positions and torques, through a zero-phase Butterworth low-pass (``cutoff``), rates and
-   accelerations by central differences of the filtered signals. Torques: the log's measured
-   ``tau<j>`` where it has them; otherwise from the motor currents and the motor positions seen
+1. Positions through a zero-phase Butterworth low-pass (``cutoff``), rates and accelerations by
+   central differences of the filtered signals. Torques: the log's measured ``tau<j>`` where it
+   has them, unfiltered (the parallel decimation filters them as it filters W, so that a Coulomb
+   step is seen alike on both sides); otherwise from the motor currents and the motor positions seen
    through the gears ``thetal<j>`` (θl = N⁻¹θ, what a KUKA cabinet gives),
-   Γ = Nᵀ (kt I − Ia θ̈ − Ffm(θ̇)) − T_extra(q), θ = N θl (thesis eq. 5.58; rotor inertia,
+   Γ = Nᵀ (kt I − Ia θ̈ − Ffm(θ̇)) − T_extra(q), θ = N θl, the currents through the same low-pass
+   as θ̈ (thesis eq. 5.58; rotor inertia,
    motor-side friction and the extra joint torques of the robot file are taken as known). Link
    positions: the log's ``q<j>`` when asked (link encoders), otherwise θl less the joints'
    deflection Γ/Kr (eq. 2.56, the drives' stiffness), computed twice from the torques.
-3. The regressor W = Y(q, q̇, q̈) (base parameters, then Coulomb and viscous joint friction) and
+2. The regressor W = Y(q, q̇, q̈) (base parameters, then Coulomb and viscous joint friction) and
    the torques are filtered and decimated in parallel (scipy.signal.decimate, zero phase), which
    removes what the model does not hold (ripple, resonances) from both sides alike.
-4. Ordinary least squares per joint gives each joint's error variance σ_j²; the rows of joint j
+3. Ordinary least squares per joint gives each joint's error variance σ_j²; the rows of joint j
    are weighted by 1/σ_j and the weighted least squares gives β̂, its covariance
    C = σ_w² (WᵀW)⁻¹_weighted and each parameter's σ, widened by √τ for the correlation of the
    filtered residuals (τ = 1 + 2 Σ ρ_k, as for the process models), and %σ = 100 σ/|β̂|. Rows
    where a joint, or a motor driving it, is slow are left out (the sign of Coulomb friction is
    uncertain there).
-5. Essential parameters: the parameters a simplification found negligible are dropped, and so is,
+4. Essential parameters: the parameters a simplification found negligible are dropped, and so is,
    one at a time, the one with the largest %σ while any exceeds ``max_relative_sigma``; β̂ is
    estimated again each time (the dropped ones are 0).
 """
@@ -225,7 +227,7 @@ def identify_parameters(
 
     if log.torque is not None:
         q = smooth(log.q if log.q is not None else log.theta_l)
-        tau = smooth(log.torque)
+        tau = log.torque
     else:
         drives = model.robot.drives
         if drives is None:
@@ -236,7 +238,7 @@ def identify_parameters(
         theta_l = smooth(log.theta_l)
         dtheta_l = _derivative(theta_l, period)
         ddtheta_l = _derivative(dtheta_l, period)
-        current = smooth(log.current)
+        current = smooth(log.current)  # as θ̈ is: the rotor inertia term Ia θ̈ must see the same filter
         q = smooth(log.q) if log.q is not None else theta_l
         for _ in range(2 if log.q is None else 1):  # the links lag the motors by the deflection Γ/Kr
             qd = _derivative(q, period)
