@@ -63,7 +63,8 @@ from fswgen.io.files import atomic_write_text
     type=Finite(min=0),
     default=30.0,
     show_default=True,
-    help="Drop parameters whose %sigma exceeds this, one at a time (0: keep all).",
+    help="Drop parameters whose %sigma (for independent errors, before the widening the report shows) "
+    "exceeds this, one at a time (0: keep all).",
 )
 @click.option(
     "--trajectory",
