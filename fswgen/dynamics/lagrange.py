@@ -28,26 +28,18 @@ Harmonic = dict[tuple, tuple[PolyElement, PolyElement]]
 _HALF = QQ(1, 2)
 T = TypeVar("T")
 _ZERO = QQ(0)
+_ONE = QQ(1)
 
 
-def _christoffel(n: int, derivative: Callable[[int, int, int], dict], add: Callable, start: Callable) -> list:
-    """Σ over eq. 2.54's velocity monomials of the Christoffel combinations, one H_i per joint.
-
-    ``derivative(a, b, m)`` is ∂M_ab/∂q_m (0-based) in the form at hand, ``add(target, terms,
-    scale, j, k)`` adds scale · terms · q̇_j q̇_k into target, ``start()`` an empty target.
-    """
-    out = []
-    for i in range(n):
-        acc = start()
-        for j in range(n):
-            add(acc, derivative(i, j, j), QQ(1), j, j)
-            add(acc, derivative(j, j, i), -_HALF, j, j)
-            for k in range(j + 1, n):
-                add(acc, derivative(i, j, k), QQ(1), j, k)
-                add(acc, derivative(i, k, j), QQ(1), j, k)
-                add(acc, derivative(j, k, i), -QQ(1), j, k)
-        out.append(acc)
-    return out
+def _christoffel(i: int, n: int):
+    """(j, k, ((a, b, m, scale), …)) for each of eq. 2.54's monomials q̇_j q̇_k (j ≤ k) of H_i: its
+    coefficient is Σ scale · ∂M_ab/∂q_m (0-based; the module docstring's two formulas)."""
+    for j in range(n):
+        for k in range(j, n):
+            if j == k:
+                yield j, k, ((i, j, j, _ONE), (j, j, i, -_HALF))
+            else:
+                yield j, k, ((i, j, k, _ONE), (i, k, j, _ONE), (j, k, i, -_ONE))
 
 
 def _scaled(poly: PolyElement, scale) -> PolyElement:
@@ -114,8 +106,15 @@ def velocity_terms_expanded(M: dict[tuple[int, int], PolyElement], table: Symbol
             t = tuple(new)
             target[t] = target.get(t, QQ(0)) + scale * coeff
 
-    sums = _christoffel(n, derivative, add, dict)
-    return [R.from_dict({m: c for m, c in s.items() if c}) if any(s.values()) else R(0) for s in sums]
+    out = []
+    for i in range(n):
+        acc: dict = {}
+        for j, k, parts in _christoffel(i, n):
+            for a, b, m, scale in parts:
+                add(acc, derivative(a, b, m), scale, j, k)
+        kept = {m: c for m, c in acc.items() if c}
+        out.append(R.from_dict(kept) if kept else R(0))
+    return out
 
 
 def velocity_terms_harmonic(
@@ -154,20 +153,15 @@ def velocity_terms_harmonic(
                 out[key] = (a, b) if old is None else (old[0] + a, old[1] + b)
         return out
 
-    one, minus = QQ(1), -QQ(1)
     out = []
     for i in range(n):
         terms: Harmonic = {}
-        for j in range(n):
-            for k in range(j, n):
-                if j == k:
-                    parts = [(derivative(i, j, j), one), (derivative(j, j, i), -_HALF)]
-                else:
-                    parts = [(derivative(i, j, k), one), (derivative(i, k, j), one), (derivative(j, k, i), minus)]
-                qd = tuple((x == j) + (x == k) for x in range(n))
-                for (kv, qp), (a, b) in combination(parts).items():
-                    if a or b:
-                        terms[(kv, qp, qd)] = (a, b)
+        for j, k, parts in _christoffel(i, n):
+            qd = tuple((x == j) + (x == k) for x in range(n))
+            combined = combination([(derivative(a, b, m), scale) for a, b, m, scale in parts])
+            for (kv, qp), (ca, sb) in combined.items():
+                if ca or sb:
+                    terms[(kv, qp, qd)] = (ca, sb)
         out.append(terms)
         if done is not None:
             done()

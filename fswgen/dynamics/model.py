@@ -19,6 +19,7 @@ from sympy.polys.rings import PolyElement
 from fswgen.dynamics.base_parameters import (
     BaseParameters,
     base_parameters,
+    drop_generators,
     regrouping_rules,
 )
 from fswgen.dynamics.harmonic import harmonic_forms
@@ -102,11 +103,6 @@ exhausting the memory. Measured peaks: the Panda's 44,600 terms 0.8 GB, a 9-axis
 terms 1 GB (the harmonic form of H, made after this check, is what takes the memory)."""
 
 
-def _without(poly: PolyElement, indices: list[int]) -> PolyElement:
-    kept = {m: c for m, c in poly.items() if not any(m[i] for i in indices)}
-    return poly.ring.from_dict(kept) if kept else poly.ring(0)
-
-
 def _merged(velocity: dict, gravity: dict) -> dict:
     out = dict(velocity)
     for key, (a, b) in gravity.items():
@@ -146,8 +142,8 @@ def derive_model(
     base, final = base_parameters(robot, table, harmonic, rules, eliminated_are_zero=True)
     removed_idx = [table.index(p) for p in base.eliminated if p not in rules[1]]
     M_final = {(i, j): final[f"M{i + 1}{j + 1}"] for i in range(n) for j in range(i + 1)}
-    M_expanded = {(i, j): _without(M[i][j], removed_idx) for i in range(n) for j in range(i + 1)}
-    gravity = [_without(G[i], removed_idx) for i in range(n)]
+    M_expanded = {(i, j): drop_generators(M[i][j], removed_idx) for i in range(n) for j in range(i + 1)}
+    gravity = [drop_generators(G[i], removed_idx) for i in range(n)]
     H_expanded = [v + g for v, g in zip(velocity_terms_expanded(M_expanded, table), gravity, strict=True)]
     size = sum(len(p) for p in M_expanded.values()) + sum(len(p) for p in H_expanded)
     if size > max_terms:

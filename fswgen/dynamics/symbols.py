@@ -53,6 +53,12 @@ class SymbolTable:
         return names + [f"qd{j}" for j in range(1, self.n + 1)] + [f"qdd{j}" for j in range(1, self.n + 1)]
 
 
+def parameter_kind(name: str) -> tuple[str, int]:
+    """("XX", 3) of the standard parameter name "XX3" (kind XX … M or Ia, body j)."""
+    kind = name.rstrip("0123456789")
+    return kind, int(name[len(kind) :])
+
+
 def inertial_parameter_names(robot: Robot) -> list[str]:
     """XXj … Mj for every body, then Iaj for each joint with a non-zero link-side rotor inertia."""
     names = [f"{p}{body.j}" for body in robot.inertia for p in INERTIAL_NAMES]

@@ -208,3 +208,17 @@ def numba_function(function: Function, params: list[str], n: int, out_size: int,
         lines.append(f"    {names.array(array)}[{element}] = {names.text(value)}")
     lines.append(f"    return out.reshape({shape})")
     return "\n".join(lines)
+
+
+def numba_batch(name: str, params: list[str], shape: str) -> str:
+    """``<name>_batch``: ``name`` over states stacked in rows, (P, n) arrays -> (P, *shape)."""
+    upper = [p.upper() if p != "q" else "Q" for p in params[:-1]]
+    rows = ", ".join(f"{p}[p]" for p in upper)
+    return (
+        f"@njit(cache=True)\ndef {name}_batch({', '.join(upper)}):\n"
+        f'    """{name} over states stacked in rows: (P, n) arrays -> (P, {shape[1:-1]})."""\n'
+        f"    out = np.empty((Q.shape[0],) + {shape})\n"
+        f"    for p in range(Q.shape[0]):\n"
+        f"        out[p] = {name}({rows})\n"
+        f"    return out"
+    )

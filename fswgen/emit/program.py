@@ -19,7 +19,7 @@ from fswgen.dynamics.model import SymbolicModel, mij
 from fswgen.emit.builder import Builder, Function
 from fswgen.emit.harmonic_code import HarmonicBasis, component_values, direct_component_values
 from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
-from fswgen.emit.printers import c_function, c_prototype, numba_function, output_shape
+from fswgen.emit.printers import c_function, c_prototype, numba_batch, numba_function, output_shape
 from fswgen.emit.recursive import (
     Chain,
     composite_inertia_matrix,
@@ -313,16 +313,7 @@ def numba_file(model: SymbolicModel, simplification: Simplification | None, emit
         height, width = output_shape(f.name, n, size)
         shape = f"({height}, {width})" if width else f"({height},)"
         parts.append(numba_function(f, params, n, size, shape))
-        batch_args = ", ".join(p.upper() if p != "q" else "Q" for p in params[:-1])
-        rows = ", ".join(f"{p.upper() if p != 'q' else 'Q'}[p]" for p in params[:-1])
-        parts.append(
-            f"@njit(cache=True)\ndef {f.name}_batch({batch_args}):\n"
-            f'    """{f.name} over states stacked in rows: (P, n) arrays -> (P, {shape[1:-1]})."""\n'
-            f"    out = np.empty((Q.shape[0],) + {shape})\n"
-            f"    for p in range(Q.shape[0]):\n"
-            f"        out[p] = {f.name}({rows})\n"
-            f"    return out"
-        )
+        parts.append(numba_batch(f.name, params, shape))
     parts.append(column_tables_py(column_tables(model, simplification.negligible if simplification else None)))
     parts.append(joint_torques_numba(model))
     parts.append(template("forward.py.tmpl").substitute(n=n).rstrip("\n"))

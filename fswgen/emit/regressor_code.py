@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fswgen.dynamics.model import SymbolicModel
+from fswgen.dynamics.symbols import parameter_kind
 from fswgen.emit.builder import Builder, Function
 from fswgen.emit.recursive import Chain, link_kinematics
 
@@ -45,10 +46,9 @@ def regressor_columns(model: SymbolicModel, dropped: tuple[str, ...] = (), offse
     for p in model.base.parameters:
         if p.name in dropped:
             continue
-        kind = p.symbol.rstrip("0123456789")
         names.append(p.name)
         values.append(p.value)
-        sources.append((kind, int(p.symbol[len(kind) :])))
+        sources.append(parameter_kind(p.symbol))
     for j, fr in enumerate(model.robot.friction, start=1):
         names += [f"Fc{j}", f"Fv{j}"]
         values += [fr.Fc, fr.Fv]

@@ -8,11 +8,11 @@ Each joint follows a finite Fourier series of period T = 2π/ω_f,
 
 so q, q̇, q̈ are linear in the coefficients x = (q0, a, b). Starting and ending at rest
 (q̇(0) = Σ_l a_jl = 0, q̈(0) = Σ_l l b_jl = 0; the series is periodic, so t = T is the same) are
-linear equalities; the position, velocity and acceleration limits, imposed on a fine time grid,
-are linear inequalities. The coefficients minimise the condition number of the regressor stacked
-over the period (or maximise log det WᵀW), by scipy's SLSQP. The joint positions in the cost and
-in the constraints are the same series, so the result keeps its limits between the grid points
-to within the series' variation over one grid step.
+linear equalities; the limits are Swevers' amplitude bounds (Σ_l A_jl/(l ω_f), Σ_l A_jl and
+Σ_l l ω_f A_jl, A_jl = √(a_jl² + b_jl²), within the room around q0_j, q̇max and q̈max). The
+coefficients minimise the condition number of the regressor stacked over the period (or
+maximise log det WᵀW) by scipy's SLSQP; each joint's harmonics are then scaled down, if needed,
+until the series stays within its limits on a grid four times finer than the 12 ms cycle.
 """
 
 from __future__ import annotations

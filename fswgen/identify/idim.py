@@ -153,7 +153,7 @@ def measured_torques(numeric: NumericModel, q, theta_l, dtheta_l, ddtheta_l, cur
     return motor @ N - numeric.extra_torques(q)
 
 
-def _fast_rows(model: SymbolicModel, Y_batch, q, qd, settings: IdentificationSettings, rows: int, count: int):
+def _fast_rows(model: SymbolicModel, qd: np.ndarray, settings: IdentificationSettings, rows: int) -> np.ndarray:
     """Mask of the stacked rows (sample, joint) kept: joint j's row is left out where joint j, or a
     motor whose friction reaches it (N_kj ≠ 0), is slower than ``settings.slow`` of its top speed."""
     n = model.n
@@ -268,7 +268,7 @@ def identify_parameters(
     rows = tau.shape[0]
     W_all = Y.reshape(rows * n, -1)
     tau_all = tau.reshape(-1)
-    used = _fast_rows(model, Y_batch, q, qd, settings, rows, t.size)
+    used = _fast_rows(model, qd, settings, rows)
     joint = np.tile(np.arange(n), rows)[used]
     W_used, tau_used = W_all[used], tau_all[used]
     all_names = list(names)

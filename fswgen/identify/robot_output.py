@@ -6,7 +6,7 @@ from __future__ import annotations
 import yaml
 
 from fswgen.dynamics.model import SymbolicModel
-from fswgen.dynamics.symbols import INERTIAL_NAMES
+from fswgen.dynamics.symbols import INERTIAL_NAMES, parameter_kind
 from fswgen.identify.idim import IdentifiedParameters
 from fswgen.io.yaml_file import read_yaml
 
@@ -18,8 +18,8 @@ def realised_standard_parameters(model: SymbolicModel, identified: IdentifiedPar
     value_of = dict(zip(identified.names, identified.values, strict=True))
     bodies = {b.j: dict.fromkeys((*INERTIAL_NAMES, "Ia"), 0.0) for b in model.robot.inertia}
     for p in model.base.parameters:
-        kind = p.symbol.rstrip("0123456789")
-        bodies[int(p.symbol[len(kind) :])][kind] = float(value_of.get(p.name, 0.0))
+        kind, j = parameter_kind(p.symbol)
+        bodies[j][kind] = float(value_of.get(p.name, 0.0))
     return bodies
 
 
