@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import json
 import subprocess
 from pathlib import Path
@@ -92,31 +93,44 @@ def test_displacement_model_fit_recovers_a_known_system():
 @pytest.mark.parametrize("performance", ["slow", "medium", "fast"])
 @pytest.mark.parametrize("surface", ["soft", "medium", "stiff"])
 @pytest.mark.parametrize("kind", ["lumped", "cell"])
-def test_designed_loops_meet_their_phase_margin(plant, cell_plant, kind, performance, surface):
+@pytest.mark.parametrize("rule", ["thesis", "closed-loop"])
+def test_designed_loops_meet_their_phase_margin(plant, cell_plant, kind, performance, surface, rule):
     """Within 1° at the designed crossover, on the continuous loop (with the delay) and the 12 ms
-    one; the 12 ms linear closed loop rises in the designed time."""
+    one. The thesis' rules (the default): ωg = 1.8/tr and K_FC = 1.9/(TR |P(0)|) exactly, P(0) the
+    plant's DC gain from python-control; the closed-loop rule: the 12 ms linear closed loop rises
+    in the designed time."""
     from fswgen.force.design import closed_loop_rise_time
 
     system = plant_system(plant, ROBOT_Z) if kind == "lumped" else cell_plant()
-    c = design(system, ROBOT_Z.TR, DesignSettings(performance=performance, surface=surface))
+    settings = DesignSettings(performance=performance, surface=surface)
+    assert settings.crossover_rule == "thesis"
+    c = design(system, ROBOT_Z.TR, dataclasses.replace(settings, crossover_rule=rule))
     continuous, discrete = check_margins(c, system)
     assert continuous.crossover == pytest.approx(c.crossover, rel=1e-6)
     assert abs(continuous.phase_margin - c.phase_margin) < 1.0
     assert abs(discrete.phase_margin - c.phase_margin) < 1.0
     assert discrete.crossover == pytest.approx(c.crossover, rel=0.02)
     assert c.rise_time == pytest.approx({"slow": 7, "medium": 5, "fast": 3}[performance] * ROBOT_Z.TR)
-    assert closed_loop_rise_time(c, system) == pytest.approx(c.rise_time, rel=0.02)  # 0.5 % but at a jump
+    if rule == "closed-loop":
+        assert closed_loop_rise_time(c, system) == pytest.approx(c.rise_time, rel=0.02)  # 0.5 % but at a jump
+    else:
+        assert c.crossover == pytest.approx(1.8 / c.rise_time, rel=1e-12)
+        dc = float(np.real(control.dcgain(system)))
+        assert c.gain == pytest.approx(1.9 / (ROBOT_Z.TR * abs(dc)), rel=1e-9)
 
 
 @pytest.mark.parametrize("performance", ["slow", "medium", "fast"])
 @pytest.mark.parametrize("surface", ["soft", "medium", "stiff"])
-def test_shifts_are_the_thesis_closed_forms(plant, performance, surface):
-    """On the lumped plant the gain and phase shifts at ωg are eq. 5.34–5.36 (with K_FC = ωg/(KP
-    Kdis)), the digital delay adding ωg τd to the phase shift."""
-    c = design(plant_system(plant, ROBOT_Z), ROBOT_Z.TR, DesignSettings(performance=performance, surface=surface))
+@pytest.mark.parametrize("rule", ["thesis", "closed-loop"])
+def test_shifts_are_the_thesis_closed_forms(plant, performance, surface, rule):
+    """On the lumped plant the gain and phase shifts at ωg are eq. 5.34–5.36 (with K_FC = 1.9/(TR
+    KP Kdis) under the thesis' rules, ωg/(KP Kdis) under the closed-loop one), the digital delay
+    adding ωg τd to the phase shift."""
+    settings = DesignSettings(performance=performance, surface=surface, crossover_rule=rule)
+    c = design(plant_system(plant, ROBOT_Z), ROBOT_Z.TR, settings)
     sf, w = plant.standard_form(), c.crossover
     TF, TR, xR, TP, xP = c.settings.filter_time, ROBOT_Z.TR, ROBOT_Z.xi, sf["TP"], sf["xi_P"]
-    k_fc = w / (sf["KP"] * ROBOT_Z.Kdis)
+    k_fc = (w if rule == "closed-loop" else 1.9 / TR) / (sf["KP"] * ROBOT_Z.Kdis)
     gain = (
         k_fc
         * sf["KP"]
@@ -242,14 +256,21 @@ def test_difference_equation_equals_python_control(plant):
     np.testing.assert_allclose(ours, ref, rtol=1e-9, atol=1e-12 * np.abs(ref).max())
 
 
-def test_design_command_and_emitted_controller(tmp_path, cell_dir, kr500_cell):
-    """`fswgen design-force` end to end; the emitted C and numba steps equal the difference equations."""
+def test_design_command_and_emitted_controller(tmp_path, cell_dir, kr500_cell, capsys):
+    """`fswgen design-force` end to end; the emitted C and numba steps equal the difference equations.
+    By default it applies the thesis' rules, and warns that their loop misses Table 5.4's rise time
+    on this plant."""
     out = tmp_path / "fast.json"
     with pytest.raises(SystemExit) as exc:
         args = f"design-force --performance fast --surface soft --json {out} --out {tmp_path} --plots {tmp_path}"
         main([*args.split(), "--model-dir", str(cell_dir)])
     assert exc.value.code == 0
     data = json.loads(out.read_text())
+    design_data, err = data["design"], capsys.readouterr().err
+    assert data["settings"]["crossover_rule"] == "thesis"
+    assert design_data["crossover"] == pytest.approx(1.8 / design_data["rise_time"], rel=1e-9)
+    assert design_data["achieved_rise_time"] < 0.8 * design_data["rise_time"]
+    assert f"rises in {design_data['achieved_rise_time']:.3f} s" in err and "--crossover-rule closed-loop" in err
     assert abs(data["margins"]["discrete"]["phase_margin"] - 55.0) < 1.0
     assert data["plant"]["displacement"]["z"]["fit_percent"] > 90.0
     assert set(data["plant"]["displacement"]) == {"x", "y", "z"}
@@ -296,7 +317,9 @@ def test_force_controlled_seam_rise_times(tmp_path, cell_dir, kr500_cell, plant,
     rises = {}
     for performance in ("slow", "medium", "fast"):
         spec = tmp_path / f"{performance}.json"
-        c = design(system, ROBOT_Z.TR, DesignSettings(performance=performance, surface=surface))
+        c = design(
+            system, ROBOT_Z.TR, DesignSettings(performance=performance, surface=surface, crossover_rule="closed-loop")
+        )
         spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, check_margins(c, system), {})))
         log = tmp_path / f"{performance}.csv"
         with pytest.raises(SystemExit) as exc:
@@ -334,7 +357,7 @@ def test_compensation_together_with_force_control(tmp_path, cell_dir, kr500_simp
     with pytest.raises(SystemExit):
         main(["trajectory", "linear", "--duration", "2.0", "--out", str(seam)])
     system = cell_plant()
-    c = design(system, ROBOT_Z.TR, DesignSettings(performance="medium"))
+    c = design(system, ROBOT_Z.TR, DesignSettings(performance="medium", crossover_rule="closed-loop"))
     spec = tmp_path / "medium.json"
     spec.write_text(json.dumps(controller_json(c, plant, {"z": ROBOT_Z}, check_margins(c, system), {})))
     runs = {}
@@ -394,7 +417,9 @@ def test_disturbance_oscillation_matches_the_linear_prediction(models, kr500_cel
     seam = linear_seam(robot, SeamSettings(duration=3.0, ramp=0.0))
     linear = linear_cell(cell, cascade, seam.q[0], 9000.0, process)
     system = linear.command_system()
-    c = design(system, ROBOT_Z.TR, DesignSettings(performance="fast"))  # the thesis' Fig. 5.33
+    c = design(
+        system, ROBOT_Z.TR, DesignSettings(performance="fast", crossover_rule="closed-loop")
+    )  # the thesis' Fig. 5.33
     b, a = difference_equation(c.discrete)
     bf, af = difference_equation(c.filter_discrete)
     loop = ForceLoop(DifferenceEquation(b, a), DifferenceEquation(bf, af), lambda t: 9000.0)
@@ -438,7 +463,7 @@ def test_force_control_acts_along_a_tilted_tool(models, kr500_cell, cell_plant):
     q0 = np.array(inverse_geometric_model(robot, pose, near=SeamSettings().near_for(robot, pose[:3, 3]))[0].q)
     t = np.arange(round(2.5 / CYCLE) + 1) * CYCLE
     hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, 6)), np.zeros((t.size, 6)))
-    c = design(cell_plant(), ROBOT_Z.TR, DesignSettings(performance="medium"))
+    c = design(cell_plant(), ROBOT_Z.TR, DesignSettings(performance="medium", crossover_rule="closed-loop"))
     b, a = difference_equation(c.discrete)
     bf, af = difference_equation(c.filter_discrete)
     direction = pressing_direction(robot, hold)
@@ -500,7 +525,7 @@ def test_designs_on_the_measured_displacement_model_meet_their_margin(models, kr
     from fswgen.force.cell_design import design_force_controller
     from fswgen.force.design import DesignSettings
 
-    settings = DesignSettings(performance=performance, surface="soft")
+    settings = DesignSettings(performance=performance, surface="soft", crossover_rule="closed-loop")
     result = design_force_controller(
         models["kr500_2mt"].robot, settings, PROCESS, 9000.0, "measured", cell_dir, None, MEASURED
     )
@@ -632,9 +657,7 @@ def test_the_thesis_medium_controller_eq_5_56(tmp_path):
     fRz = 1354.0  # the bundled KR500's, N s/m: small beside fe
     plant = LumpedZ(KRz, fRz, MRz, Ke, 2 * xiP * math.sqrt(MRz * total) - fRz)
     assert plant.standard_form()["KP"] == pytest.approx(KP, rel=1e-9)
-    settings = DesignSettings(
-        performance="medium", surface="soft", crossover_rule="thesis", gain=1.446e-5, filter_time=0.0
-    )
+    settings = DesignSettings(performance="medium", surface="soft", gain=1.446e-5, filter_time=0.0)
     c = design(plant_system(plant, measured["z"]), measured["z"].TR, settings)
     assert c.structure == "lag" and c.gain == 1.446e-5
     ((T1, T2),) = c.stages

@@ -111,7 +111,7 @@ def test_tune_cell_reproduces_table_5_2_and_makes_the_fast_design_safe_on_the_re
     robot = dataclasses.replace(model.robot, drives=dataclasses.replace(model.robot.drives, correction_path=path))
     design = design_force_controller(
         robot,
-        DesignSettings(performance="fast", surface="soft"),
+        DesignSettings(performance="fast", surface="soft", crossover_rule="closed-loop"),
         PROCESS,
         9000.0,
         "cell",

@@ -58,18 +58,19 @@ from fswgen.io.files import atomic_write_text
 @click.option("--delay", type=NON_NEGATIVE, default=0.006, show_default=True, help="Digital delay (s).")
 @click.option(
     "--crossover-rule",
-    type=click.Choice(["closed-loop", "thesis"]),
-    default="closed-loop",
+    type=click.Choice(["thesis", "closed-loop"]),
+    default="thesis",
     show_default=True,
-    help="closed-loop: the crossover corrected until the 12 ms loop rises in tr; thesis: wg = 1.8/tr (eq. 5.56).",
+    help="thesis: wg = 1.8/tr and K_FC = 1.9/(TR KP Kdis), the rules of eq. 5.56; closed-loop: the crossover "
+    "corrected until the designed 12 ms loop rises in tr.",
 )
 @click.option(
     "--gain",
     "kfc",
     type=POSITIVE,
     default=None,
-    help="K_FC (m/(N s)) given instead of the rule's: wg/(KP Kdis), or with --crossover-rule thesis "
-    "1.9/(TR KP Kdis) (reconstructed from eq. 5.56).",
+    help="K_FC (m/(N s)) given instead of the rule's: 1.9/(TR KP Kdis) (reconstructed from eq. 5.56), or "
+    "wg/(KP Kdis) with --crossover-rule closed-loop.",
 )
 @json_option("the controller file (fswgen-force-controller/1, the input of simulate --force-control)")
 @plots_option("bode.png and nichols.png (and lumped_along.png with --along)")

@@ -43,6 +43,8 @@ from fswgen.sim.correction_path import transfer_function as path_transfer_functi
 from fswgen.sim.plant import Plant
 
 PLANTS = ("cell", "lumped", "measured")
+RISE_TOLERANCE = 0.2
+"""Relative miss of the rise-time target beyond which a thesis-rule design is warned about."""
 
 
 def default_process_path() -> Path:
@@ -166,6 +168,12 @@ def design_force_controller(
         source["displacement"] = str(displacement_path)
     overshoot = closed_loop_overshoot(ctrl, system)
     achieved = closed_loop_rise_time(ctrl, system)
+    if settings.crossover_rule == "thesis" and abs(achieved / ctrl.rise_time - 1.0) > RISE_TOLERANCE:
+        warnings.append(
+            f"the thesis' rules give a loop that rises in {achieved:.3f} s on the {names[plant_kind]}, "
+            f"{100 * (achieved / ctrl.rise_time - 1):+.0f} % off the target {ctrl.rise_time:.3f} s; "
+            "--crossover-rule closed-loop meets the target"
+        )
     models = {**displacement, **({f"measured_{k}": m for k, m in measured.items()} if measured else {})}
     data = controller_json(ctrl, plant_z, models, margins, source, cases, overshoot)
     data["design"]["achieved_rise_time"] = achieved

@@ -60,8 +60,8 @@ class DesignSettings:
     gain_offset: float | None = None  # dB, Og of the lead-lag design (default: automatic)
     phase_offset: float | None = None  # deg, Oφ
     period: float = CYCLE
-    crossover_rule: str = "closed-loop"  # "closed-loop": ωg corrected until the loop rises in tr;
-    # "thesis": ωg = 1.8/tr and K_FC = 1.9/(TR KP Kdis), as reconstructed from eq. 5.56
+    crossover_rule: str = "thesis"  # "thesis" (the default): ωg = 1.8/tr and K_FC = 1.9/(TR KP Kdis), as
+    # reconstructed from eq. 5.56; "closed-loop": ωg corrected until the designed loop rises in tr
     gain: float | None = None  # K_FC given; None: the rule's (ωg/(KP Kdis), or the thesis' above)
 
 
@@ -116,8 +116,9 @@ def design(system, TR: float, settings: DesignSettings = DesignSettings()) -> Fo
     linearised cell of :mod:`fswgen.force.linearized`), TR the displacement model's; refuses
     requests the plant cannot meet.
 
-    With ``crossover_rule="thesis"`` ωg = 1.8/tr, the rule that eq. 5.56 implies (docs/force-control.md),
-    and K_FC may be given (``gain``). Otherwise ωg starts at 2.2/tr and is then corrected until the
+    With ``crossover_rule="thesis"`` (the default) ωg = 1.8/tr and K_FC = 1.9/(TR |P(0)|), the rules
+    that eq. 5.56 implies (eq. 5.27–5.33 are lost; docs/force-control.md), and K_FC may be given
+    (``gain``). With ``"closed-loop"`` ωg starts at 2.2/tr and is then corrected until the
     designed loop's 12 ms closed-loop step
     response (reference → force, linear plant) rises in tr (10–90 %) within 0.5 %: the first-order
     rule is off by about 2× for these loops (a 55–65° margin with the lead–lag stages rises
@@ -405,6 +406,7 @@ def controller_json(
             "filter_time": s.filter_time,
             "delay": s.delay,
             "period": s.period,
+            "crossover_rule": s.crossover_rule,
         },
         "plant": {
             "lumped_z": {"KRz": plant.KRz, "fRz": plant.fRz, "MRz": plant.MRz, "Ke": plant.Ke, "fe": plant.fe},
