@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import shutil
 import subprocess
 import sys
@@ -18,6 +19,7 @@ from fswgen.dynamics.numeric import NumericModel
 from fswgen.emit.modules import import_generated
 from fswgen.emit.program import c_files, emit_model, numba_file
 from fswgen.simplify.box import box_from_limits
+from fswgen.simplify.recursive_form import simplified_numeric
 from fswgen.simplify.steps import Settings, simplify
 
 FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
@@ -92,16 +94,20 @@ def test_c_exact_model_matches_pinocchio(robots, emitted, name):
 
 
 @pytest.mark.parametrize("name", ROBOTS)
-def test_c_simplified_model_matches_the_simplified_ir(robots, emitted, name):
+def test_c_simplified_model_matches_the_simplified_model(robots, emitted, name):
+    """Ms, Hs, Ts of the C code equal the simplified model in the form chosen for each (the
+    recursive form's graph evaluated by numpy, or the harmonic IR) to 1e-12."""
     robot = robots[name]
     _, result, lib, _ = emitted[name]
     n = robot.n
-    simplified = NumericModel(result.simplified)
+    simplified = simplified_numeric(result)
     rng = np.random.default_rng(4)
     for q, qd in zip(random_states(robot, 200, 5), random_rates(robot, 200, 6), strict=True):
         qdd = rng.uniform(-3, 3, n)
         M, H = simplified.inertia_matrix(q), simplified.bias(q, qd)
-        T = M @ qdd + H + simplified.friction(qd)
+        T = simplified.torque_form(q, qd, qdd) if "T" in result.recursive else None
+        if T is None:
+            T = M @ qdd + H + simplified.friction(qd)
         np.testing.assert_allclose(
             _call(lib, name, "Ms", q, size=n * n).reshape(n, n), M, rtol=0, atol=1e-12 * max(np.abs(M).max(), 1)
         )
@@ -111,6 +117,54 @@ def test_c_simplified_model_matches_the_simplified_ir(robots, emitted, name):
         np.testing.assert_allclose(
             _call(lib, name, "Ts", q, qd, qdd, size=n), T, rtol=0, atol=1e-12 * max(np.abs(T).max(), 1)
         )
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_reported_errors_equal_an_independent_evaluation(robots, emitted, name):
+    """The error analysis' RMS errors (eq. 3.41-3.44: per component and global, M, H, T) equal the
+    ones recomputed here from the emitted C Ms, Hs, Ts against Pinocchio's crba and rnea (plus the
+    friction) at the same states; with the KR500's step 4 forms, no worse than the harmonic form."""
+    from fswgen.simplify.accuracy import ModelPair
+
+    robot = robots[name]
+    _, result, lib, _ = emitted[name]
+    n = robot.n
+    pmodel, _ = pinocchio_model(robot)
+    data = pmodel.createData()
+    Fc = np.array([f.Fc for f in robot.friction])
+    Fv = np.array([f.Fv for f in robot.friction])
+    q, qd, qdd = result.box.sample(400, 9)
+    exact = {"M": [], "H": [], "T": []}
+    approx = {"M": [], "H": [], "T": []}
+    for x, v, a in zip(q, qd, qdd, strict=True):
+        Mp = pin.crba(pmodel, data, x)
+        exact["M"].append((np.triu(Mp) + np.triu(Mp, 1).T).ravel())
+        exact["H"].append(pin.rnea(pmodel, data, x, v, np.zeros(n)))
+        exact["T"].append(pin.rnea(pmodel, data, x, v, a) + Fc * np.sign(v) + Fv * v)
+        approx["M"].append(_call(lib, name, "Ms", x, size=n * n))
+        approx["H"].append(_call(lib, name, "Hs", x, v, size=n))
+        approx["T"].append(_call(lib, name, "Ts", x, v, a, size=n))
+    report = ModelPair(result).errors(q, qd, qdd)
+    for key in ("M", "H", "T"):
+        e, s = np.array(exact[key]), np.array(approx[key])
+        rms_error, rms_exact = np.sqrt(np.mean((s - e) ** 2, axis=0)), np.sqrt(np.mean(e**2, axis=0))
+        glob = np.sqrt(np.mean(rms_error**2)) / np.sqrt(np.mean(rms_exact**2))
+        assert report.global_rms[key] == pytest.approx(glob, rel=1e-6, abs=1e-12), key
+        for c in range(n * n if key == "M" else n):
+            i, j = divmod(c, n) if key == "M" else (c, c)
+            if (key == "M" and j > i) or rms_exact[c] <= 1e-9 * rms_exact.max():  # zero but for round-off
+                continue
+            label = f"M{i + 1}{j + 1}" if key == "M" else f"{key}{i + 1}"
+            assert report.component_rms[label] == pytest.approx(rms_error[c] / rms_exact[c], rel=1e-6, abs=1e-12), (
+                label,
+                rms_exact[c],
+                report.component_scale[label],
+            )
+    if name == "kr500_2mt":
+        assert set(result.recursive) == {"M", "H", "T"}
+        harmonic = ModelPair(dataclasses.replace(result, recursive={})).errors(q, qd, qdd)
+        for key in ("M", "H", "T"):
+            assert report.global_rms[key] <= harmonic.global_rms[key] * 1.05, key
 
 
 @pytest.mark.slow  # compiles the numba module or derives in a fresh process
@@ -303,7 +357,7 @@ def test_emitted_observer_matches_the_python_observer(robots, emitted):
 
     robots["kr500_2mt"]
     _, result, lib, module = emitted["kr500_2mt"]
-    simplified = NumericModel(result.simplified)
+    simplified = simplified_numeric(result)
     rng = np.random.default_rng(11)
     theta0 = np.radians([0, -60, 100, 0, 50, 0])
     python = DeflectionObserver(simplified, theta0, period=0.0012, bandwidth=60.0)

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from fswgen.cli import main
-from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
 from fswgen.fsw.analysis import contact_row, identify_dynamic
 from fswgen.fsw.environment import load_process
@@ -25,6 +24,7 @@ from fswgen.fsw.plunge import CONTACT_ROWS, METHODS, plunge_depth
 from fswgen.fsw.robot_log import read_robot_log
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.sim.cell import ContactData, tool_chain
+from fswgen.simplify.recursive_form import simplified_numeric
 
 PROCESSES = Path(__file__).resolve().parents[1] / "robots" / "processes"
 
@@ -52,7 +52,7 @@ def logs(tmp_path_factory, cell_dir, kr500_cell):
 
 @pytest.fixture(scope="module")
 def simplified(kr500_simplification):
-    return NumericModel(kr500_simplification.simplified)
+    return simplified_numeric(kr500_simplification)
 
 
 def _truth(log_path):

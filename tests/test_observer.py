@@ -14,6 +14,7 @@ from fswgen.sim.controller import CascadeController
 from fswgen.sim.metrics import observer_figures, rms_norm, tool_path_error
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimSettings, simulate
+from fswgen.simplify.recursive_form import simplified_numeric
 
 NOISE = SimSettings.realistic(seed=1)
 
@@ -58,7 +59,7 @@ def test_the_emitted_observer_is_the_python_one(seam_run, models, kr500_simplifi
     the simplified IR) give the same estimates over the whole noisy log."""
     _, log, estimate, _ = seam_run
     python = observe(
-        DeflectionObserver(NumericModel(kr500_simplification.simplified), log.theta_l[0]),
+        DeflectionObserver(simplified_numeric(kr500_simplification), log.theta_l[0]),
         log.t,
         log.theta_l,
         log.current,

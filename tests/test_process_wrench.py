@@ -17,6 +17,7 @@ from fswgen.observer import EmittedObserver
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimSettings, simulate
+from fswgen.simplify.recursive_form import simplified_numeric
 
 PROCESSES = Path(__file__).resolve().parents[1] / "robots" / "processes"
 WRENCH = PROCESSES / "al6082_nonlinear_wrench.yaml"
@@ -107,7 +108,7 @@ def test_eq_4_20_corrects_the_plunge_depth_for_the_other_forces(welds, kr500_sim
     from fswgen.fsw.plunge import plunge_depth
 
     _, out = welds
-    simplified = NumericModel(kr500_simplification.simplified)
+    simplified = simplified_numeric(kr500_simplification)
     errors = {}
     for name, (log, robot_log) in out.items():
         true = log.plunge - log.plunge[0]

@@ -206,7 +206,7 @@ def write_figures(folder: Path, figures: dict[str, bytes]) -> None:
 
 
 def simplification_options(function):
-    """--kt --kp --kw --norm --trajectory --margin --points --seed --quiet (simplify, check)."""
+    """--kt --kp --kw --norm --form --trajectory --margin --points --seed --quiet (simplify, check)."""
     for option in reversed(
         [
             click.option("--kt", type=float, default=None, help="Step 2 factor (eq. 3.31). Default 0.05."),
@@ -219,6 +219,13 @@ def simplification_options(function):
                 type=click.Choice(["max", "sum", "rms"]),
                 default=None,
                 help="Mapping g of eq. 3.31. Default max.",
+            ),
+            click.option(
+                "--form",
+                type=click.Choice(["auto", "harmonic"]),
+                default=None,
+                help="Ms, Hs, Ts: auto = step 4, the exact recursion with its negligible nodes fixed, where that "
+                "is cheaper than the harmonic sums; harmonic = the sums of steps 1-3. Default auto.",
             ),
             click.option(
                 "--trajectory",

@@ -31,7 +31,7 @@ from fswgen.io.files import atomic_write_text, dump_json
 
 
 def run_analysis(
-    robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, defaults=None, extra=()
+    robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, defaults=None, extra=(), form=None
 ):
     """(analysis, trajectories read): the robot's model (cached in ``model_dir``), the simplification
     over the box (of the joint limits, or of ``trajectories``) and its errors on random states, along
@@ -42,7 +42,7 @@ def run_analysis(
     from fswgen.simplify.box import box_from_limits, box_from_trajectories
     from fswgen.simplify.steps import Settings
 
-    settings = Settings().updated(**(defaults or {})).updated(kt=kt, kp=kp, kw=kw, norm=norm)
+    settings = Settings().updated(**(defaults or {})).updated(kt=kt, kp=kp, kw=kw, norm=norm, form=form)
     for name in ("kt", "kp", "kw"):
         check_factor(name, getattr(settings, name))
     trajs = [read_trajectory(p, robot.n) for p in trajectories]
@@ -89,6 +89,7 @@ def simplify_command(
     kp,
     kw,
     norm,
+    form,
     trajectories,
     margin,
     points,
@@ -112,7 +113,9 @@ def simplify_command(
         if histogram_component not in names:
             raise FswgenError(f"--histogram: no component '{histogram_component}' (e.g. M11, M21, H1)")
     with text_output(json_target):
-        analysis, read = run_analysis(robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet)
+        analysis, read = run_analysis(
+            robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, form=form
+        )
         result, errors, trajs = analysis.simplification, analysis.errors, analysis.trajectories
         target = None if out is None else Path(out) / "simplified.json"
         outputs = {} if target is None else {target: dump_json(simplified_json(result))}
@@ -218,7 +221,7 @@ def pareto(
 @model_dir_option
 @old_out_option
 def check(
-    robot_path, budget_path, kt, kp, kw, norm, trajectories, margin, points, seed, quiet, model_dir, old_out
+    robot_path, budget_path, kt, kp, kw, norm, form, trajectories, margin, points, seed, quiet, model_dir, old_out
 ) -> None:
     """CI gate: exit 0 when every RMS budget holds, 1 listing every violation, 2 on bad input."""
     from fswgen.dynamics.model import component_names
@@ -230,13 +233,13 @@ def check(
     extra = [p for p in budget.trajectory_paths.values() if p not in set(map(Path, trajectories))]
     model_dir = model_dir_from(model_dir, old_out)
     analysis, _ = run_analysis(
-        robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, budget.settings, extra
+        robot, kt, kp, kw, norm, trajectories, margin, points, seed, model_dir, quiet, budget.settings, extra, form
     )
     along = {name: analysis.trajectories[str(path)] for name, path in budget.trajectory_paths.items()}
     results = check_budget(budget, analysis.errors, along)
     s = analysis.simplification.settings
     click.echo(
-        f"{robot.name}: kt {s.kt:g}, kp {s.kp:g}, kw {s.kw:g}, norm {s.norm}; global RMS error "
+        f"{robot.name}: kt {s.kt:g}, kp {s.kp:g}, kw {s.kw:g}, norm {s.norm}, form {s.form}; global RMS error "
         + ", ".join(f"{k} {100 * v:.4g} %" for k, v in analysis.errors.global_rms.items())
     )
     for result in results:

@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 Value = "float | Var"
 
 
@@ -179,3 +181,68 @@ class Builder:
         outs = tuple((arr, el, mapping[v.index] if isinstance(v, Var) else float(v)) for arr, el, v in outputs)
         inputs = tuple(op.args for op in ops if op.kind == "input")
         return Function(name, inputs, tuple(ops), outs, doc)
+
+
+NUMPY_OPS = {
+    "add": lambda a: a[0] + a[1],
+    "sub": lambda a: a[0] - a[1],
+    "mul": lambda a: a[0] * a[1],
+    "neg": lambda a: -a[0],
+    "cos": lambda a: np.cos(a[0]),
+    "sin": lambda a: np.sin(a[0]),
+    "sign": lambda a: np.sign(a[0]),
+    "sqrt": lambda a: np.sqrt(a[0]),
+}
+
+
+def node_values(function: Function, arrays: dict[str, np.ndarray]) -> list[np.ndarray]:
+    """The value of every op of ``function`` at P states at once: ``arrays`` maps an input array's
+    name (``q``, ``qd``, …) to its (P, n) values; op i's values are element i, shape (P,)."""
+    points = next(iter(arrays.values())).shape[0]
+    values: list[np.ndarray] = []
+    for op in function.ops:
+        if op.kind == "input":
+            array, element = op.args
+            values.append(np.asarray(arrays[array][:, element], dtype=float))
+            continue
+        args = [values[a.index] if isinstance(a, Var) else a for a in op.args]
+        values.append(np.broadcast_to(NUMPY_OPS[op.kind](args), (points,)))
+    return values
+
+
+def output_values(function: Function, values: list[np.ndarray]) -> np.ndarray:
+    """(P, outputs) from :func:`node_values`, in the order of ``function.outputs``."""
+    points = values[0].shape[0] if values else 1
+    return np.stack(
+        [
+            np.broadcast_to(values[v.index] if isinstance(v, Var) else float(v), (points,))
+            for _, _, v in function.outputs
+        ],
+        axis=1,
+    )
+
+
+def evaluate(function: Function, arrays: dict[str, np.ndarray]) -> np.ndarray:
+    """The outputs of ``function`` at P states (see :func:`node_values`): (P, outputs)."""
+    return output_values(function, node_values(function, arrays))
+
+
+def with_constants(function: Function, fixed: dict[int, float], name: str, doc: str) -> Function:
+    """``function`` with the ops of ``fixed`` (index → constant) replaced by those constants, built
+    again so that the constants fold into their users, identical operations are shared and what no
+    output needs any more is dropped."""
+    b = Builder()
+    mapping: dict[int, Any] = {}
+    for op in function.ops:
+        i = op.target.index
+        if i in fixed:
+            mapping[i] = float(fixed[i])
+        elif op.kind == "input":
+            mapping[i] = b.input(*op.args)
+        else:
+            args = [mapping[a.index] if isinstance(a, Var) else a for a in op.args]
+            mapping[i] = getattr(b, op.kind)(*args)
+    outputs = [
+        (array, element, mapping[v.index] if isinstance(v, Var) else v) for array, element, v in function.outputs
+    ]
+    return b.function(name, outputs, doc)

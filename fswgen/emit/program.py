@@ -22,8 +22,9 @@ from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
 from fswgen.emit.printers import c_function, c_prototype, numba_batch, numba_function, output_shape
 from fswgen.emit.recursive import (
     Chain,
-    composite_inertia_matrix,
+    friction_values,
     newton_euler_torques,
+    recursive_function,
     tool_pose_and_jacobian,
     wrench_torques,
 )
@@ -66,36 +67,17 @@ def _inputs(b: Builder, n: int, name: str) -> list:
     return [b.input(name, j) for j in range(n)]
 
 
-def _friction(b: Builder, model: SymbolicModel, qd: list) -> list:
-    out = []
-    for j, fr in enumerate(model.robot.friction):
-        out.append(b.add(b.mul(fr.Fc, b.sign(qd[j])) if fr.Fc else 0.0, b.mul(fr.Fv, qd[j])))
-    return out
-
-
 def _matrix_outputs(array: str, M: list[list], n: int) -> list:
     return [(array, i * n + j, M[i][j]) for i in range(n) for j in range(n)]
 
 
 def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
     n = model.n
-    out = {}
-    b = Builder()
-    M = composite_inertia_matrix(b, model, Chain(b, model))
-    out["M"] = b.function("M", _matrix_outputs("M", M, n), "exact inertia matrix M(q), symmetric")
-    b = Builder()
-    H = newton_euler_torques(b, model, Chain(b, model), _inputs(b, n, "qd"), [0.0] * n, True)
-    out["H"] = b.function("H", [("H", i, H[i]) for i in range(n)], "exact H(q, qd) = Coriolis + centrifugal + gravity")
+    out = {key: recursive_function(model, key) for key in ("M", "H")}
     b = Builder()
     G = newton_euler_torques(b, model, Chain(b, model), [0.0] * n, [0.0] * n, True)
     out["G"] = b.function("G", [("G", i, G[i]) for i in range(n)], "exact gravity torques G(q)")
-    b = Builder()
-    qd = _inputs(b, n, "qd")
-    T = newton_euler_torques(b, model, Chain(b, model), qd, _inputs(b, n, "qdd"), True)
-    fr = _friction(b, model, qd)
-    out["T"] = b.function(
-        "T", [("T", i, b.add(T[i], fr[i])) for i in range(n)], "exact torque T = M(q) qdd + H(q, qd) + Ffr(qd)"
-    )
+    out["T"] = recursive_function(model, "T")
     b = Builder()
     tau = wrench_torques(b, model, Chain(b, model))
     out["JtF"] = b.function(
@@ -156,7 +138,7 @@ def harmonic_functions(
     names = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)] + [f"H{i + 1}" for i in range(n)]
     values = component_values(b, model, names, basis)
     qd, qdd = _inputs(b, n, "qd"), _inputs(b, n, "qdd")
-    fr = _friction(b, model, qd)
+    fr = friction_values(b, model, qd)
     removed = kw_removed or {}
     T = []
     for i in range(n):
@@ -168,6 +150,13 @@ def harmonic_functions(
         f"{doc} torque T = M qdd + H + Ffr" + (" (kw products removed)" if removed else ""),
     )
     return out
+
+
+def harmonic_costs(simplified: SymbolicModel, kw_removed: dict) -> dict[str, int]:
+    """The cost of the cheaper harmonic shape of each of Ms, Hs, Ts (what step 4 must beat)."""
+    shared = harmonic_functions(simplified, "s", kw_removed, "simplified")
+    direct = harmonic_functions(simplified, "s", None, "simplified", direct=True)
+    return {key: min(cost(f), cost(direct[key])) if key in direct else cost(f) for key, f in shared.items()}
 
 
 def emit_model(model: SymbolicModel, simplification: Simplification | None) -> Emitted:
@@ -225,7 +214,17 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
         direct = harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)
         for key in ("M", "H", "T"):
             f = simplified[key]
-            if key in direct and cost(direct[key]) < cost(f):
+            graph = simplification.recursive.get(key)
+            if graph is not None:
+                from fswgen.simplify.recursive_form import pruned_function
+
+                f = pruned_function(model, graph)
+                harmonic = min(cost(simplified[key]), cost(direct[key])) if key in direct else cost(simplified[key])
+                choices.append(
+                    f"{f.name}: the exact recursion with {len(graph.fixed)} nodes fixed by step 4, cost {cost(f)}; "
+                    f"the harmonic sums would cost {harmonic}"
+                )
+            elif key in direct and cost(direct[key]) < cost(f):
                 f = direct[key]
                 choices.append(f"{f.name}: one cos(k.q - phi) call per term, cost {cost(f)}")
             else:

@@ -302,3 +302,38 @@ def wrench_torques(b: Builder, model: SymbolicModel, chain: Chain) -> list:
             moment = chain.vadd(chain.matvec(R, moment), chain.cross(P, rf))
             force = rf
     return torques
+
+
+def friction_values(b: Builder, model: SymbolicModel, qd: list) -> list:
+    """Ffr(q̇) = Fc sign(q̇) + Fv q̇ per joint (the link-side friction of the robot file)."""
+    out = []
+    for j, fr in enumerate(model.robot.friction):
+        out.append(b.add(b.mul(fr.Fc, b.sign(qd[j])) if fr.Fc else 0.0, b.mul(fr.Fv, qd[j])))
+    return out
+
+
+def recursive_function(model: SymbolicModel, key: str):
+    """The exact M (composite links), H or T (Newton–Euler, T with the friction) as one function.
+
+    The graph is the same for the same model, op for op: the simplification's recursive form
+    (:mod:`fswgen.simplify.recursive_form`) names its nodes by their index in it."""
+    n = model.n
+    b = Builder()
+    if key == "M":
+        M = composite_inertia_matrix(b, model, Chain(b, model))
+        outputs = [("M", i * n + j, M[i][j]) for i in range(n) for j in range(n)]
+        return b.function("M", outputs, "exact inertia matrix M(q), symmetric")
+    if key == "H":
+        chain = Chain(b, model)
+        qd = [b.input("qd", j) for j in range(n)]
+        H = newton_euler_torques(b, model, chain, qd, [0.0] * n, True)
+        return b.function("H", [("H", i, H[i]) for i in range(n)], "exact H(q, qd) = Coriolis + centrifugal + gravity")
+    if key != "T":
+        raise ValueError(f"no recursive function {key!r}")
+    qd = [b.input("qd", j) for j in range(n)]
+    chain = Chain(b, model)
+    T = newton_euler_torques(b, model, chain, qd, [b.input("qdd", j) for j in range(n)], True)
+    fr = friction_values(b, model, qd)
+    return b.function(
+        "T", [("T", i, b.add(T[i], fr[i])) for i in range(n)], "exact torque T = M(q) qdd + H(q, qd) + Ffr(qd)"
+    )

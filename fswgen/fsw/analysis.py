@@ -190,9 +190,9 @@ def identify_robot_log(
     (kt 5 %, kp 1 %, the thesis' observer model; the model cached in ``model_dir``), then the
     linear (eq. 4.30) or nonlinear (eq. 4.45) dynamic force model."""
     from fswgen.dynamics.cache import model_for
-    from fswgen.dynamics.numeric import NumericModel
     from fswgen.fsw.robot_log import read_robot_log
     from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.recursive_form import simplified_numeric
     from fswgen.simplify.steps import Settings, simplify
 
     if robot.drives is None:
@@ -201,6 +201,6 @@ def identify_robot_log(
     log = read_robot_log(log_path, robot.n)
     model = model_for(robot, model_dir, progress=progress)[0]
     say("simplifying the model for the plunge-depth methods (kt 5 %, kp 1 %)")
-    numeric = NumericModel(simplify(model, box_from_limits(robot), Settings()).simplified)
+    numeric = simplified_numeric(simplify(model, box_from_limits(robot), Settings()))
     say(f"plunge depth by the {method} method, then the {kind} model by least squares")
     return log, identify_dynamic(log, kind, method, numeric, filters, contact_row, rate_lowpass)

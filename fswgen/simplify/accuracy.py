@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fswgen.dynamics.numeric import NumericModel
+from fswgen.simplify.recursive_form import SimplifiedNumeric, simplified_numeric
 from fswgen.simplify.steps import Simplification
 
 
@@ -44,7 +45,7 @@ class ModelPair:
     def __init__(self, result: Simplification) -> None:
         self.result = result
         self.full = NumericModel(result.original)
-        self.simplified = NumericModel(result.simplified)
+        self.simplified = simplified_numeric(result)  # the form that is emitted (step 4)
         n = result.original.n
         self.kw_mask = np.ones((n, n))
         for k, cols in result.kw_removed.items():
@@ -56,7 +57,9 @@ class ModelPair:
         H, Hs = self.full.bias(q, qd), self.simplified.bias(q, qd)
         friction = self.full.friction(qd)
         T = np.einsum("pij,pj->pi", M, qdd) + H + friction
-        Ts = np.einsum("pij,pj->pi", Ms * self.kw_mask, qdd) + Hs + friction
+        Ts = self.simplified.torque_form(q, qd, qdd) if isinstance(self.simplified, SimplifiedNumeric) else None
+        if Ts is None:
+            Ts = np.einsum("pij,pj->pi", Ms * self.kw_mask, qdd) + Hs + friction
         comp_rms: dict[str, float] = {}
         comp_max: dict[str, float] = {}
         scale: dict[str, float] = {}

@@ -70,7 +70,7 @@ def pareto_sweep(
     """Terms of M and H and global RMS errors of M, H, T for each (kt, kp) of ``grid`` (Fig. 3.12)."""
     rows = []
     for kt, kp in grid:
-        result = simplify(model, box, Settings(kt, kp, kw, norm))
+        result = simplify(model, box, Settings(kt, kp, kw, norm, "harmonic"))  # Fig. 3.12: the harmonic terms
         errors = ModelPair(result).errors(*states)
         t = totals(result)
         rows.append(

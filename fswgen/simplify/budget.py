@@ -5,7 +5,7 @@ Format (fractions, 0.05 = 5 %)::
     global: {M: 0.05, H: 0.05, T: 0.05}
     components: {M41: 0.15, H2: 0.1}
     trajectories: {path/to/linear.csv: {global: {T: 0.03}, components: {T1: 0.05}}}
-    settings: {kt: 0.05, kp: 0.01, kw: 0.0, norm: max}     # optional
+    settings: {kt: 0.05, kp: 0.01, kw: 0.0, norm: max, form: auto}     # optional
 
 Every budget is listed with its figure; exit 1 when any is violated, 0 when none, 2 on bad input.
 Trajectory paths are relative to the budget file's folder; the errors along them are extra
@@ -27,7 +27,7 @@ from fswgen.robot.expressions import closest
 from fswgen.simplify.accuracy import ErrorReport
 
 GLOBAL_KEYS = ("M", "H", "T")
-SETTING_KEYS = ("kt", "kp", "kw", "norm")
+SETTING_KEYS = ("kt", "kp", "kw", "norm", "form")
 
 
 @dataclass(frozen=True)
@@ -126,6 +126,10 @@ def load_budget(path: str | Path, component_names: list[str]) -> Budget:
         if key == "norm":
             if value not in ("max", "sum", "rms"):
                 raise _fail(shown, "settings.norm", f"must be max, sum or rms, got {value!r}")
+            settings[key] = value
+        elif key == "form":
+            if value not in ("auto", "harmonic"):
+                raise _fail(shown, "settings.form", f"must be auto or harmonic, got {value!r}")
             settings[key] = value
         else:
             settings[key] = _limit(shown, f"settings.{key}", value)

@@ -11,9 +11,11 @@ import numpy as np
 
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.model_json import FORMAT, model_from_json, model_to_json
+from fswgen.emit.recursive import recursive_function
 from fswgen.errors import FswgenError
 from fswgen.robot.description import Robot
 from fswgen.simplify.box import Box
+from fswgen.simplify.recursive_form import KEYS, PrunedGraph
 from fswgen.simplify.steps import Settings, Simplification
 
 
@@ -34,6 +36,7 @@ def simplified_json(result: Simplification) -> dict:
     doc["settings"] = {**result.settings.to_json(), "box": result.box.to_json(), "box_source": result.box.source}
     doc["kw_removed"] = {f"W{k + 1}": [f"M{k + 1}{i + 1}" for i in cols] for k, cols in result.kw_removed.items()}
     doc["negligible_parameters"] = list(result.negligible)
+    doc["recursive_forms"] = {key: graph.to_json() for key, graph in result.recursive.items()}
     return doc
 
 
@@ -57,14 +60,27 @@ def simplification_from(data: dict, model: SymbolicModel, path: Path) -> Simplif
     try:
         simplified = model_from_json(data, model.robot)
         st = data["settings"]
-        settings = Settings(float(st["kt"]), float(st["kp"]), float(st["kw"]), str(st["norm"]))
+        settings = Settings(
+            float(st["kt"]), float(st["kp"]), float(st["kw"]), str(st["norm"]), str(st.get("form", "harmonic"))
+        )
         q, qd, qdd = (np.array(st["box"][k], dtype=float) for k in ("q", "qd", "qdd"))
         box = Box(q, qd, qdd, st.get("box_source", "file"))
         kw_removed = {int(k[1:]) - 1: tuple(int(m[2:]) - 1 for m in v) for k, v in data.get("kw_removed", {}).items()}
+        recursive = {
+            key: PrunedGraph(key, int(g["ops"]), tuple((int(i), float(c)) for i, c in g["fixed"]))
+            for key, g in data.get("recursive_forms", {}).items()
+        }
     except (KeyError, ValueError, TypeError) as exc:
         raise FswgenError(f"{path}: malformed simplified model ({exc})") from None
+    for key, graph in recursive.items():
+        ops = len(recursive_function(model, key).ops) if key in KEYS else -1
+        if graph.ops != ops:
+            raise FswgenError(
+                f"{path}: recursive_forms.{key}: made on another graph ({graph.ops} ops, this fswgen's has {ops}); "
+                "run fswgen simplify again"
+            )
     return Simplification(
-        model, simplified, settings, box, {}, tuple(data.get("negligible_parameters", [])), (), kw_removed
+        model, simplified, settings, box, {}, tuple(data.get("negligible_parameters", [])), (), kw_removed, recursive
     )
 
 

@@ -32,6 +32,7 @@ from fswgen.simplify import intervals as iv
 from fswgen.simplify.box import Box
 
 NORMS = ("max", "sum", "rms")
+FORMS = ("auto", "harmonic")
 
 
 @dataclass(frozen=True)
@@ -40,9 +41,10 @@ class Settings:
     kp: float = 0.01
     kw: float = 0.0
     norm: str = "max"
+    form: str = "auto"  # "auto": step 4, the recursive form where it is cheaper; "harmonic": steps 1-3 only
 
     def to_json(self) -> dict:
-        return {"kt": self.kt, "kp": self.kp, "kw": self.kw, "norm": self.norm}
+        return {"kt": self.kt, "kp": self.kp, "kw": self.kw, "norm": self.norm, "form": self.form}
 
     def updated(self, **values) -> Settings:
         """These settings with every given value that is not None replaced."""
@@ -87,6 +89,7 @@ class Simplification:
     negligible: tuple[str, ...]  # non-zero base parameters absent from the simplified M and H
     zero_valued: tuple[str, ...]  # base parameters whose value is 0 (dropped in step 1)
     kw_removed: dict[int, tuple[int, ...]]  # row k (0-based) → columns i removed from W_k
+    recursive: dict = field(default_factory=dict)  # "M"/"H"/"T" → PrunedGraph: emitted in the recursive form
 
 
 # --------------------------------------------------------------------------------------------
@@ -269,9 +272,13 @@ def prune_parameters(
 def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplification:
     """Steps 1–3 and kw on M, H (and so G, B, C) of ``model`` over ``box`` (Fig. 3.3–3.4):
     :func:`drop_zero_valued`, :func:`prune_terms` (eq. 3.31), :func:`prune_parameters`
-    (eq. 3.32) per component, then :func:`prune_products_kw` (eq. 3.40) on the simplified M."""
+    (eq. 3.32) per component, then :func:`prune_products_kw` (eq. 3.40) on the simplified M;
+    with ``settings.form`` "auto", step 4 (:mod:`fswgen.simplify.recursive_form`) on the
+    recursion."""
     if settings.norm not in NORMS:
         raise ValueError(f"norm must be one of {NORMS}")
+    if settings.form not in FORMS:
+        raise ValueError(f"form must be one of {FORMS}")
     values = generator_values(model)
     table = model.table
     n = model.n
@@ -307,7 +314,14 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
                     present.update(i for i, e in enumerate(monom) if e)
     negligible = tuple(p for p, index in base_index.items() if p not in zero_valued and index not in present)
     kw_removed = prune_products_kw(simplified, box, settings, values)
-    return Simplification(model, simplified, settings, box, steps, negligible, zero_valued, kw_removed)
+    result = Simplification(model, simplified, settings, box, steps, negligible, zero_valued, kw_removed)
+    if settings.form == "harmonic":
+        return result
+    from fswgen.emit.program import harmonic_costs
+    from fswgen.simplify.recursive_form import recursive_forms
+
+    forms = recursive_forms(result, harmonic_costs(simplified, kw_removed))
+    return dataclasses.replace(result, recursive=forms)
 
 
 def _rebuild(model: SymbolicModel, units: dict[str, list[Unit]]) -> SymbolicModel:

@@ -49,7 +49,7 @@ int main(int argc, char **argv) {
         printf("%g\n", acc);
         return 0;
     }
-    double best[2] = {1e30, 1e30};
+    double best[4] = {1e30, 1e30, 1e30, 1e30}, T[6];
     for (int trial = 0; trial < 5; ++trial) {
         double t0 = now();
         for (int r = 0; r < reps; ++r)
@@ -62,11 +62,19 @@ int main(int argc, char **argv) {
                 kr500_2mt_Ms(q[k], M); kr500_2mt_Hs(q[k], qd[k], H); acc += M[7] + H[2];
             }
         double t2 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) { kr500_2mt_T(q[k], qd[k], qd[STATES - 1 - k], T); acc += T[1]; }
+        double t3 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) { kr500_2mt_Ts(q[k], qd[k], qd[STATES - 1 - k], T); acc += T[1]; }
+        double t4 = now();
         if (t1 - t0 < best[0]) best[0] = t1 - t0;
         if (t2 - t1 < best[1]) best[1] = t2 - t1;
+        if (t3 - t2 < best[2]) best[2] = t3 - t2;
+        if (t4 - t3 < best[3]) best[3] = t4 - t3;
     }
-    printf("exact %.3f\nsimplified %.3f\nchecksum %g\n", 1e9 * best[0] / (reps * STATES),
-           1e9 * best[1] / (reps * STATES), acc);
+    printf("exact %.3f\nsimplified %.3f\nT %.3f\nTs %.3f\nchecksum %g\n", 1e9 * best[0] / (reps * STATES),
+           1e9 * best[1] / (reps * STATES), 1e9 * best[2] / (reps * STATES), 1e9 * best[3] / (reps * STATES), acc);
     return 0;
 }
 """
@@ -134,6 +142,68 @@ def _pinocchio_cpp(robot) -> str:
         )
     g = robot.gravity
     return PIN_DRIVER % {"gravity": f"{g[0]:.17g}, {g[1]:.17g}, {g[2]:.17g}", "joints": "\n".join(lines)}
+
+
+OBSERVER_DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <time.h>
+#include "kr500_2mt_model.h"
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+int main(void) {
+    kr500_2mt_observer obs;
+    double theta[6] = {0.0, -1.05, 1.75, 0.0, 0.87, 0.0}, rate[6], current[6], best = 1e30, acc = 0.0;
+    for (int trial = 0; trial < 5; ++trial) {
+        kr500_2mt_observer_init(&obs, theta, 60.0, 0.012);
+        double t0 = now();
+        for (int k = 0; k < 200000; ++k) {
+            for (int j = 0; j < 6; ++j) {
+                rate[j] = 0.01 * sin(1e-3 * k + j);
+                current[j] = 2.0 * cos(1e-3 * k + 0.5 * j);
+            }
+            kr500_2mt_observer_step(&obs, theta, rate, current);
+            acc += obs.z3[2];
+        }
+        double t = now() - t0;
+        if (t < best) best = t;
+    }
+    printf("observer %.3f\nchecksum %g\n", 1e9 * best / 200000, acc);
+    return 0;
+}
+"""
+
+
+def _observer_ns(model, result, folder: Path) -> float:
+    """ns per C observer step (the emitted observer on Ms, Hs, or on M, H without a simplification)."""
+    from fswgen.emit.program import c_files, emit_model
+
+    folder.mkdir()
+    for name, text in c_files(model, result, emit_model(model, result)).items():
+        (folder / name).write_text(text)
+    (folder / "obs.c").write_text(OBSERVER_DRIVER)
+    exe = folder / "obs"
+    subprocess.run(
+        [
+            "gcc",
+            "-std=c99",
+            "-O2",
+            "-I",
+            str(folder),
+            str(folder / "obs.c"),
+            str(folder / "kr500_2mt_model.c"),
+            "-o",
+            str(exe),
+            "-lm",
+        ],
+        check=True,
+    )
+    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()
+    return float(out[1])
 
 
 CANDIDATE_DRIVER = r"""
@@ -222,6 +292,10 @@ def _callgrind(exe: Path, mode: int, calls: int) -> int | None:
         return int(match.group(1)) if match else None
 
 
+SIMPLIFIED_GOAL = 0.5
+"""The simplified code's cost against the exact code's at kt 5 %, kp 1 % (issue: at most 0.5x)."""
+
+
 def bench_emitted() -> None:
     from fswgen.dynamics.model import derive_model
     from fswgen.emit.program import c_files, emit_model, numba_file
@@ -234,11 +308,12 @@ def bench_emitted() -> None:
     result = simplify(model, box_from_limits(robot), Settings(0.05, 0.01, 0.0, "max"))
     code = emit_model(model, result)
     counts = {f.name: f.counts() for f, _, _ in code.functions}
-    ops = {k: counts[k]["adds"] + counts[k]["multiplies"] for k in ("M", "H", "Ms", "Hs")}
+    ops = {k: counts[k]["adds"] + counts[k]["multiplies"] for k in ("M", "H", "T", "Ms", "Hs", "Ts")}
     print(
-        f"emitted operation counts (adds + multiplies): M {ops['M']}, H {ops['H']} (openSYMORO: 392, 516); "
-        f"Ms {ops['Ms']}, Hs {ops['Hs']}"
+        f"emitted operation counts (adds + multiplies): M {ops['M']}, H {ops['H']} (openSYMORO: 392, 516), "
+        f"T {ops['T']}; Ms {ops['Ms']}, Hs {ops['Hs']}, Ts {ops['Ts']}"
     )
+    print("emitted forms: " + "; ".join(line for line in code.choices if line[:3] in ("Ms:", "Hs:", "Ts:")))
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         for name, text in {**c_files(model, result, code), **numba_file(model, result, code)}.items():
@@ -265,6 +340,9 @@ def bench_emitted() -> None:
             for line in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
         )
         exact, simplified = float(timing["exact"]), float(timing["simplified"])
+        t_exact, t_simplified = float(timing["T"]), float(timing["Ts"])
+        obs_exact = _observer_ns(model, None, folder / "observer_exact")
+        obs_simplified = _observer_ns(model, result, folder / "observer_simplified")
         calls = 2000
         base = _callgrind(exe, 0, 2)
         ir = {m: _callgrind(exe, m, 2) for m in (1, 2)}
@@ -314,11 +392,23 @@ def bench_emitted() -> None:
         f"Pinocchio crba + nonLinearEffects ({pin_how}): {pin_ns:.1f} ns per call; ratio C exact / Pinocchio "
         f"{exact / pin_ns:.2f}"
     )
-    if simplified >= exact / 2:
-        print(
-            "NOTE: the simplified Ms+Hs is NOT 2x faster than the exact M+H: the recursive exact code already "
-            "folds the regrouped parameters' zeros; see the README for what the simplification buys."
-        )
+    mh = (ops["Ms"] + ops["Hs"]) / (ops["M"] + ops["H"])
+    print(
+        f"C (gcc -O2), ns per call: exact T {t_exact:.1f}, simplified Ts {t_simplified:.1f}, ratio "
+        f"{t_simplified / t_exact:.2f}; observer step on M, H {obs_exact:.1f}, on Ms, Hs {obs_simplified:.1f}, "
+        f"ratio {obs_simplified / obs_exact:.2f}"
+    )
+    goals = {
+        "Ms+Hs ops": mh,
+        "Ms+Hs ns": simplified / exact,
+        "Ts ops": ops["Ts"] / ops["T"],
+        "Ts ns": t_simplified / t_exact,
+        "observer ns": obs_simplified / obs_exact,
+    }
+    print(
+        f"simplified / exact (goal <= {SIMPLIFIED_GOAL:g}): "
+        + ", ".join(f"{k} {v:.2f} ({'met' if v <= SIMPLIFIED_GOAL else 'NOT met'})" for k, v in goals.items())
+    )
 
 
 def _pinocchio_ns(robot, folder: Path) -> tuple[float, str]:
