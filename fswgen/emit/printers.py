@@ -8,7 +8,7 @@ negation); literals are the shortest decimal that reads back to the same double 
 
 from __future__ import annotations
 
-from fswgen.emit.builder import Function, Var
+from fswgen.dynamics.graph import Function, Var
 
 PARAMETER_DOCS = {
     "q": "joint positions (rad; m for prismatic joints)",

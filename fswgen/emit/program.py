@@ -4,8 +4,10 @@ Code shape (chosen per function by a deterministic cost model, adds + multiplies
 calls, so that the same input always gives the same bytes):
 - exact M: composite links with named intermediates; exact H, G, T: recursive Newton–Euler. The
   candidates counted are the recursive form and the straight-line harmonic form of the full IR.
-- simplified Ms, Hs, Ts: the pruned harmonic sums from shared complex products of each joint's
-  cos/sin (2n trig calls), or one cos(k·q − φ) call per term (both built, the cheaper emitted).
+- simplified Ms, Hs, Ts: the simplification's recursive form where step 4 chose it (the exact
+  recursion with its negligible nodes fixed, :mod:`fswgen.simplify.recursive_form`), otherwise
+  the pruned harmonic sums from shared complex products of each joint's cos/sin (2n trig calls),
+  or one cos(k·q − φ) call per term (both built, the cheaper emitted).
 
 :func:`candidate_functions` gives every candidate, for ``make bench`` to time them.
 """
@@ -15,19 +17,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fswgen import __version__
-from fswgen.dynamics.model import SymbolicModel, mij
-from fswgen.emit.builder import Builder, Function
-from fswgen.emit.harmonic_code import HarmonicBasis, component_values, direct_component_values
-from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
-from fswgen.emit.printers import c_function, c_prototype, numba_batch, numba_function, output_shape
-from fswgen.emit.recursive import (
+from fswgen.dynamics.graph import Builder, Function
+from fswgen.dynamics.harmonic_graph import TRIG_WEIGHT, cost, harmonic_functions
+from fswgen.dynamics.model import SymbolicModel
+from fswgen.dynamics.recursive_graph import (
     Chain,
-    friction_values,
     newton_euler_torques,
     recursive_function,
     tool_pose_and_jacobian,
     wrench_torques,
 )
+from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
+from fswgen.emit.printers import c_function, c_prototype, numba_batch, numba_function, output_shape
 from fswgen.emit.regressor_code import (
     column_tables,
     column_tables_c,
@@ -36,9 +37,9 @@ from fswgen.emit.regressor_code import (
     regressor_function,
 )
 from fswgen.emit.templates_text import template
+from fswgen.simplify.recursive_form import pruned_function
 from fswgen.simplify.steps import Simplification
 
-TRIG_WEIGHT = 20
 PARAMS = {
     "M": ["q", "M"],
     "H": ["q", "qd", "H"],
@@ -52,23 +53,10 @@ PARAMS = {
 }
 
 
-def cost(function: Function) -> int:
-    c = function.counts()
-    return c["adds"] + c["multiplies"] + c["negations"] + TRIG_WEIGHT * c["trig"] + c["other"]
-
-
 @dataclass(frozen=True)
 class Emitted:
     functions: tuple[tuple[Function, list[str], int], ...]  # (function, parameter names, output size)
     choices: tuple[str, ...]  # lines explaining the code shapes
-
-
-def _inputs(b: Builder, n: int, name: str) -> list:
-    return [b.input(name, j) for j in range(n)]
-
-
-def _matrix_outputs(array: str, M: list[list], n: int) -> list:
-    return [(array, i * n + j, M[i][j]) for i in range(n) for j in range(n)]
 
 
 def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
@@ -114,49 +102,6 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
             constants=constants,
         )
     return out
-
-
-def harmonic_functions(
-    model: SymbolicModel, suffix: str, kw_removed: dict | None, doc: str, direct: bool = False
-) -> dict[str, Function]:
-    """M, H, T of a harmonic IR (the full or the simplified model) as shared-product sums, or with
-    one cos call per term (``direct``, the other candidate shape: M and H only)."""
-    n = model.n
-    out = {}
-    values_of = direct_component_values if direct else component_values
-    b = Builder()
-    values = values_of(b, model, [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)])
-    M = [[values[mij(i + 1, j + 1)] for j in range(n)] for i in range(n)]
-    out["M"] = b.function(f"M{suffix}", _matrix_outputs("M", M, n), f"{doc} inertia matrix M(q), symmetric")
-    b = Builder()
-    values = values_of(b, model, [f"H{i + 1}" for i in range(n)])
-    out["H"] = b.function(f"H{suffix}", [("H", i, values[f"H{i + 1}"]) for i in range(n)], f"{doc} H(q, qd)")
-    if direct:
-        return out
-    b = Builder()
-    basis = HarmonicBasis(b, model)
-    names = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)] + [f"H{i + 1}" for i in range(n)]
-    values = component_values(b, model, names, basis)
-    qd, qdd = _inputs(b, n, "qd"), _inputs(b, n, "qdd")
-    fr = friction_values(b, model, qd)
-    removed = kw_removed or {}
-    T = []
-    for i in range(n):
-        row = [b.mul(values[mij(i + 1, j + 1)], qdd[j]) for j in range(n) if j not in removed.get(i, ())]
-        T.append(b.add(b.add(b.sum(row), values[f"H{i + 1}"]), fr[i]))
-    out["T"] = b.function(
-        f"T{suffix}",
-        [("T", i, T[i]) for i in range(n)],
-        f"{doc} torque T = M qdd + H + Ffr" + (" (kw products removed)" if removed else ""),
-    )
-    return out
-
-
-def harmonic_costs(simplified: SymbolicModel, kw_removed: dict) -> dict[str, int]:
-    """The cost of the cheaper harmonic shape of each of Ms, Hs, Ts (what step 4 must beat)."""
-    shared = harmonic_functions(simplified, "s", kw_removed, "simplified")
-    direct = harmonic_functions(simplified, "s", None, "simplified", direct=True)
-    return {key: min(cost(f), cost(direct[key])) if key in direct else cost(f) for key, f in shared.items()}
 
 
 def emit_model(model: SymbolicModel, simplification: Simplification | None) -> Emitted:
@@ -216,8 +161,6 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
             f = simplified[key]
             graph = simplification.recursive.get(key)
             if graph is not None:
-                from fswgen.simplify.recursive_form import pruned_function
-
                 f = pruned_function(model, graph)
                 harmonic = min(cost(simplified[key]), cost(direct[key])) if key in direct else cost(simplified[key])
                 choices.append(
@@ -236,7 +179,7 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
 
 def candidate_functions(model: SymbolicModel, simplification: Simplification) -> dict[str, Function]:
     """All code shapes of M and H under distinct names, for timing: exact recursive and harmonic,
-    simplified with shared products and with direct trig calls."""
+    simplified with shared products, with direct trig calls and in the recursive form of step 4."""
     out = {}
     groups = (
         ("rec", recursive_functions(model)),
@@ -244,6 +187,9 @@ def candidate_functions(model: SymbolicModel, simplification: Simplification) ->
         ("shared", harmonic_functions(simplification.simplified, "s", None, "simplified")),
         ("direct", harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)),
     )
+    if {"M", "H"} <= set(simplification.recursive):
+        step4 = {key: pruned_function(model, simplification.recursive[key]) for key in ("M", "H")}
+        groups = (*groups, ("step4", step4))
     for label, group in groups:
         for key in ("M", "H"):
             f = group[key]

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from fswgen.dynamics.graph import Builder, Function
 from fswgen.dynamics.model import SymbolicModel
+from fswgen.dynamics.recursive_graph import Chain, link_kinematics
 from fswgen.dynamics.symbols import parameter_kind
-from fswgen.emit.builder import Builder, Function
-from fswgen.emit.recursive import Chain, link_kinematics
 
 _AXES = {"X": 0, "Y": 1, "Z": 2}
 _TENSOR = {"XX": (0, 0), "XY": (0, 1), "XZ": (0, 2), "YY": (1, 1), "YZ": (1, 2), "ZZ": (2, 2)}

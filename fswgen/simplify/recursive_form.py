@@ -4,7 +4,7 @@ The harmonic sums of steps 1–3 (eq. 3.31–3.34) lose the structure Newton–E
 terms, so the simplified Ms + Hs cost more than the exact recursive M + H they simplify. The
 thesis' purpose for the simplification is computation time (§3.4), so this step applies its
 criteria to the exact recursion itself, the graph the emitter builds (composite links for M,
-Newton–Euler for H and T; :func:`fswgen.emit.recursive.recursive_function`):
+Newton–Euler for H and T; :func:`fswgen.dynamics.recursive_graph.recursive_function`):
 
 - every node of the graph is evaluated at ``PRUNE_POINTS`` states drawn in the box (seed
   ``PRUNE_SEED``, not the error analysis' states);
@@ -15,7 +15,7 @@ Newton–Euler for H and T; :func:`fswgen.emit.recursive.recursive_function`):
   states), and (b) the global RMS error of M, H or T (eq. 3.43–3.44) stays within 98 % of that
   of the harmonic simplification at the same settings on the same states;
 - the constants are then folded into their users and what no output needs is dropped
-  (:func:`fswgen.emit.builder.with_constants`); the parameters of step 3 are in the graph's
+  (:func:`fswgen.dynamics.graph.with_constants`); the parameters of step 3 are in the graph's
   constants, so the kp step acts through (b).
 
 Each of Ms, Hs, Ts is then emitted in the cheaper of the two forms by the emitter's cost model;
@@ -30,9 +30,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fswgen.dynamics.graph import NUMPY_OPS, Function, Var, evaluate, node_values, output_values, with_constants
 from fswgen.dynamics.numeric import NumericModel
-from fswgen.emit.builder import NUMPY_OPS, Function, Var, evaluate, node_values, output_values, with_constants
-from fswgen.emit.recursive import recursive_function
+from fswgen.dynamics.recursive_graph import recursive_function
 from fswgen.simplify.steps import Simplification
 
 PRUNE_POINTS = 2000
@@ -154,7 +154,7 @@ def pruning_states(result: Simplification) -> dict[str, np.ndarray]:
 def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> dict[str, PrunedGraph]:
     """Step 4 on M, H and T (T only with kw = 0): the pruned graphs that cost less than the
     harmonic form's ``harmonic_costs`` by the emitter's cost model."""
-    from fswgen.emit.program import cost
+    from fswgen.dynamics.harmonic_graph import cost
 
     model = result.original
     states = pruning_states(result)

@@ -11,7 +11,7 @@ import numpy as np
 
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.model_json import FORMAT, model_from_json, model_to_json
-from fswgen.emit.recursive import recursive_function
+from fswgen.dynamics.recursive_graph import recursive_function
 from fswgen.errors import FswgenError
 from fswgen.robot.description import Robot
 from fswgen.simplify.box import Box

@@ -317,7 +317,7 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
     result = Simplification(model, simplified, settings, box, steps, negligible, zero_valued, kw_removed)
     if settings.form == "harmonic":
         return result
-    from fswgen.emit.program import harmonic_costs
+    from fswgen.dynamics.harmonic_graph import harmonic_costs
     from fswgen.simplify.recursive_form import recursive_forms
 
     forms = recursive_forms(result, harmonic_costs(simplified, kw_removed))

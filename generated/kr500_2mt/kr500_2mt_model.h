@@ -14,9 +14,9 @@
  *   J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
  *   Y: 381 adds, 594 multiplies, 66 negations, 10 trig, 6 other
  *   Ys: 0 adds, 0 multiplies, 0 negations, 0 trig, 0 other
- *   Ms: 164 adds, 197 multiplies, 4 negations, 8 trig, 0 other
- *   Hs: 272 adds, 424 multiplies, 4 negations, 8 trig, 0 other
- *   Ts: 440 adds, 600 multiplies, 4 negations, 8 trig, 6 other
+ *   Ms: 54 adds, 96 multiplies, 8 negations, 8 trig, 0 other
+ *   Hs: 49 adds, 93 multiplies, 14 negations, 8 trig, 0 other
+ *   Ts: 78 adds, 121 multiplies, 14 negations, 8 trig, 6 other
  * Code shapes (cost = adds + multiplies + negations + 20 x trig + other):
  *   M: composite links with named intermediates, cost 419; the straight-line harmonic form of the full IR would cost 903
  *   H: recursive Newton-Euler with named intermediates, cost 588; the straight-line harmonic form of the full IR would cost 3185
@@ -28,9 +28,9 @@
  *   J: the MDH transforms' axes and origins with named intermediates, cost 340
  *   Y: recursive Newton-Euler per parameter, 48 columns, cost 1247
  *   Ys: a call of Y without the columns of YZ2
- *   Ms: shared complex products of each joint's cos/sin, cost 525; one cos(k.q - phi) call per term would cost 1701
- *   Hs: shared complex products of each joint's cos/sin, cost 860; one cos(k.q - phi) call per term would cost 2331
- *   Ts: shared complex products of each joint's cos/sin, cost 1210
+ *   Ms: the exact recursion with 78 nodes fixed by step 4, cost 318; the harmonic sums would cost 525
+ *   Hs: the exact recursion with 190 nodes fixed by step 4, cost 316; the harmonic sums would cost 860
+ *   Ts: the exact recursion with 188 nodes fixed by step 4, cost 379; the harmonic sums would cost 1210
  */
 #ifndef KR500_2MT_MODEL_H
 #define KR500_2MT_MODEL_H
@@ -71,13 +71,13 @@ void kr500_2mt_Y(const double q[], const double qd[], const double qdd[], double
 /* regressor without the simplification's negligible parameters (kp step): a call of Y, its columns 0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47 */
 void kr500_2mt_Ys(const double q[], const double qd[], const double qdd[], double Y[]);
 
-/* simplified inertia matrix M(q), symmetric */
+/* simplified inertia matrix M(q), symmetric (the exact recursion with 78 nodes fixed by step 4) */
 void kr500_2mt_Ms(const double q[], double M[]);
 
-/* simplified H(q, qd) */
+/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 190 nodes fixed by step 4) */
 void kr500_2mt_Hs(const double q[], const double qd[], double H[]);
 
-/* simplified torque T = M qdd + H + Ffr */
+/* simplified torque T = M(q) qdd + H(q, qd) + Ffr(qd) (the exact recursion with 188 nodes fixed by step 4) */
 void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], double T[]);
 
 /* robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none */

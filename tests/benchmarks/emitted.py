@@ -178,6 +178,69 @@ int main(void) {
 """
 
 
+TRIG_DRIVER = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <time.h>
+%(prototypes)s
+#define STATES 1000
+static double now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+int main(void) {
+    static double q[STATES][6];
+    double out[1], acc = 0.0;
+    for (int k = 0; k < STATES; ++k)
+        for (int j = 0; j < 6; ++j) q[k][j] = 2.0 * sin(1.3 * k + 0.7 * j);
+    for (int c = 0; c < 2; ++c) {
+        double best = 1e30;
+        for (int trial = 0; trial < 5; ++trial) {
+            double t0 = now();
+            for (int r = 0; r < 100; ++r)
+                for (int k = 0; k < STATES; ++k) {
+                    if (c == 0) trig_exact(q[k], out); else trig_simplified(q[k], out);
+                    acc += out[0];
+                }
+            double t = now() - t0;
+            if (t < best) best = t;
+        }
+        printf("%%s %%.3f\n", c == 0 ? "exact" : "simplified", 1e9 * best / (100 * STATES));
+    }
+    printf("checksum %%g\n", acc);
+    return 0;
+}
+"""
+
+
+def _trig_ns(functions: dict, folder: Path) -> dict[str, float]:
+    """ns per call of the trigonometric calls alone that the exact M + H and the simplified Ms + Hs
+    make (each function computes its own cos/sin of the joints it reads): the part of their time
+    that no pruning of the arithmetic removes."""
+    source, protos = ["#include <math.h>"], []
+    for label, names in (("exact", ("M", "H")), ("simplified", ("Ms", "Hs"))):
+        lines = [f"void trig_{label}(const double q[], double out[]) {{", "    double acc = 0.0;"]
+        for name in names:
+            f = functions[name]
+            inputs = {op.target.index: op.args for op in f.ops if op.kind == "input"}
+            lines += [
+                f"    acc += {op.kind}(q[{inputs[op.args[0].index][1]}]);" for op in f.ops if op.kind in ("cos", "sin")
+            ]
+        lines += ["    out[0] = acc;", "}"]
+        source.append("\n".join(lines))
+        protos.append(f"void trig_{label}(const double q[], double out[]);")
+    (folder / "trig.c").write_text("\n\n".join(source) + "\n")
+    (folder / "tdriver.c").write_text(TRIG_DRIVER % {"prototypes": "\n".join(protos)})
+    exe = folder / "tdriver"
+    subprocess.run(
+        ["gcc", "-std=c99", "-O2", str(folder / "tdriver.c"), str(folder / "trig.c"), "-o", str(exe), "-lm"], check=True
+    )
+    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split("\n")
+    return {line.split()[0]: float(line.split()[1]) for line in out if line and not line.startswith("checksum")}
+
+
 def _observer_ns(model, result, folder: Path) -> float:
     """ns per C observer step (the emitted observer on Ms, Hs, or on M, H without a simplification)."""
     from fswgen.emit.program import c_files, emit_model
@@ -251,7 +314,7 @@ def _time_candidates(model, result, folder: Path) -> dict[str, float]:
     from fswgen.emit.program import PARAMS, candidate_functions
 
     functions = candidate_functions(model, result)
-    labels = ["rec", "harm", "shared", "direct"]
+    labels = ["rec", "harm", "shared", "direct", "step4"]
     params = {name: PARAMS[name.split("_")[0]] for name in functions}
     n = model.n
     sizes = {name: n * n if name.startswith("M") else n for name in functions}
@@ -343,6 +406,7 @@ def bench_emitted() -> None:
         t_exact, t_simplified = float(timing["T"]), float(timing["Ts"])
         obs_exact = _observer_ns(model, None, folder / "observer_exact")
         obs_simplified = _observer_ns(model, result, folder / "observer_simplified")
+        trig = _trig_ns({f.name: f for f, _, _ in code.functions}, folder)
         calls = 2000
         base = _callgrind(exe, 0, 2)
         ir = {m: _callgrind(exe, m, 2) for m in (1, 2)}
@@ -383,7 +447,8 @@ def bench_emitted() -> None:
         print("callgrind: valgrind not available, instruction counts skipped")
     print(
         "code shapes, C ns per M+H call: exact recursive (emitted) {rec:.1f}, exact harmonic sums {harm:.1f}; "
-        "simplified shared products (emitted) {shared:.1f}, simplified direct cos calls {direct:.1f}".format(**shapes)
+        "simplified: harmonic shared products {shared:.1f}, harmonic direct cos calls {direct:.1f}, step 4's "
+        "recursive form {step4:.1f}".format(**shapes)
     )
     print(
         f"numba in a compiled loop, ns per state: exact M+H {nb['exact']:.1f}, simplified Ms+Hs {nb['simplified']:.1f}"
@@ -397,6 +462,12 @@ def bench_emitted() -> None:
         f"C (gcc -O2), ns per call: exact T {t_exact:.1f}, simplified Ts {t_simplified:.1f}, ratio "
         f"{t_simplified / t_exact:.2f}; observer step on M, H {obs_exact:.1f}, on Ms, Hs {obs_simplified:.1f}, "
         f"ratio {obs_simplified / obs_exact:.2f}"
+    )
+    rest = {"exact": exact - trig["exact"], "simplified": simplified - trig["simplified"]}
+    print(
+        f"of which the trigonometric calls alone, ns per call: exact M+H {trig['exact']:.1f}, simplified Ms+Hs "
+        f"{trig['simplified']:.1f}; the rest (arithmetic): exact {rest['exact']:.1f}, simplified "
+        f"{rest['simplified']:.1f}, ratio {rest['simplified'] / rest['exact']:.2f}"
     )
     goals = {
         "Ms+Hs ops": mh,

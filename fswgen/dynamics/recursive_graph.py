@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import math
 
+from fswgen.dynamics.graph import Builder
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.symbols import INERTIAL_NAMES
-from fswgen.emit.builder import Builder
 
 
 def _snap(x: float) -> float:

@@ -1,4 +1,4 @@
-"""Simplified model code: the pruned harmonic sums on builder values (thesis §3.4, eq. 3.37).
+"""The harmonic sums on builder values (thesis §3.4, eq. 3.37), and the cost model of code shapes.
 
 cos(k·q) and sin(k·q) are built from the sin/cos of each joint by complex products,
 e^{ik·q} = Π_j (cos q_j + i sin q_j)^{k_j}, so that only 2n trigonometric calls remain and the
@@ -8,9 +8,10 @@ The coefficients a, b of each term are the constants computed offline.
 
 from __future__ import annotations
 
-from fswgen.dynamics.model import SymbolicModel, Term
+from fswgen.dynamics.graph import Builder, Function
+from fswgen.dynamics.model import SymbolicModel, Term, mij
 from fswgen.dynamics.numeric import coefficient_value, generator_values
-from fswgen.emit.builder import Builder
+from fswgen.dynamics.recursive_graph import friction_values
 
 
 class HarmonicBasis:
@@ -107,3 +108,64 @@ def direct_component_values(b: Builder, model: SymbolicModel, names: list[str]) 
             total = b.add(total, b.mul(term, basis.monomial(t.qp, t.qd)))
         out[name] = total
     return out
+
+
+TRIG_WEIGHT = 20
+"""A trigonometric call counts as 20 adds or multiplies in the cost model."""
+
+
+def cost(function: Function) -> int:
+    """The deterministic cost model of the emitter: adds + multiplies + negations + 20 × trig calls."""
+    c = function.counts()
+    return c["adds"] + c["multiplies"] + c["negations"] + TRIG_WEIGHT * c["trig"] + c["other"]
+
+
+def inputs(b: Builder, n: int, name: str) -> list:
+    return [b.input(name, j) for j in range(n)]
+
+
+def matrix_outputs(array: str, M: list[list], n: int) -> list:
+    return [(array, i * n + j, M[i][j]) for i in range(n) for j in range(n)]
+
+
+def harmonic_functions(
+    model: SymbolicModel, suffix: str, kw_removed: dict | None, doc: str, direct: bool = False
+) -> dict[str, Function]:
+    """M, H, T of a harmonic IR (the full or the simplified model) as shared-product sums, or with
+    one cos call per term (``direct``, the other candidate shape: M and H only)."""
+    n = model.n
+    out = {}
+    values_of = direct_component_values if direct else component_values
+    b = Builder()
+    values = values_of(b, model, [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)])
+    M = [[values[mij(i + 1, j + 1)] for j in range(n)] for i in range(n)]
+    out["M"] = b.function(f"M{suffix}", matrix_outputs("M", M, n), f"{doc} inertia matrix M(q), symmetric")
+    b = Builder()
+    values = values_of(b, model, [f"H{i + 1}" for i in range(n)])
+    out["H"] = b.function(f"H{suffix}", [("H", i, values[f"H{i + 1}"]) for i in range(n)], f"{doc} H(q, qd)")
+    if direct:
+        return out
+    b = Builder()
+    basis = HarmonicBasis(b, model)
+    names = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)] + [f"H{i + 1}" for i in range(n)]
+    values = component_values(b, model, names, basis)
+    qd, qdd = inputs(b, n, "qd"), inputs(b, n, "qdd")
+    fr = friction_values(b, model, qd)
+    removed = kw_removed or {}
+    T = []
+    for i in range(n):
+        row = [b.mul(values[mij(i + 1, j + 1)], qdd[j]) for j in range(n) if j not in removed.get(i, ())]
+        T.append(b.add(b.add(b.sum(row), values[f"H{i + 1}"]), fr[i]))
+    out["T"] = b.function(
+        f"T{suffix}",
+        [("T", i, T[i]) for i in range(n)],
+        f"{doc} torque T = M qdd + H + Ffr" + (" (kw products removed)" if removed else ""),
+    )
+    return out
+
+
+def harmonic_costs(simplified: SymbolicModel, kw_removed: dict) -> dict[str, int]:
+    """The cost of the cheaper harmonic shape of each of Ms, Hs, Ts (what step 4 must beat)."""
+    shared = harmonic_functions(simplified, "s", kw_removed, "simplified")
+    direct = harmonic_functions(simplified, "s", None, "simplified", direct=True)
+    return {key: min(cost(f), cost(direct[key])) if key in direct else cost(f) for key, f in shared.items()}
