@@ -246,3 +246,38 @@ def with_constants(function: Function, fixed: dict[int, float], name: str, doc: 
         (array, element, mapping[v.index] if isinstance(v, Var) else v) for array, element, v in function.outputs
     ]
     return b.function(name, outputs, doc)
+
+
+_PYTHON_OPS = {
+    "add": "{0} + {1}",
+    "sub": "{0} - {1}",
+    "mul": "{0} * {1}",
+    "neg": "-{0}",
+    "cos": "np.cos({0})",
+    "sin": "np.sin({0})",
+    "sign": "np.sign({0})",
+    "sqrt": "np.sqrt({0})",
+}
+
+
+def python_callable(function: Function):
+    """``function`` as straight-line Python over numpy: ``f(arrays)`` with ``arrays`` as for
+    :func:`node_values` ((P, n) or (n,) each) gives the outputs, (P, outputs) or (outputs,). One
+    call costs its ops on numpy scalars or arrays, without :func:`node_values`' per-op dispatch."""
+
+    def name(a) -> str:
+        return f"v{a.index}" if isinstance(a, Var) else repr(float(a))
+
+    lines = ["def compiled(arrays):"]
+    for op in function.ops:
+        if op.kind == "input":
+            array, element = op.args
+            lines.append(f"    v{op.target.index} = arrays[{array!r}][..., {element}]")
+        else:
+            lines.append(f"    v{op.target.index} = " + _PYTHON_OPS[op.kind].format(*(name(a) for a in op.args)))
+    first = next((f"v{op.target.index}" for op in function.ops if op.kind == "input"), "0.0")
+    outs = ", ".join(name(v) for _, _, v in function.outputs)
+    lines.append(f"    return np.stack(np.broadcast_arrays({outs}, {first})[:-1], axis=-1)")
+    namespace: dict[str, Any] = {"np": np}
+    exec("\n".join(lines), namespace)
+    return namespace["compiled"]

@@ -30,7 +30,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fswgen.dynamics.graph import NUMPY_OPS, Function, Var, evaluate, node_values, output_values, with_constants
+from fswgen.dynamics.graph import (
+    NUMPY_OPS,
+    Function,
+    Var,
+    evaluate,
+    node_values,
+    output_values,
+    python_callable,
+    with_constants,
+)
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.dynamics.recursive_graph import recursive_function
 from fswgen.simplify.steps import Simplification
@@ -193,15 +202,13 @@ class SimplifiedNumeric(NumericModel):
 
     def __init__(self, result: Simplification) -> None:
         super().__init__(result.simplified)
-        self._graphs = {key: pruned_function(result.original, g) for key, g in result.recursive.items()}
+        self._graphs = {
+            key: python_callable(pruned_function(result.original, g)) for key, g in result.recursive.items()
+        }
 
     def _at(self, key: str, **arrays) -> np.ndarray:
-        single = np.asarray(arrays["q"]).ndim == 1
-        batch = {k: np.atleast_2d(np.asarray(v, dtype=float)) for k, v in arrays.items()}
-        out = evaluate(self._graphs[key], batch)
-        if key == "M":
-            out = out.reshape(out.shape[0], self.n, self.n)
-        return out[0] if single else out
+        out = self._graphs[key]({k: np.asarray(v, dtype=float) for k, v in arrays.items()})
+        return out.reshape(*out.shape[:-1], self.n, self.n) if key == "M" else out
 
     def inertia_matrix(self, q: np.ndarray) -> np.ndarray:
         return self._at("M", q=q) if "M" in self._graphs else super().inertia_matrix(q)
