@@ -30,7 +30,7 @@ def regressors(models, tmp_path_factory):
     out = {}
     for name in ROBOTS:
         model = models[name]
-        result = simplify(model, box_from_limits(model.robot), Settings(0.05, 0.01, 0.0, "max"))
+        result = simplify(model, box_from_limits(model.robot), Settings(0.05, 0.01, 0.0, "max", "harmonic"))
         code = emit_model(model, result)
         folder = tmp_path_factory.mktemp(f"y_{name}")
         for fname, text in {**c_files(model, result, code), **numba_file(model, result, code)}.items():

@@ -132,7 +132,7 @@ def test_larger_kt_never_keeps_more_terms(models, name):
     box = box_from_limits(model.robot)
     previous = None
     for kt in (0.0, 0.01, 0.03, 0.05, 0.1, 0.15):
-        result = simplify(model, box, Settings(kt, 0.01, 0.0, "max"))
+        result = simplify(model, box, Settings(kt, 0.01, 0.0, "max", "harmonic"))  # step 2 counts
         pruned = {c: s.pruned for c, s in result.steps.items()}
         if previous is not None:
             assert all(pruned[c] <= previous[c] for c in pruned), kt
@@ -143,7 +143,9 @@ def test_norms_order_the_thresholds(models):
     """g = sum ≥ max ≥ rms of the norms, so step 2 keeps the fewest terms with sum, the most with rms."""
     model = models["puma560"]
     box = box_from_limits(model.robot)
-    kept = {norm: simplify(model, box, Settings(0.05, 0.01, 0.0, norm)).steps for norm in ("max", "sum", "rms")}
+    kept = {
+        norm: simplify(model, box, Settings(0.05, 0.01, 0.0, norm, "harmonic")).steps for norm in ("max", "sum", "rms")
+    }
     for name in kept["max"]:
         assert kept["sum"][name].pruned <= kept["max"][name].pruned <= kept["rms"][name].pruned, name
     total = {norm: sum(s.pruned for s in steps.values()) for norm, steps in kept.items()}
@@ -163,10 +165,10 @@ def test_kr500_targets_at_kt_5_kp_1(kr500_result):
 def test_kw_removes_small_products_from_the_torque_only(models):
     model = models["kr500_2mt"]
     box = box_from_limits(model.robot)
-    result = simplify(model, box, Settings(0.05, 0.01, 0.05, "max"))
+    result = simplify(model, box, Settings(0.05, 0.01, 0.05, "max", "harmonic"))
     assert result.kw_removed  # some M_ki qdd_i are below 5 % of their row's largest
     pair = ModelPair(result)
-    plain = ModelPair(simplify(model, box, Settings(0.05, 0.01, 0.0, "max")))
+    plain = ModelPair(simplify(model, box, Settings(0.05, 0.01, 0.0, "max", "harmonic")))
     states = box.sample(2000, 1)
     with_kw, without = pair.errors(*states), plain.errors(*states)
     assert with_kw.global_rms["M"] == without.global_rms["M"]

@@ -206,7 +206,8 @@ def node_values(function: Function, arrays: dict[str, np.ndarray]) -> list[np.nd
             values.append(np.asarray(arrays[array][:, element], dtype=float))
             continue
         args = [values[a.index] if isinstance(a, Var) else a for a in op.args]
-        values.append(np.broadcast_to(NUMPY_OPS[op.kind](args), (points,)))
+        value = NUMPY_OPS[op.kind](args)
+        values.append(value if np.shape(value) == (points,) else np.broadcast_to(value, (points,)))
     return values
 
 

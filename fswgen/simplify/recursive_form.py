@@ -82,20 +82,17 @@ def _interval_norms(result: Simplification, key: str, n: int) -> np.ndarray | No
     return np.array([max(abs(v) for v in result.steps[name].intervals["compressed"]) for name in names])
 
 
-def _harmonic_outputs(result: Simplification, key: str, states: dict[str, np.ndarray]) -> np.ndarray:
-    """The harmonic simplification's M, H or T at the states, as the graph's (P, outputs)."""
+def _harmonic_outputs(result: Simplification, states: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The harmonic simplification's M, H and T at the states, as the graphs' (P, outputs)."""
     harmonic = NumericModel(result.simplified)
     q, qd, qdd = states["q"], states["qd"], states["qdd"]
-    if key == "M":
-        return harmonic.inertia_matrix(q).reshape(q.shape[0], -1)
-    if key == "H":
-        return harmonic.bias(q, qd)
+    M, H = harmonic.inertia_matrix(q), harmonic.bias(q, qd)
     n = result.original.n
     mask = np.ones((n, n))
     for k, cols in result.kw_removed.items():
         mask[k, list(cols)] = 0.0
-    M = harmonic.inertia_matrix(q) * mask
-    return np.einsum("pij,pj->pi", M, qdd) + harmonic.bias(q, qd) + NumericModel(result.original).friction(qd)
+    T = np.einsum("pij,pj->pi", M * mask, qdd) + H + harmonic.friction(qd)
+    return {"M": M.reshape(q.shape[0], -1), "H": H, "T": T}
 
 
 def prune_graph(
@@ -141,7 +138,7 @@ def prune_graph(
                     continue
                 op = function.ops[j]
                 args = [trial.get(a.index, current[a.index]) if isinstance(a, Var) else a for a in op.args]
-                trial[j] = np.broadcast_to(NUMPY_OPS[op.kind](args), (points,))
+                trial[j] = NUMPY_OPS[op.kind](args)  # an array: the builder folds ops on constants alone
             changed = outputs.copy()
             for j, cols in columns.items():
                 if j in trial:
@@ -167,6 +164,7 @@ def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> d
 
     model = result.original
     states = pruning_states(result)
+    harmonic = _harmonic_outputs(result, states)
     out: dict[str, PrunedGraph] = {}
     for key in KEYS:
         if key == "T" and result.settings.kw > 0:
@@ -176,7 +174,7 @@ def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> d
         norms = _interval_norms(result, key, model.n) if key != "T" else None
         if norms is None:
             norms = np.max(np.abs(exact), axis=0)
-        budget = BUDGET_MARGIN * global_rms(exact, _harmonic_outputs(result, key, states))
+        budget = BUDGET_MARGIN * global_rms(exact, harmonic[key])
         fixed = prune_graph(exact_function, states, norms, result.settings.kt, budget)
         graph = PrunedGraph(key, len(exact_function.ops), tuple(sorted(fixed.items())))
         if cost(pruned_function(model, graph)) < harmonic_costs[key]:
