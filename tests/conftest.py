@@ -86,11 +86,9 @@ def cell_dir(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def kr500_simplification(models):
-    from fswgen.simplify.box import box_from_limits
-    from fswgen.simplify.steps import Settings, simplify
+    from fswgen.simplify.steps import default_simplification
 
-    model = models["kr500_2mt"]
-    return simplify(model, box_from_limits(model.robot), Settings())
+    return default_simplification(models["kr500_2mt"])  # the one the simulated cell's observer runs on
 
 
 @pytest.fixture(scope="session")

@@ -191,9 +191,8 @@ def identify_robot_log(
     linear (eq. 4.30) or nonlinear (eq. 4.45) dynamic force model."""
     from fswgen.dynamics.cache import model_for
     from fswgen.fsw.robot_log import read_robot_log
-    from fswgen.simplify.box import box_from_limits
     from fswgen.simplify.recursive_form import simplified_numeric
-    from fswgen.simplify.steps import Settings, simplify
+    from fswgen.simplify.steps import default_simplification
 
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: identification from a robot log needs the drives section")
@@ -201,6 +200,6 @@ def identify_robot_log(
     log = read_robot_log(log_path, robot.n)
     model = model_for(robot, model_dir, progress=progress)[0]
     say("simplifying the model for the plunge-depth methods (kt 5 %, kp 1 %)")
-    numeric = simplified_numeric(simplify(model, box_from_limits(robot), Settings()))
+    numeric = simplified_numeric(default_simplification(model))
     say(f"plunge depth by the {method} method, then the {kind} model by least squares")
     return log, identify_dynamic(log, kind, method, numeric, filters, contact_row, rate_lowpass)

@@ -19,8 +19,7 @@ from fswgen.sim.cell import load_cell
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimLog, SimSettings, simulate
-from fswgen.simplify.box import box_from_limits
-from fswgen.simplify.steps import Settings, simplify
+from fswgen.simplify.steps import default_simplification
 
 OBSERVERS = ("simplified", "full", "none")
 
@@ -59,7 +58,7 @@ def simulate_cell(
     simplification = None
     if observer == "simplified":
         say("simplifying the model for the observer (kt 5 %, kp 1 %)")
-        simplification = simplify(model, box_from_limits(robot), Settings())
+        simplification = default_simplification(model)
     # one compiled module: the emitted exact model for the plant, the emitted observer, the kernel
     name = f"{robot.name}_cell" + ("_simplified" if simplification is not None else "")
     cell = load_cell(model, simplification, model_dir_for(robot, model_dir), name, progress)

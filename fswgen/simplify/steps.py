@@ -366,3 +366,20 @@ def prune_products_kw(
         if cols:
             removed[k] = cols
     return removed
+
+
+_DEFAULT: dict[tuple, Simplification] = {}
+
+
+def default_simplification(model: SymbolicModel) -> Simplification:
+    """The default simplification (kt 5 %, kp 1 %) over the joint limits, which the simulated
+    cell's observer and the plunge-depth methods run on; computed once per process for a robot
+    file (its sha256 and limits: the model is the file's), since it is the same every time."""
+    from fswgen.simplify.box import box_from_limits
+
+    robot = model.robot
+    box = box_from_limits(robot)
+    key = (robot.sha256, box.q.tobytes(), box.qd.tobytes(), box.qdd.tobytes(), robot.friction)
+    if key not in _DEFAULT:
+        _DEFAULT[key] = simplify(model, box, Settings())
+    return _DEFAULT[key]
