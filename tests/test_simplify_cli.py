@@ -80,3 +80,40 @@ def test_bad_input_is_one_line(tmp_path, capsys, monkeypatch, args, words):
     monkeypatch.chdir(tmp_path)
     code, _, err = run([*args, "--quiet"] if args[0] != "trajectory" else args, capsys)
     assert code == 2 and words in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_form_harmonic_and_a_foreign_recursive_form(tmp_path, capsys, monkeypatch):
+    """--form harmonic: the report names the harmonic sums and its errors are theirs (step 4's
+    differ); a simplified.json whose recursive form was made on another graph is a
+    one-line error naming the field."""
+    import json
+
+    from fswgen.dynamics.cache import model_for
+    from fswgen.robot import load_robot
+    from fswgen.simplify.accuracy import ModelPair
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.steps import Settings, simplify
+
+    monkeypatch.chdir(tmp_path)
+    puma = SCARA
+    reports = {}
+    for form in ("auto", "harmonic"):
+        args = ["simplify", "-r", puma, "--form", form, "--points", "2000", "--json", f"{form}.json"]
+        code, _, _ = run([*args, "--out", form, "--quiet", "--model-dir", "m"], capsys)
+        assert code == 0
+        reports[form] = json.loads((tmp_path / f"{form}.json").read_text())
+    assert reports["harmonic"]["code_forms"] == {key: {"form": "harmonic"} for key in ("Ms", "Hs", "Ts")}
+    recursive = [k[0] for k, v in reports["auto"]["code_forms"].items() if v["form"] == "recursive"]
+    assert recursive  # step 4 chose at least one form on the SCARA
+    model = model_for(load_robot(puma), tmp_path / "m")[0]
+    states = box_from_limits(model.robot).sample(2000, 0)
+    harmonic = ModelPair(simplify(model, box_from_limits(model.robot), Settings(form="harmonic"))).errors(*states)
+    assert reports["harmonic"]["global_rms_error"] == pytest.approx(harmonic.global_rms, rel=1e-12)
+    key = recursive[0]
+    assert reports["auto"]["global_rms_error"][key] != pytest.approx(harmonic.global_rms[key], rel=1e-6)
+    data = json.loads((tmp_path / "auto" / "simplified.json").read_text())
+    data["recursive_forms"][key]["ops"] += 1
+    (tmp_path / "foreign.json").write_text(json.dumps(data))
+    code, _, err = run(["emit", "-r", puma, "--from", "foreign.json", "--out", "code", "--model-dir", "m"], capsys)
+    assert code == 2 and err.count("\n") == 1
+    assert f"foreign.json: recursive_forms.{key}: made on another graph" in err
