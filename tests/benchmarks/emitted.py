@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from simulation import observer_ns
 
 from fswgen.emit.modules import import_generated
 
@@ -144,40 +145,6 @@ def _pinocchio_cpp(robot) -> str:
     return PIN_DRIVER % {"gravity": f"{g[0]:.17g}, {g[1]:.17g}, {g[2]:.17g}", "joints": "\n".join(lines)}
 
 
-OBSERVER_DRIVER = r"""
-#define _POSIX_C_SOURCE 199309L
-#include <math.h>
-#include <stdio.h>
-#include <time.h>
-#include "kr500_2mt_model.h"
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-int main(void) {
-    kr500_2mt_observer obs;
-    double theta[6] = {0.0, -1.05, 1.75, 0.0, 0.87, 0.0}, rate[6], current[6], best = 1e30, acc = 0.0;
-    for (int trial = 0; trial < 5; ++trial) {
-        kr500_2mt_observer_init(&obs, theta, 60.0, 0.012);
-        double t0 = now();
-        for (int k = 0; k < 200000; ++k) {
-            for (int j = 0; j < 6; ++j) {
-                rate[j] = 0.01 * sin(1e-3 * k + j);
-                current[j] = 2.0 * cos(1e-3 * k + 0.5 * j);
-            }
-            kr500_2mt_observer_step(&obs, theta, rate, current);
-            acc += obs.z3[2];
-        }
-        double t = now() - t0;
-        if (t < best) best = t;
-    }
-    printf("observer %.3f\nchecksum %g\n", 1e9 * best / 200000, acc);
-    return 0;
-}
-"""
-
-
 TRIG_DRIVER = r"""
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
@@ -239,34 +206,6 @@ def _trig_ns(functions: dict, folder: Path) -> dict[str, float]:
     )
     out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split("\n")
     return {line.split()[0]: float(line.split()[1]) for line in out if line and not line.startswith("checksum")}
-
-
-def _observer_ns(model, result, folder: Path) -> float:
-    """ns per C observer step (the emitted observer on Ms, Hs, or on M, H without a simplification)."""
-    from fswgen.emit.program import c_files, emit_model
-
-    folder.mkdir()
-    for name, text in c_files(model, result, emit_model(model, result)).items():
-        (folder / name).write_text(text)
-    (folder / "obs.c").write_text(OBSERVER_DRIVER)
-    exe = folder / "obs"
-    subprocess.run(
-        [
-            "gcc",
-            "-std=c99",
-            "-O2",
-            "-I",
-            str(folder),
-            str(folder / "obs.c"),
-            str(folder / "kr500_2mt_model.c"),
-            "-o",
-            str(exe),
-            "-lm",
-        ],
-        check=True,
-    )
-    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()
-    return float(out[1])
 
 
 CANDIDATE_DRIVER = r"""
@@ -404,8 +343,10 @@ def bench_emitted() -> None:
         )
         exact, simplified = float(timing["exact"]), float(timing["simplified"])
         t_exact, t_simplified = float(timing["T"]), float(timing["Ts"])
-        obs_exact = _observer_ns(model, None, folder / "observer_exact")
-        obs_simplified = _observer_ns(model, result, folder / "observer_simplified")
+        (folder / "observer_exact").mkdir()
+        (folder / "observer_simplified").mkdir()
+        obs_exact = observer_ns(model, None, folder / "observer_exact")[0]
+        obs_simplified = observer_ns(model, result, folder / "observer_simplified")[0]
         trig = _trig_ns({f.name: f for f, _, _ in code.functions}, folder)
         calls = 2000
         base = _callgrind(exe, 0, 2)

@@ -63,7 +63,7 @@ int main(void) {
 """
 
 
-def _observer_ns(model, simplification, folder: Path) -> tuple[float, float]:
+def observer_ns(model, simplification, folder: Path) -> tuple[float, float]:
     """(ns per observer_step, ns per exact M+H) of the C code emitted with/without simplification."""
     from fswgen.emit.program import c_files, emit_model
 
@@ -100,8 +100,8 @@ def bench_simulation(plots_folder: str | None = None) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         (Path(tmp) / "exact").mkdir()
         (Path(tmp) / "simplified").mkdir()
-        exact_ns, mh_ns = _observer_ns(model, None, Path(tmp) / "exact")
-        simplified_ns, mh2_ns = _observer_ns(model, simplification, Path(tmp) / "simplified")
+        exact_ns, mh_ns = observer_ns(model, None, Path(tmp) / "exact")
+        simplified_ns, mh2_ns = observer_ns(model, simplification, Path(tmp) / "simplified")
     print(
         f"C observer_step (gcc -O2), ns per 1.2 ms step: exact M, H {exact_ns:.0f}, simplified Ms, Hs "
         f"{simplified_ns:.0f}; ratio simplified/exact {simplified_ns / exact_ns:.2f}; one exact M+H call "
