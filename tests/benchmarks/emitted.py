@@ -145,7 +145,7 @@ def _pinocchio_cpp(robot) -> str:
     return PIN_DRIVER % {"gravity": f"{g[0]:.17g}, {g[1]:.17g}, {g[2]:.17g}", "joints": "\n".join(lines)}
 
 
-TRIG_DRIVER = r"""
+TIMING_PROLOGUE = r"""
 #define _POSIX_C_SOURCE 199309L
 #include <math.h>
 #include <stdio.h>
@@ -157,7 +157,12 @@ static double now(void) {
     clock_gettime(CLOCK_MONOTONIC, &t);
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
-int main(void) {
+"""
+"""The start of the timing drivers: headers, the prototypes (%(prototypes)s) and a clock."""
+
+TRIG_DRIVER = (
+    TIMING_PROLOGUE
+    + r"""int main(void) {
     static double q[STATES][6];
     double out[1], acc = 0.0;
     for (int k = 0; k < STATES; ++k)
@@ -180,6 +185,7 @@ int main(void) {
     return 0;
 }
 """
+)
 
 
 def _trig_ns(functions: dict, folder: Path) -> dict[str, float]:
@@ -208,19 +214,9 @@ def _trig_ns(functions: dict, folder: Path) -> dict[str, float]:
     return {line.split()[0]: float(line.split()[1]) for line in out if line and not line.startswith("checksum")}
 
 
-CANDIDATE_DRIVER = r"""
-#define _POSIX_C_SOURCE 199309L
-#include <math.h>
-#include <stdio.h>
-#include <time.h>
-%(prototypes)s
-#define STATES 1000
-static double now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-typedef void (*mfun)(const double *, double *);
+CANDIDATE_DRIVER = (
+    TIMING_PROLOGUE
+    + r"""typedef void (*mfun)(const double *, double *);
 typedef void (*hfun)(const double *, const double *, double *);
 int main(void) {
     static double q[STATES][6], qd[STATES][6];
@@ -245,6 +241,7 @@ int main(void) {
     return 0;
 }
 """
+)
 
 
 def _time_candidates(model, result, folder: Path) -> dict[str, float]:
