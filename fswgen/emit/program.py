@@ -181,7 +181,7 @@ def candidate_functions(model: SymbolicModel, simplification: Simplification) ->
     """All code shapes of M and H under distinct names, for timing: exact recursive and harmonic,
     simplified with shared products, with direct trig calls and in the recursive form of step 4."""
     out = {}
-    groups = (
+    groups: tuple[tuple[str, dict[str, Function]], ...] = (
         ("rec", recursive_functions(model)),
         ("harm", harmonic_functions(model, "", None, "exact")),
         ("shared", harmonic_functions(simplification.simplified, "s", None, "simplified")),

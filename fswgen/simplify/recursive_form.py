@@ -145,8 +145,8 @@ def prune_graph(
                     changed[:, cols] = trial[j][:, None]
             if np.all(np.max(np.abs(changed - exact), axis=0) <= limit) and global_rms(exact, changed) <= budget:
                 fixed[i] = constant
-                for j, v in trial.items():
-                    current[j] = v
+                for j, value in trial.items():
+                    current[j] = value
                 outputs = changed
                 break
     return fixed
