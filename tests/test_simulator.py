@@ -118,3 +118,25 @@ def test_bad_wrench_specifications(spec, words):
 
     with pytest.raises(FswgenError, match=words):
         parse_wrench(spec)
+
+
+def test_a_diverging_cell_is_a_one_line_error(tmp_path, capsys, monkeypatch, robots, cell_dir, kr500_cell):
+    """A cascade far too fast for the 0.5 ms velocity loop (poles at -600, -2000, -4000 rad/s) makes
+    the cell's state blow up: simulate stops with one line naming the robot file, the field and the
+    time, exit code 2, no traceback and no log written."""
+    from fswgen.cli import main
+    from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
+    from fswgen.kinematics.trajectory import trajectory_csv
+
+    monkeypatch.chdir(tmp_path)
+    short = linear_seam(robots["kr500_2mt"], SeamSettings(duration=0.3, ramp=0.0)).until(0.2)
+    (tmp_path / "seam.csv").write_text(trajectory_csv(short))
+    with pytest.raises(SystemExit) as exc:
+        args = (
+            "simulate --trajectory seam.csv --observer none --poles=-600,-2000,-4000 --out log.csv --quiet --model-dir"
+        )
+        main([*args.split(), str(cell_dir)])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert "kr500_2mt.yaml: drives: the simulated cell diverged at t = " in err
+    assert not (tmp_path / "log.csv").exists()

@@ -130,6 +130,21 @@ def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray |
     return q
 
 
+def _diverged(plant: Plant, t: float, rows: dict) -> str:
+    """The one-line error of a cell whose state stopped being finite, with the growth that led there."""
+    robot = plant.model.robot
+    currents = np.array(rows["current"][-3:]) if rows.get("current") else np.zeros((0, robot.n))
+    growing = ""
+    if currents.shape[0] >= 2:
+        peak = np.abs(currents[-1])
+        joints = [f"A{j + 1}" for j in np.argsort(-peak)[:3] if np.isfinite(peak[j])]
+        growing = f" (the largest motor currents just before, {', '.join(joints)}: up to {np.nanmax(peak):.3g} A)"
+    return (
+        f"{robot.source}: drives: the simulated cell diverged at t = {t:.3f} s{growing}; its cascade "
+        "(drives.cascade_poles, --poles) does not hold this robot and payload along this trajectory"
+    )
+
+
 def simulate(
     plant: Plant,
     controller: CascadeController,
@@ -265,9 +280,25 @@ def simulate(
             break
         span = slice(k, k + per_log)
         applied = path.step(offset)
-        current = plant.cell.run_cycle(
-            data, control, contact, x, integral, velocity_command, desired[span], fe_all[span], applied, k, t, substeps
-        )
+        try:
+            current = plant.cell.run_cycle(
+                data,
+                control,
+                contact,
+                x,
+                integral,
+                velocity_command,
+                desired[span],
+                fe_all[span],
+                applied,
+                k,
+                t,
+                substeps,
+            )
+        except np.linalg.LinAlgError:  # the kernel's solve met a state that is no longer finite
+            current = np.full(n, np.nan)
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(current))):
+            raise FswgenError(_diverged(plant, t, rows))
     log = {key: np.array(value) for key, value in rows.items()}
     robot = plant.model.robot
     estimate = None
