@@ -40,6 +40,8 @@ from fswgen.dynamics.graph import (
     python_callable,
     with_constants,
 )
+from fswgen.dynamics.harmonic_graph import cost
+from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.dynamics.recursive_graph import recursive_function
 from fswgen.simplify.steps import Simplification
@@ -153,6 +155,7 @@ def prune_graph(
 
 
 def pruning_states(result: Simplification) -> dict[str, np.ndarray]:
+    """The ``PRUNE_POINTS`` states of the box that step 4 decides on (seed ``PRUNE_SEED``)."""
     q, qd, qdd = result.box.sample(PRUNE_POINTS, PRUNE_SEED)
     return {"q": q, "qd": qd, "qdd": qdd}
 
@@ -160,8 +163,6 @@ def pruning_states(result: Simplification) -> dict[str, np.ndarray]:
 def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> dict[str, PrunedGraph]:
     """Step 4 on M, H and T (T only with kw = 0): the pruned graphs that cost less than the
     harmonic form's ``harmonic_costs`` by the emitter's cost model."""
-    from fswgen.dynamics.harmonic_graph import cost
-
     model = result.original
     states = pruning_states(result)
     harmonic = _harmonic_outputs(result, states)
@@ -182,7 +183,7 @@ def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> d
     return out
 
 
-def pruned_function(model, graph: PrunedGraph) -> Function:
+def pruned_function(model: SymbolicModel, graph: PrunedGraph) -> Function:
     """The emitted Ms, Hs or Ts of a recursive form."""
     exact = recursive_function(model, graph.key)
     if len(exact.ops) != graph.ops:

@@ -26,6 +26,7 @@ import numpy as np
 from sympy.polys.rings import PolyElement
 
 from fswgen.dynamics.base_parameters import drop_generators
+from fswgen.dynamics.harmonic_graph import harmonic_costs
 from fswgen.dynamics.model import Component, SymbolicModel, Term
 from fswgen.dynamics.numeric import coefficient_value, generator_values
 from fswgen.simplify import intervals as iv
@@ -317,8 +318,7 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
     result = Simplification(model, simplified, settings, box, steps, negligible, zero_valued, kw_removed)
     if settings.form == "harmonic":
         return result
-    from fswgen.dynamics.harmonic_graph import harmonic_costs
-    from fswgen.simplify.recursive_form import recursive_forms
+    from fswgen.simplify.recursive_form import recursive_forms  # it builds on this module
 
     forms = recursive_forms(result, harmonic_costs(simplified, kw_removed))
     return dataclasses.replace(result, recursive=forms)
