@@ -164,8 +164,12 @@ def harmonic_functions(
     return out
 
 
+def cheapest_costs(shared: dict[str, Function], direct: dict[str, Function]) -> dict[str, int]:
+    """Per function, the cost of the cheaper of its two harmonic shapes (``direct`` has M, H only)."""
+    return {key: min(cost(f), cost(direct[key])) if key in direct else cost(f) for key, f in shared.items()}
+
+
 def harmonic_costs(simplified: SymbolicModel, kw_removed: dict) -> dict[str, int]:
     """The cost of the cheaper harmonic shape of each of Ms, Hs, Ts (what step 4 must beat)."""
     shared = harmonic_functions(simplified, "s", kw_removed, "simplified")
-    direct = harmonic_functions(simplified, "s", None, "simplified", direct=True)
-    return {key: min(cost(f), cost(direct[key])) if key in direct else cost(f) for key, f in shared.items()}
+    return cheapest_costs(shared, harmonic_functions(simplified, "s", None, "simplified", direct=True))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 from fswgen import __version__
 from fswgen.dynamics.graph import Builder, Function
-from fswgen.dynamics.harmonic_graph import TRIG_WEIGHT, cost, harmonic_functions
+from fswgen.dynamics.harmonic_graph import TRIG_WEIGHT, cheapest_costs, cost, harmonic_functions
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.recursive_graph import (
     Chain,
@@ -157,15 +157,15 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
     if simplification is not None:
         simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")
         direct = harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)
+        harmonic = cheapest_costs(simplified, direct)
         for key in ("M", "H", "T"):
             f = simplified[key]
             graph = simplification.recursive.get(key)
             if graph is not None:
-                f = pruned_function(model, graph)
-                harmonic = min(cost(simplified[key]), cost(direct[key])) if key in direct else cost(simplified[key])
+                f = pruned_function(model, graph, recursive[key])
                 choices.append(
                     f"{f.name}: the exact recursion with {len(graph.fixed)} nodes fixed by step 4, cost {cost(f)}; "
-                    f"the harmonic sums would cost {harmonic}"
+                    f"the harmonic sums would cost {harmonic[key]}"
                 )
             elif key in direct and cost(direct[key]) < cost(f):
                 f = direct[key]

@@ -133,12 +133,11 @@ def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray |
 def _diverged(plant: Plant, t: float, rows: dict) -> str:
     """The one-line error of a cell whose state stopped being finite, with the growth that led there."""
     robot = plant.model.robot
-    currents = np.array(rows["current"][-3:]) if rows.get("current") else np.zeros((0, robot.n))
     growing = ""
-    if currents.shape[0] >= 2:
-        peak = np.abs(currents[-1])
-        joints = [f"A{j + 1}" for j in np.argsort(-peak)[:3] if np.isfinite(peak[j])]
-        growing = f" (the largest motor currents just before, {', '.join(joints)}: up to {np.nanmax(peak):.3g} A)"
+    if rows["current"]:  # the currents logged at the last cycle that was still finite
+        peak = np.abs(rows["current"][-1])
+        joints = ", ".join(f"A{j + 1}" for j in np.argsort(-peak)[:3])
+        growing = f" (the largest motor currents just before, {joints}: up to {peak.max():.3g} A)"
     return (
         f"{robot.source}: drives: the simulated cell diverged at t = {t:.3f} s{growing}; its cascade "
         "(drives.cascade_poles, --poles) does not hold this robot and payload along this trajectory"

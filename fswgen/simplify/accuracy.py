@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fswgen.dynamics.numeric import NumericModel
-from fswgen.simplify.recursive_form import SimplifiedNumeric, simplified_numeric
+from fswgen.simplify.recursive_form import simplified_numeric
 from fswgen.simplify.steps import Simplification
 
 
@@ -57,7 +57,7 @@ class ModelPair:
         H, Hs = self.full.bias(q, qd), self.simplified.bias(q, qd)
         friction = self.full.friction(qd)
         T = np.einsum("pij,pj->pi", M, qdd) + H + friction
-        Ts = self.simplified.torque_form(q, qd, qdd) if isinstance(self.simplified, SimplifiedNumeric) else None
+        Ts = self.simplified.torque_form(q, qd, qdd)
         if Ts is None:
             Ts = np.einsum("pij,pj->pi", Ms * self.kw_mask, qdd) + Hs + friction
         comp_rms: dict[str, float] = {}

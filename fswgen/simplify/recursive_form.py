@@ -178,14 +178,14 @@ def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> d
         budget = BUDGET_MARGIN * global_rms(exact, harmonic[key])
         fixed = prune_graph(exact_function, states, norms, result.settings.kt, budget)
         graph = PrunedGraph(key, len(exact_function.ops), tuple(sorted(fixed.items())))
-        if cost(pruned_function(model, graph)) < harmonic_costs[key]:
+        if cost(pruned_function(model, graph, exact_function)) < harmonic_costs[key]:
             out[key] = graph
     return out
 
 
-def pruned_function(model: SymbolicModel, graph: PrunedGraph) -> Function:
-    """The emitted Ms, Hs or Ts of a recursive form."""
-    exact = recursive_function(model, graph.key)
+def pruned_function(model: SymbolicModel, graph: PrunedGraph, exact: Function | None = None) -> Function:
+    """The emitted Ms, Hs or Ts of a recursive form; ``exact`` the exact graph when already built."""
+    exact = exact if exact is not None else recursive_function(model, graph.key)
     if len(exact.ops) != graph.ops:
         raise ValueError(
             f"the recursive form of {graph.key} was made on another graph ({graph.ops} ops, not {len(exact.ops)})"
@@ -197,7 +197,8 @@ def pruned_function(model: SymbolicModel, graph: PrunedGraph) -> Function:
 
 class SimplifiedNumeric(NumericModel):
     """The simplified model as it is emitted: M and H of the recursive forms where the simplification
-    chose them, the harmonic sums otherwise; ``torque_form`` Ts likewise."""
+    chose them, the harmonic sums otherwise (all of them without step 4); ``torque_form`` Ts
+    likewise."""
 
     def __init__(self, result: Simplification) -> None:
         super().__init__(result.simplified)
@@ -220,6 +221,6 @@ class SimplifiedNumeric(NumericModel):
         return self._at("T", q=q, qd=qd, qdd=qdd) if "T" in self._graphs else None
 
 
-def simplified_numeric(result: Simplification) -> NumericModel:
+def simplified_numeric(result: Simplification) -> SimplifiedNumeric:
     """The simplified model to evaluate: the form each of Ms, Hs, Ts is emitted in."""
-    return SimplifiedNumeric(result) if result.recursive else NumericModel(result.simplified)
+    return SimplifiedNumeric(result)

@@ -87,13 +87,13 @@ def report_json(
 
 
 def code_forms(result: Simplification) -> str:
-    """One line: the form each of Ms, Hs, Ts is emitted (and evaluated by the error analysis) in."""
+    """The form each of Ms, Hs, Ts is emitted (and evaluated by the error analysis) in, as one phrase."""
     parts = []
     for key in ("M", "H", "T"):
         graph = result.recursive.get(key)
         form = f"the exact recursion with {len(graph.fixed)} nodes fixed" if graph is not None else "harmonic sums"
         parts.append(f"{key}s {form}")
-    return "code forms (step 4; the errors are theirs): " + ", ".join(parts)
+    return ", ".join(parts)
 
 
 def _pct(x: float) -> str:
@@ -133,7 +133,7 @@ def console_table(result: Simplification, errors: ErrorReport, trajectories: dic
             f"total {key}: {t['compressed']} non-zero terms (symbolic {t['symbolic']}) -> {t['simplified']}, "
             f"{100 * t['removed_fraction']:.1f} % removed (thesis: {100 * THESIS_REMOVED[key]:.0f} %)"
         )
-    lines.append(code_forms(result))
+    lines.append(f"code forms (step 4; the errors are theirs): {code_forms(result)}")
     lines.append("global RMS error: " + ", ".join(f"{k} {_pct(v)}" for k, v in errors.global_rms.items()))
     for name, e in trajectories.items():
         lines.append(
@@ -163,7 +163,7 @@ def markdown_report(result: Simplification, errors: ErrorReport, trajectories: d
         f"Settings: kt = {s.kt:g}, kp = {s.kp:g}, kw = {s.kw:g}, norm = {s.norm}; box: {result.box.source}; "
         f"errors on {errors.points} random states.",
         "",
-        code_forms(result)[0].upper() + code_forms(result)[1:] + ".",
+        f"Code forms (step 4; the errors are theirs): {code_forms(result)}.",
         "",
         "## Terms and RMS errors (Tables 3.7, 3.8, 3.10)",
         "",
