@@ -23,7 +23,29 @@ from fswgen.robot.description import CorrectionPath, Robot
 from fswgen.sim.cell import ControllerData
 
 DEFAULT_POLES = (-15.0, -50.0, -80.0)
-"""rad/s: well below the KR500's lowest joint–motor mode (≈ 100 rad/s) and the 2 ms position loop."""
+"""rad/s: well below the bare KR500's lowest joint–motor mode (≈ 100 rad/s) and the 2 ms position loop."""
+
+UNSTABLE_VELOCITY_GAIN = 2.0
+"""Kv T λ at which the sampled velocity loop loses stability (:func:`inertia_ratio`)."""
+
+
+def inertia_ratio(model: NumericModel, q: np.ndarray) -> np.ndarray:
+    """λ(q), the largest eigenvalue of (NᵀIaN)⁻¹ Me(q), Me = M + NᵀIaN (eq. 5.62), per row of q.
+
+    The velocity loop feeds its error back through Me(qd) (Ka of eq. 5.74), but far above the
+    joint modes a motor accelerates only its rotor: at the loop's Nyquist frequency the sampled
+    loop of period T is a proportional loop on NᵀIaN, whose pole 1 − Kv T λ leaves the unit circle
+    when Kv T λ > 2. λ is the arm's inertia over the rotors' as the velocity loop sees it.
+    """
+    drives = model.robot.drives
+    assert drives is not None
+    N = np.asarray(drives.ratio, dtype=float)
+    rotors = N.T @ np.diag(drives.rotor_inertia) @ N
+    lower = np.linalg.cholesky(rotors)
+    inv = np.linalg.inv(lower)
+    q = np.atleast_2d(q)
+    scaled = inv @ np.asarray(model.inertia_matrix(q)).reshape(q.shape[0], model.n, model.n) @ inv.T
+    return 1.0 + np.linalg.eigvalsh(scaled)[:, -1]
 
 
 def gains_from_poles(poles: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -89,6 +111,10 @@ class CascadeController:
         """(Kp, Kv, Ki) of eq. 5.80 for the poles."""
         assert self.poles is not None  # set in __post_init__
         return gains_from_poles(self.poles)
+
+    def velocity_loop_gain(self, q: np.ndarray) -> np.ndarray:
+        """Kv T λ(q) per row of q: above 2 the 0.5 ms velocity loop is unstable (:func:`inertia_ratio`)."""
+        return self.gains[1] * self.velocity_period * inertia_ratio(self.model, q)
 
     def data(self) -> ControllerData:
         return ControllerData(

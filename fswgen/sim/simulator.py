@@ -25,7 +25,7 @@ from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
 from fswgen.sim.cell import ContactData, no_contact
-from fswgen.sim.controller import CascadeController
+from fswgen.sim.controller import UNSTABLE_VELOCITY_GAIN, CascadeController
 from fswgen.sim.correction_path import PathState
 from fswgen.sim.plant import Plant
 
@@ -144,6 +144,23 @@ def _diverged(plant: Plant, t: float, rows: dict) -> str:
     )
 
 
+def check_velocity_loop(plant: Plant, controller: CascadeController, traj: Trajectory) -> None:
+    """Refuse, before integrating, a cascade whose sampled velocity loop is unstable somewhere
+    along ``traj``: Kv T λ(q) > 2 (:func:`fswgen.sim.controller.inertia_ratio`)."""
+    gain = controller.velocity_loop_gain(traj.q)
+    worst = int(np.argmax(gain))
+    if gain[worst] <= UNSTABLE_VELOCITY_GAIN:
+        return
+    poles = ", ".join(f"{p:g}" for p in controller.poles or ())
+    raise FswgenError(
+        f"{plant.model.robot.source}: drives.cascade_poles: the {1e3 * controller.velocity_period:g} ms velocity "
+        f"loop is unstable at t = {traj.t[worst]:.3f} s of {traj.name}: Kv T λ = {gain[worst]:.2f} > 2 "
+        f"(Kv = {controller.gains[1]:.4g} /s; λ = {gain[worst] / (controller.gains[1] * controller.velocity_period):.1f}, "
+        f"the arm's inertia over its rotors', (NᵀIaN)⁻¹Me(q)); poles ({poles}) scaled by "
+        f"{1.0 / gain[worst]:.2f} or less (--poles) give it a gain margin of 2"
+    )
+
+
 def simulate(
     plant: Plant,
     controller: CascadeController,
@@ -184,7 +201,9 @@ def simulate(
     n = plant.n
     rng = np.random.default_rng(settings.seed)
     vp = controller.velocity_period
-    step = plant.stable_step(traj.q[0])
+    check_velocity_loop(plant, controller, traj)
+    poses = traj.q[:: max(1, traj.q.shape[0] // 50)]  # the highest joint mode varies along the path
+    step = min(plant.stable_step(q) for q in poses)
     if process is not None:
         step = min(step, plant.contact_step(traj.q[0], *process.contact_rates()))
     substeps = math.ceil(vp / step)
