@@ -9,7 +9,7 @@
 # - Inertia: a public KR500 parameter set (a public Robotics-Toolbox script "Rigid Robot
 #   Definition ... KUKA KR500", masses 558, 485, 311, 86, 48, 7 kg), converted into these frames
 #   as SYMORO standard parameters about each frame origin (robot-data.md).  The 7 kg body 6 is the
-#   source's link 6; the FSW spindle is the payload at the end of this file.  Ia = 0: the rotor inertia is motor side
+#   source's link 6; the tool itself carries no inertia.  Ia = 0: the rotor inertia is motor side
 #   (drives.rotor_inertia), so M(q) has none, as in the thesis (eq. 2.52, Me = M + N^T Ia N).
 # - Tool frame 7: Ltz = 0.387 m = 0.087 m spindle adaptor (the source's extra 0.087 m in its link 6
 #   offset) + 0.300 m FSW spindle and tool (chosen); z7 points from the tool tip to the flange.
@@ -85,13 +85,6 @@ drives:
   damping: [1.9e3, 1.4e3, 0.6e3, 1.9e3, 1.4e3, 1.4e3]
   # Motor torque constants kt (N*m/A), ESTIMATE: typical of 3-phase servo motors of that size.
   torque_constant: [2.6, 2.6, 2.4, 1.5, 1.4, 1.2]
-  # Cascade poles (eq. 5.80), CHOSEN for the arm with its spindle: the 0.5 ms velocity loop feeds
-  # back Me(qd) (eq. 5.74) while above the joint modes a motor accelerates only its rotor, so the
-  # sampled loop needs Kv T lambda < 2, lambda the largest eigenvalue of (N^T Ia N)^-1 Me(q).
-  # With the spindle lambda reaches 32.9 in the box (the bare arm 11.4); the bare arm's default
-  # poles (-15, -50, -80), Kv = 145 /s, would give 2.4.  These, 0.4x those, give Kv = 58 /s and
-  # Kv T lambda <= 0.96 (gain margin 2, as the bare arm has with its defaults).
-  cascade_poles: [-6.0, -20.0, -32.0]
   # Motor-side friction (N*m, N*m*s/rad), ESTIMATE: bearings, seals and gear input stage.
   friction:
     1: {Fc: 0.6, Fv: 0.004}
@@ -104,18 +97,3 @@ joint_torques:
   # Torque the A2 motors need in addition to M qdd + H + Ffr: minus the compensator torque on the
   # link, l = strut length.  Positive at q2 = 0 where G2 is -9.0 kN*m (see geometry.Cmp_*).
   2: "Cmp_a*Cmp_b*cos(q2)*(Cmp_F0 + Cmp_k*(sqrt(Cmp_a**2 + Cmp_b**2 + 2*Cmp_a*Cmp_b*sin(q2)) - Cmp_l0))/sqrt(Cmp_a**2 + Cmp_b**2 + 2*Cmp_a*Cmp_b*sin(q2))"
-payload:
-  # The FSW spindle head on the flange (spindle, its motor and housing, the tool holder), CHOSEN:
-  # the thesis gives neither its mass nor its inertia.  Modelled as a solid cylinder of radius
-  # 0.2 m and length 0.5 m on the flange axis, its centre of mass 0.25 m beyond the flange
-  # (z6 = -0.25 m; the tool tip is at -0.387 m).  The mass is the one that gives M44 the span of
-  # the thesis' interval [76.0, 195.3] kg*m^2 (eq. 3.34: 119.3 kg*m^2 as q5 spans its range):
-  # 390 kg, within the KR500's 500 kg rating.  What each figure comes to (docs/robot-data.md):
-  # M44 [11.8, 131.0] (span 119.2; the thesis' lower bound would need 64 kg*m^2 more inertia
-  # about the flange axis than any 390 kg spindle has); MRz at the seam's start 642 kg (Fig. 5.3:
-  # 1400-1700 kg, which no rigid payload within the rating reaches: it adds its mass).
-  # kr500_2mt_bare.yaml is the arm alone.
-  frame: 6
-  mass: 390.0
-  com: [0, 0, -0.25]
-  inertia: [12.025, 12.025, 7.8, 0, 0, 0]   # about the com: m(3r^2 + L^2)/12, m(3r^2 + L^2)/12, m r^2/2

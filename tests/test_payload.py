@@ -103,3 +103,38 @@ def test_bad_payload_files_name_the_file_and_the_field(tmp_path, capsys, text, w
         main(["info", "-r", str(bundled_robot_path("puma560")), "--payload", str(path)])
     err = capsys.readouterr().err.strip().splitlines()
     assert exc.value.code == 2 and len(err) == 1 and "bad_payload.yaml" in err[0]
+
+
+def test_the_bundled_fsw_spindle_gives_m44_the_thesis_span_and_needs_slower_cascade_poles(robots):
+    """robots/payloads/fsw_spindle.yaml on the KR500: M equals Pinocchio's with the spindle as a body
+    on frame 6; M44's span over the box is the thesis' 119.3 kg m² (eq. 3.34: [76.0, 195.3]); the
+    default cascade's velocity loop passes Kv T λ = 2 along the identification trajectory and the
+    poles the file recommends keep Kv T λ ≤ 1 in the whole box (gain margin 2)."""
+    import yaml
+
+    from fswgen.kinematics.reference_trajectories import identification_trajectory
+    from fswgen.sim.controller import CascadeController, inertia_ratio
+
+    path = bundled_robot_path("kr500_2mt").parent / "payloads" / "fsw_spindle.yaml"
+    bare = robots["kr500_2mt"]
+    robot = load_robot(bundled_robot_path("kr500_2mt"), payload=path)
+    numeric = NumericModel(derive_model(robot))
+    pinocchio, ids = pinocchio_model(bare)
+    pinocchio = _with_payload(pinocchio, ids, bare, yaml.safe_load(path.read_text())["payload"])
+    data = pinocchio.createData()
+    Q = random_states(robot, 50, 3)
+    for q, M in zip(Q, numeric.inertia_matrix(Q), strict=True):
+        Mp = pin.crba(pinocchio, data, q)
+        np.testing.assert_allclose(M, np.triu(Mp) + np.triu(Mp, 1).T, rtol=0, atol=1e-9 * np.abs(Mp).max())
+    (lo5, hi5), (lo6, hi6) = robot.limits.q[4], robot.limits.q[5]
+    q5, q6 = np.meshgrid(np.linspace(lo5, hi5, 241), np.linspace(lo6, hi6, 241))
+    grid = np.zeros((q5.size, 6))
+    grid[:, 4], grid[:, 5] = q5.ravel(), q6.ravel()
+    m44 = np.asarray(numeric.inertia_matrix(grid))[:, 3, 3]  # M44 depends on q5 and q6 only (eq. 3.34)
+    assert m44.max() - m44.min() == pytest.approx(195.3 - 76.0, rel=0.01)
+    traj = identification_trajectory(robot, duration=15.0)
+    assert np.max(CascadeController(numeric).velocity_loop_gain(traj.q)) > 2.0  # it diverges at 4.7 s
+    slower = CascadeController(numeric, poles=(-6.0, -20.0, -32.0))
+    box = random_states(robot, 4000, 1)
+    assert np.max(slower.velocity_loop_gain(box)) <= 1.0
+    assert 30.0 < np.max(inertia_ratio(numeric, box)) < 35.0  # the file's 32.9 (the bare arm: 11.4)

@@ -5,9 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import fswgen.sim.simulator as simulator
 from fswgen.dynamics.numeric import NumericModel
+from fswgen.errors import FswgenError
 from fswgen.kinematics.reference_trajectories import identification_trajectory
-from fswgen.sim.controller import CascadeController
+from fswgen.kinematics.trajectory import Trajectory
+from fswgen.sim.controller import CascadeController, gains_from_poles
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import SimSettings, hermite, simulate
 
@@ -122,8 +125,9 @@ def test_bad_wrench_specifications(spec, words):
 
 def test_a_diverging_cell_is_a_one_line_error(tmp_path, capsys, monkeypatch, robots, cell_dir, kr500_cell):
     """A cascade far too fast for the 0.5 ms velocity loop (poles at -600, -2000, -4000 rad/s) makes
-    the cell's state blow up: simulate stops with one line naming the robot file, the field and the
-    time, exit code 2, no traceback and no log written."""
+    the cell's state blow up: simulate stops with one line naming the robot file, the field, the
+    time and the velocity loop's Kv T λ with the pole scale that would hold, exit code 2, no
+    traceback and no log written."""
     from fswgen.cli import main
     from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
     from fswgen.kinematics.trajectory import trajectory_csv
@@ -139,4 +143,32 @@ def test_a_diverging_cell_is_a_one_line_error(tmp_path, capsys, monkeypatch, rob
     err = capsys.readouterr().err
     assert exc.value.code == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert "kr500_2mt.yaml: drives: the simulated cell diverged at t = " in err
+    assert "velocity loop reaches Kv T λ = " in err and "the poles (-600, -2000, -4000) scaled by 0.0" in err
     assert not (tmp_path / "log.csv").exists()
+
+
+def test_the_velocity_loop_gain_bounds_the_cascade(cell):
+    """Kv T λ (λ the largest eigenvalue of (NᵀIaN)⁻¹Me) is the sampled velocity loop's gain at its
+    Nyquist frequency: poles that give the KR500's hold pose 1.7 or 3 hold it (the rotor-only bound
+    of 2 is conservative for the bare arm), at 5 the motor currents blow up within a period."""
+    from fswgen.sim.controller import inertia_ratio
+
+    numeric, module = cell
+    plant = Plant(numeric, module)
+    q0 = np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0])
+    lam = float(inertia_ratio(numeric, q0)[0])
+    t = np.arange(0.0, 0.2 + 1e-9, 0.012)
+    hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, 6)), np.zeros((t.size, 6)))
+    # from the static deflection with the motors turning at 1e-4 rad/s: a seed for any unstable mode
+    x0 = np.concatenate([simulator.static_link_position(plant, q0), np.zeros(6), q0, np.full(6, 1e-4)])
+    kv = gains_from_poles((-15.0, -50.0, -80.0))[1]
+    for target in (1.7, 3.0, 5.0):
+        scale = target / (kv * 0.0005 * lam)
+        controller = CascadeController(numeric, poles=(-15.0 * scale, -50.0 * scale, -80.0 * scale))
+        np.testing.assert_allclose(controller.velocity_loop_gain(q0), target, rtol=1e-12)
+        if target < 4:
+            log = simulate(plant, controller, hold, initial_state=x0)
+            assert np.abs(log.dtheta_l[-1]).max() < 1e-3 and np.abs(log.current).max() < 5.0
+        else:
+            with pytest.raises(FswgenError, match=r"diverged at t = 0\.0.* Kv T λ = 5\.00 .* scaled by 0\.20"):
+                simulate(plant, controller, hold, initial_state=x0)

@@ -25,9 +25,6 @@ from fswgen.sim.cell import ControllerData
 DEFAULT_POLES = (-15.0, -50.0, -80.0)
 """rad/s: well below the bare KR500's lowest joint–motor mode (≈ 100 rad/s) and the 2 ms position loop."""
 
-UNSTABLE_VELOCITY_GAIN = 2.0
-"""Kv T λ at which the sampled velocity loop loses stability (:func:`inertia_ratio`)."""
-
 
 def inertia_ratio(model: NumericModel, q: np.ndarray) -> np.ndarray:
     """λ(q), the largest eigenvalue of (NᵀIaN)⁻¹ Me(q), Me = M + NᵀIaN (eq. 5.62), per row of q.
@@ -35,7 +32,9 @@ def inertia_ratio(model: NumericModel, q: np.ndarray) -> np.ndarray:
     The velocity loop feeds its error back through Me(qd) (Ka of eq. 5.74), but far above the
     joint modes a motor accelerates only its rotor: at the loop's Nyquist frequency the sampled
     loop of period T is a proportional loop on NᵀIaN, whose pole 1 − Kv T λ leaves the unit circle
-    when Kv T λ > 2. λ is the arm's inertia over the rotors' as the velocity loop sees it.
+    when Kv T λ > 2. λ is the arm's inertia over the rotors' as the velocity loop sees it. The
+    bound is approximate: the KR500 with its FSW spindle diverges at Kv T λ ≈ 2.1 along the
+    identification trajectory, the bare arm at a hold pose still holds at 3 (tests/test_simulator.py).
     """
     drives = model.robot.drives
     assert drives is not None
@@ -113,7 +112,7 @@ class CascadeController:
         return gains_from_poles(self.poles)
 
     def velocity_loop_gain(self, q: np.ndarray) -> np.ndarray:
-        """Kv T λ(q) per row of q: above 2 the 0.5 ms velocity loop is unstable (:func:`inertia_ratio`)."""
+        """Kv T λ(q) per row of q: near 2 and above the velocity loop diverges (:func:`inertia_ratio`)."""
         return self.gains[1] * self.velocity_period * inertia_ratio(self.model, q)
 
     def data(self) -> ControllerData:

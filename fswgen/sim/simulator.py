@@ -25,7 +25,7 @@ from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
 from fswgen.sim.cell import ContactData, no_contact
-from fswgen.sim.controller import UNSTABLE_VELOCITY_GAIN, CascadeController
+from fswgen.sim.controller import CascadeController
 from fswgen.sim.correction_path import PathState
 from fswgen.sim.plant import Plant
 
@@ -122,15 +122,31 @@ def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray |
     K = np.asarray(plant.drives.stiffness)
     q = np.array(theta_l, dtype=float)
     zero = np.zeros_like(q)
-    for _ in range(20):
+    for _ in range(200):  # contracts by |K⁻¹ ∂load/∂q| per pass: ~0.01 bare, ~0.3 at A5 with a spindle
         load = np.asarray(plant.bias(q, zero)).ravel() + plant.data.extra_scale * plant.model.extra_torques(q)
         if wrench is not None:
             load = load + external_wrench_torque(plant.model.robot, q, wrench)
-        q = theta_l - load / K
+        previous, q = q, theta_l - load / K
+        if np.max(np.abs(q - previous)) <= 1e-15 * (1.0 + np.max(np.abs(q))):
+            break
     return q
 
 
-def _diverged(plant: Plant, t: float, rows: dict) -> str:
+def velocity_loop_diagnosis(controller: CascadeController, traj: Trajectory) -> str:
+    """Where along ``traj`` the sampled velocity loop comes closest to its limit, as a phrase: the
+    largest Kv T λ (:func:`fswgen.sim.controller.inertia_ratio`; near 2 and above the loop rings and
+    diverges) and the scale of the poles that brings it to 1 (a gain margin of 2)."""
+    gain = controller.velocity_loop_gain(traj.q)
+    worst = int(np.argmax(gain))
+    poles = ", ".join(f"{p:g}" for p in controller.poles or ())
+    return (
+        f"its {1e3 * controller.velocity_period:g} ms velocity loop reaches Kv T λ = {gain[worst]:.2f} at "
+        f"t = {traj.t[worst]:.3f} s (λ, the arm's inertia over its rotors', (NᵀIaN)⁻¹Me(q); near 2 and above "
+        f"the loop diverges): the poles ({poles}) scaled by {1.0 / gain[worst]:.2f} give Kv T λ = 1"
+    )
+
+
+def _diverged(plant: Plant, controller: CascadeController, traj: Trajectory, t: float, rows: dict) -> str:
     """The one-line error of a cell whose state stopped being finite, with the growth that led there."""
     robot = plant.model.robot
     growing = ""
@@ -140,24 +156,8 @@ def _diverged(plant: Plant, t: float, rows: dict) -> str:
         growing = f" (the largest motor currents just before, {joints}: up to {peak.max():.3g} A)"
     return (
         f"{robot.source}: drives: the simulated cell diverged at t = {t:.3f} s{growing}; its cascade "
-        "(drives.cascade_poles, --poles) does not hold this robot and payload along this trajectory"
-    )
-
-
-def check_velocity_loop(plant: Plant, controller: CascadeController, traj: Trajectory) -> None:
-    """Refuse, before integrating, a cascade whose sampled velocity loop is unstable somewhere
-    along ``traj``: Kv T λ(q) > 2 (:func:`fswgen.sim.controller.inertia_ratio`)."""
-    gain = controller.velocity_loop_gain(traj.q)
-    worst = int(np.argmax(gain))
-    if gain[worst] <= UNSTABLE_VELOCITY_GAIN:
-        return
-    poles = ", ".join(f"{p:g}" for p in controller.poles or ())
-    raise FswgenError(
-        f"{plant.model.robot.source}: drives.cascade_poles: the {1e3 * controller.velocity_period:g} ms velocity "
-        f"loop is unstable at t = {traj.t[worst]:.3f} s of {traj.name}: Kv T λ = {gain[worst]:.2f} > 2 "
-        f"(Kv = {controller.gains[1]:.4g} /s; λ = {gain[worst] / (controller.gains[1] * controller.velocity_period):.1f}, "
-        f"the arm's inertia over its rotors', (NᵀIaN)⁻¹Me(q)); poles ({poles}) scaled by "
-        f"{1.0 / gain[worst]:.2f} or less (--poles) give it a gain margin of 2"
+        "(drives.cascade_poles, --poles) does not hold this robot and payload along this trajectory: "
+        + velocity_loop_diagnosis(controller, traj)
     )
 
 
@@ -201,7 +201,6 @@ def simulate(
     n = plant.n
     rng = np.random.default_rng(settings.seed)
     vp = controller.velocity_period
-    check_velocity_loop(plant, controller, traj)
     poses = traj.q[:: max(1, traj.q.shape[0] // 50)]  # the highest joint mode varies along the path
     step = min(plant.stable_step(q) for q in poses)
     if process is not None:
@@ -316,7 +315,7 @@ def simulate(
         except np.linalg.LinAlgError:  # the kernel's solve met a state that is no longer finite
             current = np.full(n, np.nan)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(current))):
-            raise FswgenError(_diverged(plant, t, rows))
+            raise FswgenError(_diverged(plant, controller, traj, t, rows))
     log = {key: np.array(value) for key, value in rows.items()}
     robot = plant.model.robot
     estimate = None
