@@ -7,8 +7,8 @@
 # thesis' interval [76.0, 195.3] kg*m^2 (eq. 3.34: 119.3 kg*m^2 as q5 spans its range): 390 kg,
 # within the KR500's 500 kg rating.  What each figure comes to (docs/robot-data.md, "The FSW
 # spindle"): M44 [11.8, 131.0] kg*m^2 (span 119.2; the thesis' lower bound would need 64 kg*m^2
-# more inertia about the flange axis than any 390 kg spindle has); MRz at the linear seam's start
-# 642 kg (Fig. 5.3: 1400-1700 kg, which no rigid payload within the rating reaches: a rigid
+# more inertia about the flange axis than any 390 kg spindle has); MRz along the linear seam
+# 639-642 kg (Fig. 5.3: 1400-1700 kg, which no rigid payload within the rating reaches: a rigid
 # payload adds its mass).
 #
 # The simulated cell needs slower cascade poles with it: the 0.5 ms velocity loop feeds back
