@@ -33,8 +33,9 @@ def inertia_ratio(model: NumericModel, q: np.ndarray) -> np.ndarray:
     joint modes a motor accelerates only its rotor: at the loop's Nyquist frequency the sampled
     loop of period T is a proportional loop on NᵀIaN, whose pole 1 − Kv T λ leaves the unit circle
     when Kv T λ > 2. λ is the arm's inertia over the rotors' as the velocity loop sees it. The
-    bound is approximate: the KR500 with its FSW spindle diverges at Kv T λ ≈ 2.1 along the
-    identification trajectory, the bare arm at a hold pose still holds at 3 (tests/test_simulator.py).
+    bound is approximate: the KR500 with its FSW spindle diverged where Kv T λ passed ≈ 2.1 along
+    the identification trajectory (docs/simulator.md), the bare arm at a hold pose still holds at 3
+    and diverges at 5 (tests/test_simulator.py).
     """
     drives = model.robot.drives
     assert drives is not None
@@ -43,7 +44,7 @@ def inertia_ratio(model: NumericModel, q: np.ndarray) -> np.ndarray:
     lower = np.linalg.cholesky(rotors)
     inv = np.linalg.inv(lower)
     q = np.atleast_2d(q)
-    scaled = inv @ np.asarray(model.inertia_matrix(q)).reshape(q.shape[0], model.n, model.n) @ inv.T
+    scaled = inv @ np.asarray(model.inertia_matrix(q)) @ inv.T
     return 1.0 + np.linalg.eigvalsh(scaled)[:, -1]
 
 
