@@ -5,14 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import fswgen.sim.simulator as simulator
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
 from fswgen.kinematics.reference_trajectories import identification_trajectory
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.sim.controller import CascadeController, gains_from_poles
 from fswgen.sim.plant import Plant
-from fswgen.sim.simulator import SimSettings, hermite, simulate
+from fswgen.sim.simulator import SimSettings, hermite, simulate, static_link_position
 
 
 @pytest.fixture(scope="module")
@@ -160,7 +159,7 @@ def test_the_velocity_loop_gain_bounds_the_cascade(cell):
     t = np.arange(0.0, 0.2 + 1e-9, 0.012)
     hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, 6)), np.zeros((t.size, 6)))
     # from the static deflection with the motors turning at 1e-4 rad/s: a seed for any unstable mode
-    x0 = np.concatenate([simulator.static_link_position(plant, q0), np.zeros(6), q0, np.full(6, 1e-4)])
+    x0 = np.concatenate([static_link_position(plant, q0), np.zeros(6), q0, np.full(6, 1e-4)])
     kv = gains_from_poles((-15.0, -50.0, -80.0))[1]
     for target in (1.7, 3.0, 5.0):
         scale = target / (kv * 0.0005 * lam)
