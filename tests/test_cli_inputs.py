@@ -233,10 +233,20 @@ def test_cascade_poles_from_the_robot_file_and_the_command_line(work, capsys):
     assert tuned.drives.cascade_poles == (-6.0, -20.0, -32.0)
     controller = CascadeController(NumericModel(derive_model(tuned)))
     assert controller.gains == gains_from_poles((-6.0, -20.0, -32.0))
+    pair = parse_robot(
+        text.replace("\ndrives:\n", "\ndrives:\n  cascade_poles: [-4, -27+20j, -27-20j]\n", 1), "pair.yaml"
+    )
+    assert pair.drives.cascade_poles == (-4.0, -27 + 20j, -27 - 20j)
+    with pytest.raises(FswgenError, match=r"drives.cascade_poles: a complex pole needs its conjugate"):
+        parse_robot(text.replace("\ndrives:\n", "\ndrives:\n  cascade_poles: [-4, -27+20j, -5]\n", 1), "bad.yaml")
     with pytest.raises(FswgenError, match=r"drives.cascade_poles: the poles must be negative"):
         parse_robot(text.replace("\ndrives:\n", "\ndrives:\n  cascade_poles: [6, -20, -32]\n", 1), "bad.yaml")
     (work / "p.csv").write_text("t," + ",".join(f"q{j},qd{j},qdd{j}" for j in range(1, 7)) + "\n")
-    for poles, words in (("-10,-10,-10", "no real gains place them"), ("1,-2,-3", "three negative poles")):
+    for poles, words in (
+        ("-10,-10,-10", "no real gains place them"),
+        ("1,-2,-3", "three negative poles"),
+        ("-4,-27+20j,-27+20j", "a complex pole needs its conjugate"),
+    ):
         code, _, err = run(["simulate", "--trajectory", "p.csv", "--out", "log.csv", "--poles", poles], capsys)
         assert one_line_error(code, err, words), err
     code, _, err = run(

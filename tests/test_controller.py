@@ -24,6 +24,41 @@ def test_gains_place_the_poles(poles):
     assert kp > 0 and kv > 0 and ki > 0
 
 
+@pytest.mark.parametrize("poles", [(-4.0, -27 + 20j, -27 - 20j), (-27 - 35j, -5.0, -27 + 35j)])
+def test_gains_place_a_complex_pair(poles):
+    """An underdamped position loop: a complex-conjugate pair with a real pole (eq. 5.80 with real gains)."""
+    kp, kv, ki = gains_from_poles(poles)
+    roots = np.roots([1.0, kv, ki + kv * kp, ki * kp])
+    np.testing.assert_allclose(np.sort_complex(roots), np.sort_complex(np.array(poles)), rtol=1e-9)
+    assert kp > 0 and kv > 0 and ki > 0
+
+
+@pytest.mark.parametrize(
+    "values, words",
+    [
+        ([-4, "-27+20j", "-27-20j"], None),
+        (["-4", "-27 + 20j", -27 - 20j], None),
+        ([-4, "-27+20j", "-27+20j"], "needs its conjugate"),
+        ([-4, "-27+20j", -5], "needs its conjugate"),
+        ([-4, "27+20j", "27-20j"], "must be negative"),
+        ([-4, "fast", -5], "is not a pole"),
+        ([-4, -5], "expected 3 poles"),
+    ],
+)
+def test_cascade_poles_are_read_from_numbers_and_texts(values, words):
+    from fswgen.robot.description import cascade_poles, pole_list
+
+    if words is None:
+        poles = cascade_poles(values)
+        assert poles == (-4.0, -27 + 20j, -27 - 20j) and isinstance(poles[0], float)
+        assert (
+            pole_list(poles) == "[-4, -27+20j, -27-20j]" and cascade_poles(pole_list(poles)[1:-1].split(", ")) == poles
+        )
+    else:
+        with pytest.raises(ValueError, match=words):
+            cascade_poles(values)
+
+
 def test_poles_without_real_gains_are_refused():
     with pytest.raises(FswgenError, match="no real gains"):
         gains_from_poles((-50.0, -50.0, -50.0))  # c1² < 4 c2 c0 for a triple pole

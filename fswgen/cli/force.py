@@ -306,6 +306,7 @@ def tune_cell_command(
 ) -> None:
     """Match the simulated cell's position loop to a measured displacement model (§5.4, eq. 5.26)."""
     from fswgen.force.tune_cell import TOLERANCE, tune_cell, tuning_report, write_tuned_robot
+    from fswgen.robot.description import pole_text
 
     with text_output(json_target):
         robot = robot_with_poles(load_robot_with_warnings(robot_path), poles_text)
@@ -328,7 +329,7 @@ def tune_cell_command(
         p, errors = tuning.path, tuning.errors()
         click.echo(
             f"correction path: dead time {p.delay_cycles} x 12 ms, low-pass omega {p.omega:.4g} rad/s, xi {p.xi:.4g}; "
-            f"cascade poles {', '.join(f'{v:.4g}' for v in tuning.poles)} rad/s"
+            f"cascade poles {', '.join(pole_text(v) for v in tuning.poles)} rad/s"
         )
         verdict = "met" if tuning.met else "NOT met"
         click.echo(

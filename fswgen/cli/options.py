@@ -392,8 +392,8 @@ def poles_option(function):
         "--poles",
         "poles_text",
         default=None,
-        help="The simulated cabinet's joint-loop poles p1,p2,p3 (rad/s, eq. 5.80; default: the robot file's "
-        "drives.cascade_poles, else -15,-50,-80).",
+        help="The simulated cabinet's joint-loop poles p1,p2,p3 (rad/s, eq. 5.80; a complex pair as "
+        "-27+20j,-27-20j; default: the robot file's drives.cascade_poles, else -15,-50,-80).",
     )(function)
 
 
@@ -403,7 +403,7 @@ def robot_with_poles(robot: Robot, poles_text: str | None) -> Robot:
         return robot
     from fswgen.sim.controller import with_cascade_poles
 
-    return with_cascade_poles(robot, parse_vector(poles_text, "--poles", 3))
+    return with_cascade_poles(robot, [p for p in poles_text.replace(",", " ").split() if p])
 
 
 def quiet_option(function):

@@ -38,7 +38,7 @@ from fswgen.errors import FswgenError
 from fswgen.force.displacement_file import load_displacement
 from fswgen.force.plant import STEP, DisplacementModel, displacement_steps, fit_displacement, forced_response
 from fswgen.kinematics.reference_trajectories import SeamSettings
-from fswgen.robot.description import CorrectionPath, Robot
+from fswgen.robot.description import CorrectionPath, Pole, Robot, cascade_poles, pole_list, pole_text
 from fswgen.sim.cell import load_cell
 from fswgen.sim.controller import CascadeController, gains_from_poles
 from fswgen.sim.correction_path import PathState
@@ -59,7 +59,7 @@ class CellTuning:
     measured: dict[str, DisplacementModel]
     before: dict[str, DisplacementModel]  # the cell as the robot file has it
     after: dict[str, DisplacementModel]  # the tuned cell
-    poles: tuple[float, float, float]
+    poles: tuple[Pole, Pole, Pole]
     path: CorrectionPath
     residual: float  # RMS difference of the z step responses, m, through the superposition
     responses: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]  # z: (t, before, after)
@@ -134,7 +134,7 @@ def tune_cell(
     for scale in scales:
         poles = (base[0] * scale, base[1] * scale, base[2] * scale)
         gains_from_poles(poles)  # real gains for every scale: the ratios of the poles are kept
-        say(f"simulating the cell's 2 mm z step with the poles {[round(p, 3) for p in poles]} rad/s")
+        say(f"simulating the cell's 2 mm z step with the poles {pole_list(poles)} rad/s")
         t, step = _step_response(plant, numeric, poles, seam.start, near)
         u = (t >= 0).astype(float)
         # the shape of the measured step at the cell's own static gain (a path cannot change it)
@@ -154,7 +154,7 @@ def tune_cell(
     cost, poles, path = best
     # the values as the robot file writes them: what is verified below is what a user gets
     path = CorrectionPath(path.delay_cycles, float(_number(path.omega)), float(_number(path.xi)))
-    poles = (float(_number(poles[0])), float(_number(poles[1])), float(_number(poles[2])))
+    poles = cascade_poles(pole_text(p) for p in poles)
     say(f"the tuned cell's 2 mm steps in x, y, z (dead time {path.delay_cycles} cycles, omega {path.omega:.3g} rad/s)")
     before_steps = displacement_steps(
         plant, CascadeController(numeric, poles=base, path=CorrectionPath()), seam.start, near, DURATION, T_STEP
@@ -204,7 +204,7 @@ def tuned_robot_text(text: str, tuning: CellTuning, displacement_source: str) ->
     added = [
         f"  # fswgen tune-cell --displacement {displacement_source}: the measured z model TR {m.TR:.4g} s,",
         f"  # xi {m.xi:.4g}; this cell's 2 mm z step fits TR {a.TR:.4g} s, xi {a.xi:.4g} (eq. 5.26).",
-        "  cascade_poles: [" + ", ".join(_number(v) for v in tuning.poles) + "]",
+        "  cascade_poles: " + pole_list(tuning.poles),
         f"  correction_path: {{delay_cycles: {p.delay_cycles}, omega: {_number(p.omega)}, xi: {_number(p.xi)}}}",
     ]
     kept[last + 1 : last + 1] = added
@@ -225,7 +225,7 @@ def tuning_report(tuning: CellTuning, robot: Robot, displacement_source: str) ->
         "tolerance": TOLERANCE,
         "met": tuning.met,
         "relative_errors_z": tuning.errors(),
-        "cascade_poles": list(tuning.poles),
+        "cascade_poles": [p if isinstance(p, float) else pole_text(p) for p in tuning.poles],
         "correction_path": dataclasses.asdict(tuning.path),
         "superposition_rms_m": tuning.residual,
         "measured": {k: model(v) for k, v in tuning.measured.items()},

@@ -119,6 +119,45 @@ class CorrectionPath:
     xi: float = 1.0
 
 
+Pole = float | complex
+"""A cascade pole (rad/s): a real one, or one of a complex-conjugate pair."""
+
+
+def cascade_poles(values) -> tuple[Pole, Pole, Pole]:
+    """Three poles of eq. 5.80 from numbers or texts such as ``-27+20j``: a real pole as a float,
+    a complex one as a complex; every real part negative, a complex pole with its conjugate.
+    Raises ValueError with what is wrong."""
+    values = list(values)
+    if len(values) != 3:
+        raise ValueError(f"expected 3 poles, got {len(values)}")
+    poles: list[Pole] = []
+    for value in values:
+        try:
+            pole = complex(str(value).replace(" ", "")) if isinstance(value, str) else complex(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"'{value}' is not a pole (a number, or a complex one as -27+20j)") from None
+        if not (np.isfinite(pole.real) and np.isfinite(pole.imag)):
+            raise ValueError(f"'{value}' is not finite")
+        poles.append(pole.real if pole.imag == 0 else pole)
+    if any(complex(p).real >= 0 for p in poles):
+        raise ValueError(f"the poles must be negative (their real parts, rad/s), got {pole_list(poles)}")
+    pairs = [p for p in poles if isinstance(p, complex)]
+    if pairs and (len(pairs) != 2 or pairs[0] != pairs[1].conjugate()):
+        raise ValueError(f"a complex pole needs its conjugate, got {pole_list(poles)}")
+    return poles[0], poles[1], poles[2]
+
+
+def pole_text(pole: Pole) -> str:
+    """-15 or -27+20j: how robot files, --poles and reports write a pole."""
+    if isinstance(pole, complex):
+        return f"{pole.real:.6g}{pole.imag:+.6g}j"
+    return f"{pole:.6g}"
+
+
+def pole_list(poles) -> str:
+    return "[" + ", ".join(pole_text(p) for p in poles) + "]"
+
+
 @dataclass(frozen=True)
 class Drives:
     """Flexible joints and motors (eq. 2.52–2.58): θ = N θl, Γ = Kr(θl − q)."""
@@ -129,9 +168,9 @@ class Drives:
     damping: tuple[float, ...]
     torque_constant: tuple[float, ...]
     friction: tuple[Friction, ...]
-    cascade_poles: tuple[float, float, float] = (-15.0, -50.0, -80.0)
-    """The simulated cabinet's joint-loop poles (rad/s, eq. 5.80): the default, or tuned to a
-    measured displacement model by ``fswgen tune-cell``."""
+    cascade_poles: tuple[Pole, Pole, Pole] = (-15.0, -50.0, -80.0)
+    """The simulated cabinet's joint-loop poles (rad/s, eq. 5.80; a complex-conjugate pair allowed):
+    the default, or tuned to a measured displacement model by ``fswgen tune-cell``."""
     correction_path: CorrectionPath = CorrectionPath()
     """How an RSI correction reaches the position loop (none by default; ``fswgen tune-cell``)."""
 

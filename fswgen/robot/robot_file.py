@@ -23,7 +23,16 @@ import sympy as sp
 
 from fswgen.errors import ExpressionError, RobotFileError
 from fswgen.io.yaml_file import YamlError, as_number, parse_yaml
-from fswgen.robot.description import BodyInertia, CorrectionPath, Drives, Frame, Friction, Limits, Robot
+from fswgen.robot.description import (
+    BodyInertia,
+    CorrectionPath,
+    Drives,
+    Frame,
+    Friction,
+    Limits,
+    Robot,
+    cascade_poles,
+)
 from fswgen.robot.expressions import RESERVED, closest, parse_expression
 from fswgen.robot.payload import Payload, lump_payloads
 
@@ -551,11 +560,15 @@ class _Parser:
                     what = "must be positive" if strict else "must not be negative"
                     raise self.fail(f"drives.{name}[{i}]", f"{what}, got {v} (joint {i + 1})")
         friction = self.friction(section.get("friction"), "drives.friction", n)
-        poles = self.vector(section.get("cascade_poles", [-15.0, -50.0, -80.0]), "drives.cascade_poles", 3)
-        if any(p >= 0 for p in poles):
-            raise self.fail("drives.cascade_poles", f"the poles must be negative (rad/s), got {list(poles)}")
+        raw_poles = section.get("cascade_poles", [-15.0, -50.0, -80.0])
+        if not isinstance(raw_poles, list) or any(isinstance(p, bool) for p in raw_poles):
+            raise self.fail("drives.cascade_poles", "expected a list of 3 poles (rad/s; a complex pair as -27+20j)")
+        try:
+            poles = cascade_poles(raw_poles)
+        except ValueError as error:
+            raise self.fail("drives.cascade_poles", str(error)) from None
         path = self.correction_path(section.get("correction_path"))
-        return Drives(ratio, rotor, stiffness, damping, kt, friction, (poles[0], poles[1], poles[2]), path)
+        return Drives(ratio, rotor, stiffness, damping, kt, friction, poles, path)
 
     def correction_path(self, raw: Any) -> CorrectionPath:
         """drives.correction_path: {delay_cycles, omega, xi} (all optional; none by default)."""

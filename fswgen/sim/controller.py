@@ -19,7 +19,7 @@ import numpy as np
 
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
-from fswgen.robot.description import CorrectionPath, Robot
+from fswgen.robot.description import CorrectionPath, Pole, Robot, cascade_poles, pole_list
 from fswgen.sim.cell import ControllerData
 
 DEFAULT_POLES = (-15.0, -50.0, -80.0)
@@ -48,20 +48,26 @@ def inertia_ratio(model: NumericModel, q: np.ndarray) -> np.ndarray:
     return 1.0 + np.linalg.eigvalsh(scaled)[:, -1]
 
 
-def gains_from_poles(poles: tuple[float, float, float]) -> tuple[float, float, float]:
+def gains_from_poles(poles: tuple[Pole, Pole, Pole]) -> tuple[float, float, float]:
     """(Kp, Kv, Ki) whose closed loop s³ + Kv s² + (Ki + Kv Kp) s + Ki Kp has these roots (eq. 5.80).
 
     With c(s) = s³ + c2 s² + c1 s + c0: Kv = c2 and Kp is a root of c2 Kp² − c1 Kp + c0 = 0
-    (the larger, the stiffer position loop), Ki = c0 / Kp. Refuses poles that no real gains give.
+    (the larger, the stiffer position loop), Ki = c0 / Kp. The poles may hold a complex-conjugate
+    pair (an underdamped position loop). Refuses poles that no real gains give.
     """
-    coeffs = np.real(np.poly(np.array(poles, dtype=complex)))
-    c2, c1, c0 = coeffs[1], coeffs[2], coeffs[3]
-    if c2 <= 0 or c0 <= 0:
-        raise FswgenError(f"controller poles {poles}: they must all be in the left half-plane")
+    roots = np.array(poles, dtype=complex)
+    coeffs = np.poly(roots)
+    if np.any(roots.real >= 0) or np.max(np.abs(coeffs.imag)) > 1e-9 * np.max(np.abs(coeffs)):
+        raise FswgenError(
+            f"controller poles {pole_list(poles)}: they must all be in the left half-plane, "
+            "a complex one with its conjugate"
+        )
+    c2, c1, c0 = coeffs.real[1], coeffs.real[2], coeffs.real[3]
     disc = c1 * c1 - 4 * c2 * c0
     if disc < 0:
         raise FswgenError(
-            f"controller poles {poles}: no real gains place them (c1² < 4 c2 c0 in eq. 5.80); spread them further apart"
+            f"controller poles {pole_list(poles)}: no real gains place them (c1² < 4 c2 c0 in eq. 5.80); "
+            "spread them further apart"
         )
     kp = (c1 + np.sqrt(disc)) / (2 * c2)
     return float(kp), float(c2), float(c0 / kp)
@@ -74,9 +80,10 @@ def with_cascade_poles(robot: Robot, poles) -> Robot:
 
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: --poles needs the flexible joints and motors")
-    poles = tuple(float(p) for p in poles)
-    if len(poles) != 3 or any(p >= 0 for p in poles):
-        raise FswgenError(f"--poles: three negative poles (rad/s), got {list(poles)}")
+    try:
+        poles = cascade_poles(poles)
+    except ValueError as error:
+        raise FswgenError(f"--poles: three negative poles (rad/s; a complex pair as -27+20j): {error}") from None
     gains_from_poles(poles)
     return dataclasses.replace(robot, drives=dataclasses.replace(robot.drives, cascade_poles=poles))
 
@@ -87,7 +94,7 @@ class CascadeController:
     itself runs compiled in the cell kernel (:mod:`fswgen.sim.cell`, ``run_cycle``)."""
 
     model: NumericModel
-    poles: tuple[float, float, float] | None = None  # None: the robot file's drives.cascade_poles
+    poles: tuple[Pole, Pole, Pole] | None = None  # None: the robot file's drives.cascade_poles
     path: CorrectionPath | None = None  # None: the robot file's drives.correction_path
     position_period: float = 0.002
     velocity_period: float = 0.0005

@@ -24,6 +24,7 @@ from fswgen.kinematics.reference_trajectories import CYCLE
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
+from fswgen.robot.description import pole_text
 from fswgen.sim.cell import ContactData, no_contact
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.correction_path import PathState
@@ -138,7 +139,7 @@ def velocity_loop_diagnosis(controller: CascadeController, traj: Trajectory) -> 
     diverges) and the scale of the poles that brings it to 1 (a gain margin of 2)."""
     gain = controller.velocity_loop_gain(traj.q)
     worst = int(np.argmax(gain))
-    poles = ", ".join(f"{p:g}" for p in controller.poles or ())
+    poles = ", ".join(pole_text(p) for p in controller.poles or ())
     return (
         f"its {1e3 * controller.velocity_period:g} ms velocity loop reaches Kv T λ = {gain[worst]:.2f} at "
         f"t = {traj.t[worst]:.3f} s (λ, the arm's inertia over its rotors', (NᵀIaN)⁻¹Me(q); near 2 and above "
