@@ -158,3 +158,29 @@ def test_tune_cell_refuses_a_robot_without_drives(tmp_path, capsys):
     errors = [line for line in err.splitlines() if not line.startswith("warning: ")]  # the PUMA file's own warnings
     assert exc.value.code == 2 and len(errors) == 1 and "tune-cell needs the flexible joints" in errors[0]
     assert not (tmp_path / "t.yaml").exists()
+
+
+def test_the_tuned_file_keeps_a_payload_given_with_payload(tmp_path):
+    """tune-cell --payload writes the payload file's payloads into the tuned robot file (the tuning
+    is for the robot with them): it loads with the same inertia, the tuned complex poles and path;
+    a robot file with a payload section of its own is refused rather than given a second one."""
+    from fswgen.errors import FswgenError
+    from fswgen.force.plant import DisplacementModel
+    from fswgen.force.tune_cell import CellTuning, write_tuned_robot
+    from fswgen.robot.robot_file import bundled_robot_path, load_robot
+
+    spindle = tmp_path / "spindle.yaml"
+    spindle.write_text("payload: {frame: 6, mass: 390, com: [0, 0, -0.25], inertia: [12.025, 12.025, 7.8, 0, 0, 0]}\n")
+    robot = load_robot(bundled_robot_path("kr500_2mt"), payload=spindle)
+    z = DisplacementModel("z", 0.99, 0.095, 0.68, 99.0, 1e-5, ([1.0], [1.0]), 99.0, 1e-5)
+    poles = (-4.0, -27 + 20j, -27 - 20j)
+    path = CorrectionPath(0, 17.6652, 0.471381)
+    tuning = CellTuning({"z": z}, {"z": z}, {"z": z}, poles, path, 0.0, {}, np.zeros(1))
+    out = tmp_path / "tuned.yaml"
+    write_tuned_robot(tuning, robot, out, "table.yaml")
+    tuned = load_robot(out)
+    assert [b.M for b in tuned.inertia] == [b.M for b in robot.inertia] and tuned.inertia == robot.inertia
+    assert tuned.drives.cascade_poles == poles and tuned.drives.correction_path == path
+    with pytest.raises(FswgenError, match="has a payload section of its own"):
+        write_tuned_robot(tuning, load_robot(out, payload=spindle), tmp_path / "again.yaml", "table.yaml")
+    assert not (tmp_path / "again.yaml").exists()

@@ -234,12 +234,34 @@ def tuning_report(tuning: CellTuning, robot: Robot, displacement_source: str) ->
     }
 
 
+def payload_text(payloads, source: str) -> str:
+    """A top-level ``payload:`` list of the robot file format, for the payloads of a --payload file."""
+
+    def numbers(values) -> str:
+        return "[" + ", ".join(repr(float(v)) for v in values) + "]"
+
+    lines = [f"payload:   # from {source} (fswgen tune-cell --payload)"]
+    for p in payloads:
+        lines.append(
+            f"  - {{frame: {p.frame}, mass: {float(p.mass)!r}, com: {numbers(p.com)}, inertia: {numbers(p.inertia)}}}"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def write_tuned_robot(tuning: CellTuning, robot: Robot, out: Path, displacement_source: str) -> None:
     """The tuned robot file at ``out`` (atomically), checked to load with the tuned values."""
     from fswgen.io.files import atomic_write_text, read_text
     from fswgen.robot.robot_file import parse_robot
 
-    text = tuned_robot_text(read_text(robot.source, "robot file"), tuning, displacement_source)
+    text = tuned_robot_text(read_text(robot.robot_file, "robot file"), tuning, displacement_source)
+    added = [p for p in robot.payloads if p.source != robot.robot_file]  # from --payload
+    if added:
+        if any(line.startswith("payload:") for line in text.splitlines()):
+            raise FswgenError(
+                f"tune-cell --payload: {robot.robot_file} has a payload section of its own: add the payload "
+                "file's to it and tune that file"
+            )
+        text += payload_text(added, robot.source)
     tuned = parse_robot(text, str(out))
     assert tuned.drives is not None and tuned.drives.correction_path.delay_cycles == tuning.path.delay_cycles
     atomic_write_text(Path(out), text)

@@ -197,6 +197,12 @@ class Robot:
     warnings: tuple[str, ...] = ()
     payloads: tuple = ()
     """The payloads lumped into ``inertia`` (:class:`fswgen.robot.payload.Payload`), for reports."""
+
+    @property
+    def robot_file(self) -> str:
+        """The robot file itself: ``source`` without the ``--payload`` file that load_robot names after it."""
+        return self.source.split(" + ")[0]
+
     base: tuple[tuple[float, ...], ...] = (
         (1.0, 0.0, 0.0, 0.0),
         (0.0, 1.0, 0.0, 0.0),
