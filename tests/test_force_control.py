@@ -209,6 +209,24 @@ def test_margins_against_closed_forms():
     assert mine.gain_margin_db == pytest.approx(20 * np.log10(gm), abs=1e-4)
 
 
+def test_margins_at_a_resonance_near_the_crossover():
+    """L = k ω0²/(s (s² + 2ζω0 s + ω0²)), ζ = 0.2, ω0 = 10, k = 5: |L| crosses 1 on the steep flank
+    of the resonance, where interpolating the 4000-point grid misplaces the crossover by about 1e-5
+    (an underdamped cascade, e.g. poles −20, −19 ± 51j, puts such a flank near the force loop's
+    crossover). Closed forms: ω²((ω0² − ω²)² + 4ζ²ω0²ω²) = k²ω0⁴, a cubic in ω², and the phase
+    margin 90° − atan2(2ζω0ω, ω0² − ω²)."""
+    from fswgen.force.design import continuous_margins
+
+    k, zeta, w0 = 5.0, 0.2, 10.0
+    loop = control.tf([k * w0**2], [1.0, 2 * zeta * w0, w0**2, 0.0])
+    roots = np.roots([1.0, 4 * zeta**2 * w0**2 - 2 * w0**2, w0**4, -(k**2) * w0**4])  # in x = ω²
+    (x,) = roots[np.isreal(roots) & (roots.real > 0)].real
+    wc = float(np.sqrt(x))
+    m = continuous_margins(loop, 0.0)
+    assert m.crossover == pytest.approx(wc, rel=1e-10)
+    assert m.phase_margin == pytest.approx(90.0 - np.degrees(np.arctan2(2 * zeta * w0 * wc, w0**2 - wc**2)), abs=1e-8)
+
+
 @pytest.mark.parametrize("kind", ["lumped", "cell"])
 def test_designs_stay_stable_with_the_stiffnesses_halved_and_doubled(plant, cell_plant, kind):
     """Every controller, on the plant with Ke, fe and the joints' stiffness and damping scaled by 0.5

@@ -30,11 +30,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import control
 import numpy as np
+from scipy import optimize
 
 from fswgen.errors import FswgenError
 from fswgen.force.plant import DisplacementModel, LumpedZ
@@ -308,19 +310,46 @@ def _frequency_response(system, points: np.ndarray) -> np.ndarray:
 
 GRID_POINTS = 4000
 """Log-spaced frequencies of the margin computation: its spline then agrees with 20,000 points to
-1e-8 deg and 1e-10 in crossover on the lumped and the linearised-cell loops, robustness cases included."""
+1e-8 deg on the lumped and the linearised-cell loops, robustness cases included; the crossover is
+then solved on the loop itself (:func:`_refined`)."""
+
+
+def _refined(margins: Margins, response: Callable[[float], complex], w: np.ndarray) -> Margins:
+    """The gain crossover solved on the loop itself (|L(jω)| = 1 by Brent's method between the grid
+    points around the interpolated one) and the phase margin from L there: a resonance near the
+    crossover (an underdamped cascade) bends |L| between the grid points."""
+    k = int(np.clip(np.searchsorted(w, margins.crossover), 1, w.size - 1))
+    lo, hi = w[k - 1], w[k]
+
+    def excess(x: float) -> float:
+        return float(np.log(abs(response(x))))
+
+    if excess(lo) * excess(hi) >= 0.0:
+        return margins
+    wc = optimize.brentq(excess, lo, hi, xtol=1e-14 * hi, rtol=4 * np.finfo(float).eps)
+    pm = 180.0 + float(np.degrees(np.angle(response(wc))))
+    pm += 360.0 * round((margins.phase_margin - pm) / 360.0)  # on python-control's branch of the phase
+    return Margins(float(wc), pm, margins.gain_margin_db)
 
 
 def continuous_margins(loop, delay: float) -> Margins:
     """Margins of loop(s) e^{−s delay}, ω from 1e−3 to 1e4 rad/s."""
     w = np.logspace(-3, 4, GRID_POINTS)
-    return _margins(_frequency_response(loop, 1j * w) * np.exp(-1j * w * delay), w)
+
+    def response(x):
+        return complex(_frequency_response(loop, np.array([1j * x]))[0] * np.exp(-1j * x * delay))
+
+    return _refined(_margins(_frequency_response(loop, 1j * w) * np.exp(-1j * w * delay), w), response, w)
 
 
 def discrete_margins(loop, period: float) -> Margins:
     """Margins of the sampled loop L(z), z = e^{jωT}, up to the Nyquist frequency."""
     w = np.logspace(-3, math.log10(0.999 * math.pi / period), GRID_POINTS)
-    return _margins(_frequency_response(loop, np.exp(1j * w * period)), w)
+
+    def response(x):
+        return complex(_frequency_response(loop, np.array([np.exp(1j * x * period)]))[0])
+
+    return _refined(_margins(_frequency_response(loop, np.exp(1j * w * period)), w), response, w)
 
 
 def loops(controller: ForceController, system):

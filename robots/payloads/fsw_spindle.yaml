@@ -15,10 +15,12 @@
 # Me(qd) (eq. 5.74) and diverges near Kv T lambda = 2, lambda the largest eigenvalue of
 # (N^T Ia N)^-1 Me(q); with the spindle lambda reaches 32.9 in the box (the bare arm 11.4), so with
 # the default poles (-15, -50, -80), Kv = 145 /s, the cell diverges (the identification trajectory
-# at 4.7 s).  --poles=-4,-27+20j,-27-20j (Kv = 58 /s, Kv T lambda <= 0.96 in the whole box; the
-# complex pair makes the position loop underdamped) hold it, and with them tune-cell fits Table
-# 5.2 (z: TR +0.6 %, xi -0.4 %; real poles with this Kv leave the cell overdamped, xi 2.1):
-#   fswgen tune-cell --payload robots/payloads/fsw_spindle.yaml --poles=-4,-27+20j,-27-20j \
+# at 4.7 s).  --poles=-20,-19+51j,-19-51j (Kv = 58 /s, Kv T lambda <= 0.96 in the whole box; the
+# complex pair makes the position loop underdamped; no real pole slower than the bare arm's 15 rad/s,
+# since a slow one, e.g. -4, makes the axial force creep after a load change) hold it, and with
+# them tune-cell fits Table 5.2 (z: TR -0.3 %, xi +0.5 %; x, y within 7 %; real poles with this Kv
+# leave the cell overdamped, xi 2.1):
+#   fswgen tune-cell --payload robots/payloads/fsw_spindle.yaml --poles=-20,-19+51j,-19-51j \
 #       --displacement robots/displacements/kr500_2mt.yaml --out kr500_spindle_tuned.yaml
 payload:
   frame: 6
