@@ -171,3 +171,22 @@ def test_the_velocity_loop_gain_bounds_the_cascade(cell):
         else:
             with pytest.raises(FswgenError, match=r"diverged at t = 0\.0.* Kv T λ = 5\.00 .* scaled by 0\.20"):
                 simulate(plant, controller, hold, initial_state=x0)
+
+
+def test_a_divergence_of_an_outer_loop_is_not_put_down_to_the_cascade(robots, cell):
+    """A correction loop that runs away (here one that multiplies its command by 1e6 every 12 ms) diverges the
+    cell while the velocity loop stays far from its limit (Kv T λ ≤ 0.82 on the bare arm): the error
+    names the correction as the loop to suspect, not the cascade's poles."""
+    numeric, module = cell
+    traj = identification_trajectory(robots["kr500_2mt"], duration=3.0).until(1.0)
+    shift = [np.array([1e-3, 0.0, 0.0])]
+
+    def runaway(t, theta_l, fz):
+        shift[0] = 1e6 * shift[0]
+        return shift[0]
+
+    with pytest.raises(FswgenError) as exc:
+        simulate(Plant(numeric, module), CascadeController(numeric), traj, correction=runaway)
+    message = str(exc.value)
+    assert "diverged at t = " in message and "the RSI correction" in message and "\n" not in message
+    assert "does not hold this robot" not in message

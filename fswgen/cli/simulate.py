@@ -89,6 +89,13 @@ from fswgen.io.files import atomic_write_text
     is_flag=True,
     help="Observer-based deflection compensation (Fig. 3.23): the tool, not the motor side, follows.",
 )
+@click.option(
+    "--compensation-bandwidth",
+    type=NON_NEGATIVE,
+    default=None,
+    help="With --compensate: the critically damped low-pass on the deflection estimate (rad/s; "
+    "default 10, 0 for none), below the arm's lightly damped modes.",
+)
 @plots_option("force.png and tool_path.png (desired, true, estimated); with --rigid rigid_tracking.png")
 @poles_option
 @click.option(
@@ -136,6 +143,7 @@ def simulate(
     fz_initial,
     fz_step,
     compensate,
+    compensation_bandwidth,
     plots_dir,
     poles_text,
     rigid,
@@ -182,7 +190,14 @@ def simulate(
 
         process = load_process(process_path)
     settings = SimSettings.realistic(seed) if noise else SimSettings(seed=seed)
-    overrides = {"encoder_resolution": encoder_resolution, "current_noise": current_noise, "force_noise": force_noise}
+    if compensation_bandwidth is not None and not compensate:
+        raise FswgenError("--compensation-bandwidth applies only with --compensate")
+    overrides = {
+        "encoder_resolution": encoder_resolution,
+        "current_noise": current_noise,
+        "force_noise": force_noise,
+        "compensation_bandwidth": compensation_bandwidth,
+    }
     settings = dataclasses.replace(settings, **{k: v for k, v in overrides.items() if v is not None})
     force_loop, initial = None, None
     if force_path is not None:
@@ -225,6 +240,7 @@ CELL_ONLY = {
     "fz_initial",
     "fz_step",
     "compensate",
+    "compensation_bandwidth",
     "poles_text",
 }
 RIGID_ONLY = {"controller", "bandwidth", "period"}

@@ -24,11 +24,20 @@ from fswgen.kinematics.reference_trajectories import CYCLE
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
 from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
-from fswgen.robot.description import pole_text
+from fswgen.robot.description import CorrectionPath, pole_text
 from fswgen.sim.cell import ContactData, no_contact
 from fswgen.sim.controller import CascadeController
 from fswgen.sim.correction_path import PathState
 from fswgen.sim.plant import Plant
+
+COMPENSATION_BANDWIDTH = 10.0
+"""rad/s: the critically damped low-pass through which the deflection compensation passes θl − q̂.
+The compensation is for the quasi-static deflection (gravity, the process force); fed back at the
+observer's full bandwidth it closes a loop around the arm's lightly damped modes, and with the FSW
+spindle the wrist's mode (about 25 rad/s in the cell) made it diverge on the linear seam. Measured
+there (KR500 with the spindle, poles −20, −19 ± 51j, 1.5 s seam, after 1 s): 2.87 mm without
+compensation; 0.22 mm with it at 10 rad/s, 0.24 mm at 5, 5.6 mm at 20 (0.8 s seam), divergence
+without the filter."""
 
 
 @dataclass(frozen=True)
@@ -38,6 +47,7 @@ class SimSettings:
     current_noise: float = 0.0  # A, standard deviation
     force_noise: float = 0.0  # N, standard deviation of the measured Fz
     seed: int = 0
+    compensation_bandwidth: float = COMPENSATION_BANDWIDTH  # rad/s; 0 = the deflection estimate as it is
 
     @classmethod
     def realistic(cls, seed: int = 0) -> SimSettings:
@@ -147,18 +157,32 @@ def velocity_loop_diagnosis(controller: CascadeController, traj: Trajectory) -> 
     )
 
 
-def _diverged(plant: Plant, controller: CascadeController, traj: Trajectory, t: float, rows: dict) -> str:
-    """The one-line error of a cell whose state stopped being finite, with the growth that led there."""
+VELOCITY_LOOP_SUSPECT = 1.5
+"""Kv T λ from which a divergence is put down to the sampled velocity loop (its limit is near 2)."""
+
+
+def _diverged(
+    plant: Plant, controller: CascadeController, traj: Trajectory, t: float, rows: dict, outer: tuple[str, ...]
+) -> str:
+    """The one-line error of a cell whose state stopped being finite, with the growth that led there,
+    and the loop to suspect: the cascade's velocity loop when it comes near its limit, otherwise the
+    ``outer`` loops that were closed around the cascade (compensation, force loop, correction)."""
     robot = plant.model.robot
     growing = ""
     if rows["current"]:  # the currents logged at the last cycle that was still finite
         peak = np.abs(rows["current"][-1])
         joints = ", ".join(f"A{j + 1}" for j in np.argsort(-peak)[:3])
         growing = f" (the largest motor currents just before, {joints}: up to {peak.max():.3g} A)"
-    return (
-        f"{robot.source}: drives: the simulated cell diverged at t = {t:.3f} s{growing}; its cascade "
-        "(drives.cascade_poles, --poles) does not hold this robot and payload along this trajectory: "
-        + velocity_loop_diagnosis(controller, traj)
+    head = f"{robot.source}: drives: the simulated cell diverged at t = {t:.3f} s{growing}; "
+    gain = float(np.max(controller.velocity_loop_gain(traj.q)))
+    if gain >= VELOCITY_LOOP_SUSPECT or not outer:
+        return (
+            head + "its cascade (drives.cascade_poles, --poles) does not hold this robot and payload along "
+            "this trajectory: " + velocity_loop_diagnosis(controller, traj)
+        )
+    return head + (
+        f"its velocity loop stays at Kv T λ ≤ {gain:.2f} along the trajectory, within its limit of about 2, "
+        f"so the loop closed around the cascade is the one to suspect ({', '.join(outer)}): run without it to confirm"
     )
 
 
@@ -180,8 +204,9 @@ def simulate(
     The 12 ms cycle is Python (sensors, log, observer); the 0.5 ms cascade and the RK4 substeps run
     compiled in the cell kernel. ``observer`` (normally the emitted one) is fed every 12 ms with
     the measurements; with ``compensate`` the observer-based deflection compensation of Fig. 3.23 /
-    4.9 is on: the position command becomes q_d + (θl − q̂), so that the link, not the motor, follows
-    q_d. The cell starts at rest on the static deflection under the initial wrench unless
+    4.9 is on: the position command becomes q_d + F(θl − q̂), so that the link, not the motor, follows
+    q_d, F the critically damped low-pass of ``settings.compensation_bandwidth`` (see
+    :data:`COMPENSATION_BANDWIDTH`). The cell starts at rest on the static deflection under the initial wrench unless
     ``initial_state`` (q, q̇, θl, θ̇l) is given. ``process`` puts the tool in contact with a
     workpiece (:mod:`fswgen.fsw.environment`); its reaction adds to ``wrench`` inside every RK4
     stage, and the step shrinks to what the contact's stiffness and damping need.
@@ -244,6 +269,7 @@ def simulate(
     integral, velocity_command, offset = np.zeros(n), np.zeros(n), np.zeros(n)
     assert controller.path is not None  # set in CascadeController.__post_init__
     path = PathState(controller.path, n)  # no path: the offset as it is
+    smoothing = PathState(CorrectionPath(0, settings.compensation_bandwidth, 1.0), n)  # ω = 0: none
     if initial_state is None:
         # a settled cabinet: the integrator holds what the rigid feed-forward at q_d does not, the
         # joint torque Kr (θl − q) of the static deflection (gravity at the deflected pose, contact)
@@ -280,7 +306,7 @@ def simulate(
             qd_hat.append(observer.z2.copy())
             z3.append(observer.z3.copy())
             if compensate:
-                offset = theta_l - observer.z1
+                offset = smoothing.step(theta_l - observer.z1)
         if correction is not None and cycle < cycles:
             shift = np.asarray(correction(t, theta_l, fz), dtype=float)
             q_next = desired[min(k, times.size - 1), :n]
@@ -289,7 +315,7 @@ def simulate(
             if compensate:
                 # hybrid: the compensation keeps the orientation and the position across the tool's
                 # axis z7; along it the position belongs to the force loop
-                deflection = J @ (theta_l - observer.z1)
+                deflection = J @ offset
                 axis = frame_transform(plant.model.robot, q_next)[:3, 2]
                 deflection[:3] -= (deflection[:3] @ axis) * axis
                 twist = twist + deflection
@@ -316,7 +342,15 @@ def simulate(
         except np.linalg.LinAlgError:  # the kernel's solve met a state that is no longer finite
             current = np.full(n, np.nan)
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(current))):
-            raise FswgenError(_diverged(plant, controller, traj, t, rows))
+            outer = tuple(
+                name
+                for name, on in (
+                    ("the deflection compensation", compensate),
+                    ("the RSI correction, e.g. the force loop", correction is not None),
+                )
+                if on
+            )
+            raise FswgenError(_diverged(plant, controller, traj, t, rows, outer))
     log = {key: np.array(value) for key, value in rows.items()}
     robot = plant.model.robot
     estimate = None
