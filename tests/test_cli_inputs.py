@@ -256,6 +256,21 @@ def test_cascade_poles_from_the_robot_file_and_the_command_line(work, capsys):
     assert not (work / "log.csv").exists() and not (work / "x.csv").exists()
 
 
+def test_compensation_bandwidth_needs_compensate(work, capsys):
+    """--compensation-bandwidth filters the compensation: without --compensate it is a one-line error
+    before any work, as is a negative bandwidth."""
+    header = ["t"] + [f"{name}{j}" for name in ("q", "qd", "qdd") for j in range(1, 7)]
+    (work / "p.csv").write_text(",".join(header) + "\n")  # never read: the options fail first
+    code, _, err = run(
+        ["simulate", "--trajectory", "p.csv", "--out", "log.csv", "--compensation-bandwidth", "10"], capsys
+    )
+    assert one_line_error(code, err, "--compensation-bandwidth applies only with --compensate"), err
+    args = ["simulate", "--trajectory", "p.csv", "--out", "log.csv", "--compensate", "--compensation-bandwidth", "-1"]
+    code, _, err = run(args, capsys)
+    assert one_line_error(code, err, "--compensation-bandwidth"), err
+    assert not (work / "log.csv").exists()
+
+
 def test_linear_seam_with_velocity_ramps(tmp_path, capsys, monkeypatch):
     """--ramp 0.6: the tool starts and ends at rest, travels V (D - Tr) in all (the cosine ramps'
     closed form), and the joint rates are the derivatives of the joint positions."""

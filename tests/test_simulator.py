@@ -190,3 +190,17 @@ def test_a_divergence_of_an_outer_loop_is_not_put_down_to_the_cascade(robots, ce
     message = str(exc.value)
     assert "diverged at t = " in message and "the RSI correction" in message and "\n" not in message
     assert "does not hold this robot" not in message
+
+
+def test_a_trajectory_that_starts_in_motion_starts_in_steady_motion(cell):
+    """At constant joint rates the link's steady state has Kr (θl − q) = H(q, q̇) + Ffr(q̇) + T_extra:
+    the cell started there (and the cabinet's integrator holding what the feed-forward does not)
+    moves on at the commanded rates without a start-up transient, the link friction's step included."""
+    numeric, module = cell
+    q0 = np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0])
+    rate = np.array([0.05, 0.04, -0.03, 0.05, 0.03, 0.05])
+    t = np.arange(0.0, 0.3 + 1e-9, 0.012)
+    steady = Trajectory("steady", t, q0 + np.outer(t, rate), np.tile(rate, (t.size, 1)), np.zeros((t.size, 6)))
+    log = simulate(Plant(numeric, module), CascadeController(numeric), steady)
+    error = np.abs(log.qd - rate).max()
+    assert error < 1e-4, error  # rad/s (measured 1.1e-5; started on the static deflection instead: 0.033)

@@ -93,8 +93,8 @@ from fswgen.io.files import atomic_write_text
     "--compensation-bandwidth",
     type=NON_NEGATIVE,
     default=None,
-    help="With --compensate: the critically damped low-pass on the deflection estimate (rad/s; "
-    "default 10, 0 for none), below the arm's lightly damped modes.",
+    help="With --compensate: a critically damped low-pass on the deflection estimate (rad/s; default "
+    "0: none), below the arm's lightly damped modes: 10 with the FSW spindle (docs/simulator.md).",
 )
 @plots_option("force.png and tool_path.png (desired, true, estimated); with --rigid rigid_tracking.png")
 @poles_option
@@ -172,6 +172,8 @@ def simulate(
     if not rigid and rigid_only:
         verb = "applies" if len(rigid_only) == 1 else "apply"
         raise FswgenError(f"simulate: {_names(rigid_only)} {verb} only with --rigid")
+    if compensation_bandwidth is not None and not compensate:
+        raise FswgenError("--compensation-bandwidth applies only with --compensate")
     robot = load_robot_with_warnings(robot_path)
     if not rigid and robot.drives is None:
         raise FswgenError(
@@ -190,8 +192,6 @@ def simulate(
 
         process = load_process(process_path)
     settings = SimSettings.realistic(seed) if noise else SimSettings(seed=seed)
-    if compensation_bandwidth is not None and not compensate:
-        raise FswgenError("--compensation-bandwidth applies only with --compensate")
     overrides = {
         "encoder_resolution": encoder_resolution,
         "current_noise": current_noise,

@@ -30,14 +30,15 @@ from fswgen.sim.controller import CascadeController
 from fswgen.sim.correction_path import PathState
 from fswgen.sim.plant import Plant
 
-COMPENSATION_BANDWIDTH = 10.0
-"""rad/s: the critically damped low-pass through which the deflection compensation passes θl − q̂.
-The compensation is for the quasi-static deflection (gravity, the process force); fed back at the
-observer's full bandwidth it closes a loop around the arm's lightly damped modes, and with the FSW
-spindle the wrist's mode (about 25 rad/s in the cell) made it diverge on the linear seam. Measured
-there (KR500 with the spindle, poles −20, −19 ± 51j, 1.5 s seam, after 1 s): 2.87 mm without
-compensation; 0.22 mm with it at 10 rad/s, 0.24 mm at 5, 5.6 mm at 20 (0.8 s seam), divergence
-without the filter."""
+COMPENSATION_BANDWIDTH = 0.0
+"""rad/s: the critically damped low-pass through which the deflection compensation passes θl − q̂;
+0 (the default) passes the estimate as it is. The compensation is for the quasi-static deflection
+(gravity, the process force); fed back at the observer's full bandwidth it closes a loop around the
+arm's lightly damped modes. On the bare KR500 that loop is stable and best unfiltered (at 10 rad/s
+the observer test's 0.8 s seam gives 5.5 → 1.0 mm, where unfiltered it meets its 5× bound). With
+the FSW spindle the wrist's mode (about 25 rad/s in the cell) made it diverge on the linear seam;
+measured there (poles −20, −19 ± 51j, 1.5 s seam, after 1 s): 2.87 mm without compensation,
+0.22 mm with it at 10 rad/s, 0.24 mm at 5; at 20 rad/s 5.6 mm on the 0.8 s seam."""
 
 
 @dataclass(frozen=True)
@@ -47,7 +48,7 @@ class SimSettings:
     current_noise: float = 0.0  # A, standard deviation
     force_noise: float = 0.0  # N, standard deviation of the measured Fz
     seed: int = 0
-    compensation_bandwidth: float = COMPENSATION_BANDWIDTH  # rad/s; 0 = the deflection estimate as it is
+    compensation_bandwidth: float = COMPENSATION_BANDWIDTH  # rad/s; 0: the deflection estimate as it is
 
     @classmethod
     def realistic(cls, seed: int = 0) -> SimSettings:
@@ -126,15 +127,27 @@ def hermite(traj: Trajectory, t: float | np.ndarray) -> tuple[np.ndarray, np.nda
     return q, qd, qdd
 
 
-def static_link_position(plant: Plant, theta_l: np.ndarray, wrench: np.ndarray | None = None) -> np.ndarray:
-    """q with Kr (θl − q) = G(q) + T_extra(q) + Jᵀ Fe, by fixed-point iteration (deflections are small)."""
+def link_friction(plant: Plant, qd: np.ndarray) -> np.ndarray:
+    """The link-side friction Ffr(q̇) = Fc sign(q̇) + Fv q̇ of the plant (eq. 2.52)."""
+    return plant.data.fc * np.sign(qd) + plant.data.fv * qd
+
+
+def static_link_position(
+    plant: Plant, theta_l: np.ndarray, wrench: np.ndarray | None = None, qd: np.ndarray | None = None
+) -> np.ndarray:
+    """q with Kr (θl − q) = H(q, q̇) + Ffr(q̇) + T_extra(q) + Jᵀ Fe, by fixed-point iteration (deflections
+    are small): the link at rest (``qd`` None: H = G) or in steady motion at ``qd`` (no acceleration,
+    the joint's spring then also carries the link friction; the damper, with θ̇l = q̇, nothing)."""
     from fswgen.dynamics.numeric import external_wrench_torque
 
     K = np.asarray(plant.drives.stiffness)
     q = np.array(theta_l, dtype=float)
-    zero = np.zeros_like(q)
+    rate = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
+    friction = link_friction(plant, rate)
     for _ in range(200):  # contracts by |K⁻¹ ∂load/∂q| ≪ 1 per pass: a few passes reach 1e-15
-        load = np.asarray(plant.bias(q, zero)).ravel() + plant.data.extra_scale * plant.model.extra_torques(q)
+        load = (
+            np.asarray(plant.bias(q, rate)).ravel() + friction + plant.data.extra_scale * plant.model.extra_torques(q)
+        )
         if wrench is not None:
             load = load + external_wrench_torque(plant.model.robot, q, wrench)
         previous, q = q, theta_l - load / K
@@ -206,8 +219,10 @@ def simulate(
     the measurements; with ``compensate`` the observer-based deflection compensation of Fig. 3.23 /
     4.9 is on: the position command becomes q_d + F(θl − q̂), so that the link, not the motor, follows
     q_d, F the critically damped low-pass of ``settings.compensation_bandwidth`` (see
-    :data:`COMPENSATION_BANDWIDTH`). The cell starts at rest on the static deflection under the initial wrench unless
-    ``initial_state`` (q, q̇, θl, θ̇l) is given. ``process`` puts the tool in contact with a
+    :data:`COMPENSATION_BANDWIDTH`). The cell starts in steady motion at the trajectory's first rates
+    (at rest if they are zero) on the deflection that carries the initial wrench, H and the link
+    friction (:func:`static_link_position`), unless ``initial_state`` (q, q̇, θl, θ̇l) is given.
+    ``process`` puts the tool in contact with a
     workpiece (:mod:`fswgen.fsw.environment`); its reaction adds to ``wrench`` inside every RK4
     stage, and the step shrinks to what the contact's stiffness and damping need.
     ``correction(t, θl, Fzm)``, called every 12 ms with the new measurements, returns a correction
@@ -243,7 +258,7 @@ def simulate(
     if initial_state is not None:
         x = np.array(initial_state, dtype=float)
     else:
-        q0 = static_link_position(plant, theta0, fe_all[0] if wrench is not None else None)
+        q0 = static_link_position(plant, theta0, fe_all[0] if wrench is not None else None, traj.qd[0])
         x = np.concatenate([q0, traj.qd[0], theta0, traj.qd[0]])
     contact = no_contact(plant.model.robot)
     if initial_force is not None:
@@ -251,7 +266,7 @@ def simulate(
             raise FswgenError("an initial force needs a process and no initial state")
         R = frame_transform(plant.model.robot, theta0)[:3, :3]
         pressing = np.concatenate([-initial_force * R[2], np.zeros(3)]) + (fe_all[0] if wrench is not None else 0.0)
-        x[:n] = static_link_position(plant, theta0, pressing)
+        x[:n] = static_link_position(plant, theta0, pressing, traj.qd[0])
     if process is not None:
         z0 = process.z0 if process.z0 is not None else float(frame_transform(plant.model.robot, x[:n])[2, 3])
         if initial_force is not None:
@@ -271,11 +286,11 @@ def simulate(
     path = PathState(controller.path, n)  # no path: the offset as it is
     smoothing = PathState(CorrectionPath(0, settings.compensation_bandwidth, 1.0), n)  # ω = 0: none
     if initial_state is None:
-        # a settled cabinet: the integrator holds what the rigid feed-forward at q_d does not, the
-        # joint torque Kr (θl − q) of the static deflection (gravity at the deflected pose, contact)
+        # a settled cabinet: the integrator holds what the rigid feed-forward at q_d (H, the friction,
+        # T_extra) does not of the joint torque Kr (θl − q) at the start (the deflected pose, contact)
         q_d0, qd_d0 = desired[0, :n], desired[0, n : 2 * n]
         missing = plant.data.stiffness * (theta0 - x[:n]) - plant.bias(q_d0, qd_d0)
-        missing -= plant.data.extra_scale * plant.cell.Textra(q_d0)
+        missing -= plant.data.extra_scale * plant.cell.Textra(q_d0) + link_friction(plant, qd_d0)  # fed forward
         me = plant.inertia(q_d0) + plant.data.rotor_inertia
         integral = np.linalg.solve(me, missing) / controller.gains[2]
     # the currents of the first row: the feed-forward that holds the cell at the start
