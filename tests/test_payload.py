@@ -134,7 +134,7 @@ def test_the_bundled_fsw_spindle_gives_m44_the_thesis_span_and_needs_slower_casc
     assert m44.max() - m44.min() == pytest.approx(195.3 - 76.0, rel=0.01)
     traj = identification_trajectory(robot, duration=15.0)
     assert np.max(CascadeController(numeric).velocity_loop_gain(traj.q)) > 2.0  # it diverges at 4.7 s
-    slower = CascadeController(numeric, poles=(-20.0, -19 + 51j, -19 - 51j))  # the file's, underdamped
+    slower = CascadeController(numeric, poles=(-10.0, -24 + 24.5j, -24 - 24.5j))  # the file's, underdamped
     box = random_states(robot, 4000, 1)
     assert np.max(slower.velocity_loop_gain(box)) <= 1.0
     assert 30.0 < np.max(inertia_ratio(numeric, box)) < 35.0  # the file's 32.9 (the bare arm: 11.4)

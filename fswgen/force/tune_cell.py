@@ -105,6 +105,42 @@ def superposed(step: np.ndarray, applied: np.ndarray) -> np.ndarray:
     return y
 
 
+REFINEMENTS = 6
+"""Simulated z steps at most that move the path from the step-shape fit onto the measured TR, ξR."""
+
+
+def _matched_in_the_cell(
+    plant, numeric, poles, seam, near, path: CorrectionPath, measured: DisplacementModel, say
+) -> CorrectionPath:
+    """Step 4: the path's ω and ξ moved from the step-shape fit until eq. 5.26 fitted to the cell's
+    simulated z step gives the measured TR and ξR (within a third of the tolerance), by a fixed point
+    on the simulation: ω ← ω TR/TR_m, ξ ← ξ (ξ_m/ξR)^(3/2) (TR scales as 1/ω; ξR grows with the
+    path's ξ). The superposition of step 2 is exact only for a linear cell, and the joints' Coulomb
+    friction is not: a correction's joint motion starts against it, which a 2 mm step and the
+    path's smooth output meet differently (with the spindle's slow cascade the step-shape fit alone
+    leaves ξR 13–20 % high). Starting from the shape fit keeps its overshoot; the best of the
+    simulated paths is kept."""
+    best = None
+    for _ in range(REFINEMENTS):
+        controller = CascadeController(numeric, poles=poles, path=path)
+        data = displacement_steps(plant, controller, seam.start, near, DURATION, T_STEP, "z")["z"]
+        fitted = fit_displacement("z", *data)
+        errors = (fitted.TR / measured.TR - 1.0, fitted.xi / measured.xi - 1.0)
+        worst = max(abs(e) for e in errors)
+        if best is None or worst < best[0]:
+            best = (worst, path)
+        if worst <= TOLERANCE / 3:
+            break
+        say(f"refining the path on the cell: TR {100 * errors[0]:+.1f} %, xi {100 * errors[1]:+.1f} %")
+        path = CorrectionPath(
+            path.delay_cycles,
+            path.omega * fitted.TR / measured.TR,
+            float(np.clip(path.xi * (measured.xi / fitted.xi) ** 1.5, 0.05, 3.0)),
+        )
+    assert best is not None
+    return best[1]
+
+
 def tune_cell(
     robot: Robot,
     displacement_path: Path,
@@ -152,6 +188,7 @@ def tune_cell(
                 best = (cost, poles, CorrectionPath(d, float(np.exp(fit.x[0])), float(fit.x[1])))
     assert best is not None
     cost, poles, path = best
+    path = _matched_in_the_cell(plant, numeric, poles, seam, near, path, target_model, say)
     # the values as the robot file writes them: what is verified below is what a user gets
     path = CorrectionPath(path.delay_cycles, float(_number(path.omega)), float(_number(path.xi)))
     poles = cascade_poles(pole_text(p) for p in poles)

@@ -15,13 +15,16 @@
 # Me(qd) (eq. 5.74) and diverges near Kv T lambda = 2, lambda the largest eigenvalue of
 # (N^T Ia N)^-1 Me(q); with the spindle lambda reaches 32.9 in the box (the bare arm 11.4), so with
 # the default poles (-15, -50, -80), Kv = 145 /s, the cell diverges (the identification trajectory
-# at 4.7 s).  --poles=-20,-19+51j,-19-51j (Kv = 58 /s, Kv T lambda <= 0.96 in the whole box; the
-# complex pair makes the position loop underdamped; no real pole slower than the bare arm's 15 rad/s,
-# since a slow one, e.g. -4, makes the axial force creep after a load change) hold it, and with
-# them tune-cell fits Table 5.2 (z: TR -0.3 %, xi +0.5 %; x, y within 7 %; real poles with this Kv
-# leave the cell overdamped, xi 2.1):
-#   fswgen tune-cell --payload robots/payloads/fsw_spindle.yaml --poles=-20,-19+51j,-19-51j \
+# at 4.7 s).  --poles=-10,-24+24.5j,-24-24.5j (Kv = 58 /s, Kv T lambda <= 0.96 in the whole box)
+# hold it: the complex pair makes the position loop underdamped (real poles with this Kv leave the
+# cell overdamped, xi 2.1), the real pole is fast enough that the axial force does not creep after a
+# load change (-4, -27+-20j: the slow/soft design's step still 1.5 % low 2 s after it, twice the bare arm's), and the linearised cell keeps its
+# lightly damped 24 rad/s mode damped (-2.0 /s; -0.5 /s with the joint and workpiece stiffness
+# halved), which less damped pairs lose (-20, -19+-51j: +0.16 /s, unstable).  With them tune-cell
+# fits Table 5.2 in z (TR -3.0 %, xi -1.4 %; x, y: TR within 10 %, xi 23 % low):
+#   fswgen tune-cell --payload robots/payloads/fsw_spindle.yaml --poles=-10,-24+24.5j,-24-24.5j \
 #       --displacement robots/displacements/kr500_2mt.yaml --out kr500_spindle_tuned.yaml
+# With the spindle the deflection compensation needs simulate --compensation-bandwidth 10.
 payload:
   frame: 6
   mass: 390.0
