@@ -103,23 +103,29 @@ def test_the_observer_sees_the_travel_and_lateral_forces_and_the_spindle_torque(
 
 def test_eq_4_20_corrects_the_plunge_depth_for_the_other_forces(welds, kr500_simplification):
     """The flexibility method's plunge depth with the axial force alone (eq. 4.19) is off by the
-    deflection the travel and lateral forces cause; with the observer's other components (eq. 4.20)
-    the error is at least halved and below 0.08 mm RMS; without those forces both agree."""
+    deflection the travel and lateral forces cause: its mean error on the weld with them moves by
+    about 0.1 mm from the weld without them (measured: 107 µm; the same on the bare arm). With the
+    observer's other components (eq. 4.20) that shift is at least halved (measured: 25 µm, 23 %; the
+    bare arm 19 %); every RMS error stays below 0.08 mm. The shift of the mean, not the RMS error,
+    is what the other forces cause: both methods share a bias of about −50 µm and the noise of θ̈
+    from quantised encoders (RMS 40–60 µm), larger with the spindle's inertia."""
     from fswgen.fsw.plunge import plunge_depth
 
     _, out = welds
     simplified = simplified_numeric(kr500_simplification)
-    errors = {}
+    errors, biases = {}, {}
     for name, (log, robot_log) in out.items():
         true = log.plunge - log.plunge[0]
         rows = log.t > 1.0
         for method in ("flexibility", "flexibility-wrench"):
             depth = plunge_depth(method, robot_log, simplified, 0)
             errors[name, method] = float(np.sqrt(np.mean((depth.dp - true)[rows] ** 2)))
-    print("plunge-depth errors, m:", errors)
-    assert errors["wrench", "flexibility-wrench"] <= 0.5 * errors["wrench", "flexibility"]
-    assert errors["wrench", "flexibility-wrench"] <= 0.08e-3
-    assert errors["axial", "flexibility-wrench"] <= 0.08e-3 and errors["axial", "flexibility"] <= 0.08e-3
+            biases[name, method] = float(np.mean((depth.dp - true)[rows]))
+    shift = {m: biases["wrench", m] - biases["axial", m] for m in ("flexibility", "flexibility-wrench")}
+    print("plunge-depth errors, m:", errors, "mean errors", biases, "shifts", shift)
+    assert abs(shift["flexibility"]) >= 0.05e-3  # the other forces matter
+    assert abs(shift["flexibility-wrench"]) <= 0.5 * abs(shift["flexibility"])
+    assert max(errors.values()) <= 0.08e-3
 
 
 @pytest.mark.parametrize(

@@ -94,7 +94,7 @@ from fswgen.io.files import atomic_write_text
     type=NON_NEGATIVE,
     default=None,
     help="With --compensate: a critically damped low-pass on the deflection estimate (rad/s; default "
-    "0: none), below the arm's lightly damped modes: 10 with the FSW spindle (docs/simulator.md).",
+    "10, below the KR500-with-spindle's 24 rad/s mode; 0 for none, best on the bare arm).",
 )
 @plots_option("force.png and tool_path.png (desired, true, estimated); with --rigid rigid_tracking.png")
 @poles_option

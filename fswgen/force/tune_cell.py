@@ -43,10 +43,14 @@ from fswgen.sim.cell import load_cell
 from fswgen.sim.controller import CascadeController, gains_from_poles
 from fswgen.sim.correction_path import PathState
 from fswgen.sim.plant import Plant
+from fswgen.simplify.box import box_from_limits
 
 TOLERANCE = 0.10
 """TR and ξR of the tuned cell's z step within 10 % of the measured model's (the issue's goal)."""
 POLE_SCALES = (0.25, 0.35, 0.5, 0.7, 1.0, 1.4)
+VELOCITY_LOOP_MARGIN = 1.0
+"""--tune-poles tries faster poles only while Kv T λ stays within this over the box (a gain margin of
+2 on the sampled velocity loop's limit, :func:`fswgen.sim.controller.inertia_ratio`)."""
 DELAYS = (0, 1, 2, 3, 4)
 T_STEP = 0.1  # s: when the 2 mm correction steps
 DURATION = 1.5  # s: a TR of 0.1-0.2 s settles well within it
@@ -167,9 +171,14 @@ def tune_cell(
     scales = POLE_SCALES if tune_poles else (1.0,)
     delays = DELAYS if delay_cycles is None else (delay_cycles,)
     best = None
+    box = box_from_limits(robot).sample(2000, 0)[0]
     for scale in scales:
         poles = (base[0] * scale, base[1] * scale, base[2] * scale)
         gains_from_poles(poles)  # real gains for every scale: the ratios of the poles are kept
+        limit = float(np.max(CascadeController(numeric, poles=poles).velocity_loop_gain(box)))
+        if scale > 1.0 and limit > VELOCITY_LOOP_MARGIN:
+            say(f"not trying the poles x{scale:g}: the velocity loop would reach Kv T lambda = {limit:.2f}")
+            continue
         say(f"simulating the cell's 2 mm z step with the poles {pole_list(poles)} rad/s")
         t, step = _step_response(plant, numeric, poles, seam.start, near)
         u = (t >= 0).astype(float)

@@ -30,15 +30,16 @@ from fswgen.sim.controller import CascadeController
 from fswgen.sim.correction_path import PathState
 from fswgen.sim.plant import Plant
 
-COMPENSATION_BANDWIDTH = 0.0
-"""rad/s: the critically damped low-pass through which the deflection compensation passes θl − q̂;
-0 (the default) passes the estimate as it is. The compensation is for the quasi-static deflection
-(gravity, the process force); fed back at the observer's full bandwidth it closes a loop around the
-arm's lightly damped modes. On the bare KR500 that loop is stable and best unfiltered (at 10 rad/s
-the observer test's 0.8 s seam gives 5.5 → 1.0 mm, where unfiltered it meets its 5× bound). With
-the FSW spindle the wrist's mode (about 25 rad/s in the cell) made it diverge on the linear seam;
-measured there (poles −20, −19 ± 51j, 1.5 s seam, after 1 s): 2.87 mm without compensation,
-0.22 mm with it at 10 rad/s, 0.24 mm at 5; at 20 rad/s 5.6 mm on the 0.8 s seam."""
+COMPENSATION_BANDWIDTH = 10.0
+"""rad/s: the critically damped low-pass through which the deflection compensation passes θl − q̂
+(0: the estimate as it is). The compensation is for the quasi-static deflection (gravity, the
+process force); fed back at the observer's full bandwidth it closes a loop around the arm's lightly
+damped modes, and with the FSW spindle the cell has one near 24 rad/s. Measured on the bundled
+KR500 (linear seam, 9 kN from 0.1 s, 1.5 s, from 1 s on): 2.82 mm without compensation, 0.31 mm
+unfiltered, 0.20 mm at 10 rad/s, 0.18 mm at 5 and 20; under force control (2 s seam, the spindle's
+1250 N oscillation on, the last 0.6 s) 1.64 mm without, 0.26 mm unfiltered, 0.13 mm at 10 rad/s.
+With the poles −20, −19 ± 51j the unfiltered compensation diverged. The bare arm is best unfiltered
+(the observer test's 0.8 s seam: 5.5 → 1.0 mm at 10 rad/s)."""
 
 
 @dataclass(frozen=True)
@@ -258,8 +259,13 @@ def simulate(
     if initial_state is not None:
         x = np.array(initial_state, dtype=float)
     else:
-        q0 = static_link_position(plant, theta0, fe_all[0] if wrench is not None else None, traj.qd[0])
-        x = np.concatenate([q0, traj.qd[0], theta0, traj.qd[0]])
+        w0, rate0 = (fe_all[0] if wrench is not None else None), traj.qd[0]
+        q0 = static_link_position(plant, theta0, w0, rate0)
+        # the link's rate along that steady path: the deflection changes as the pose does
+        h = 1e-3  # s, central differences (error O(h²))
+        ahead = static_link_position(plant, theta0 + h * rate0, w0, rate0)
+        behind = static_link_position(plant, theta0 - h * rate0, w0, rate0)
+        x = np.concatenate([q0, (ahead - behind) / (2 * h) if np.any(rate0) else rate0, theta0, rate0])
     contact = no_contact(plant.model.robot)
     if initial_force is not None:
         if process is None or initial_state is not None:
