@@ -9,13 +9,14 @@
 # - Inertia: a public KR500 parameter set (a public Robotics-Toolbox script "Rigid Robot
 #   Definition ... KUKA KR500", masses 558, 485, 311, 86, 48, 7 kg), converted into these frames
 #   as SYMORO standard parameters about each frame origin (robot-data.md).  The 7 kg body 6 is the
-#   source's link 6; the tool itself carries no inertia.  Ia = 0: the rotor inertia is motor side
+#   source's link 6; the FSW spindle head is the `payload` section (at the end).  Ia = 0: the rotor inertia is motor side
 #   (drives.rotor_inertia), so M(q) has none, as in the thesis (eq. 2.52, Me = M + N^T Ia N).
 # - Tool frame 7: Ltz = 0.387 m = 0.087 m spindle adaptor (the source's extra 0.087 m in its link 6
 #   offset) + 0.300 m FSW spindle and tool (chosen); z7 points from the tool tip to the flange.
 # - limits.q: KUKA axis ranges.  limits.qd follows the reported maximum joint speeds
 #   (69, 69, 69, 77, 76, 120 deg/s, one public source), rounded down: CHOSEN.  limits.qdd: CHOSEN.
 # - drives.stiffness / damping: the same public script ("measured from EMA").
+# - The arm alone, without the spindle and with the default cascade poles: kr500_2mt_bare.yaml.
 # - Everything else in `drives`, `friction` and `joint_torques` is an ENGINEERING ESTIMATE (KUKA
 #   does not publish gear ratios, motor data, friction or the compensator); see the comments.
 name: kr500_2mt
@@ -80,6 +81,19 @@ drives:
   # Motor rotor inertias (motor side, kg*m^2), ESTIMATE: servo motors of 20-30 N*m stall torque
   # with brake (main axes) ~ 40 cm^2*kg, 6-10 N*m wrist motors ~ 8-12 kg*cm^2.
   rotor_inertia: [0.0045, 0.0045, 0.0040, 0.0012, 0.0010, 0.0008]
+  # Poles of the simulated cell's cascade (eq. 5.80: s^3 + Kv s^2 + (Ki + Kv Kp) s + Ki Kp), CHOSEN
+  # for the spindle.  The 0.5 ms velocity loop feeds its error back through Me(q) (eq. 5.74) and
+  # diverges near Kv*T*lambda = 2, lambda the largest eigenvalue of (N^T Ia N)^-1 Me(q): 32.9 with
+  # the spindle (11.4 for the bare arm), so the bare arm's poles (-15, -50, -80; Kv 145 /s) diverge.
+  # These keep Kv = 58 /s (Kv*T*lambda <= 0.96 in the whole box; Kp 15.3 /s, Ki 768 /s^2).  The
+  # complex pair makes the position loop underdamped (real poles with this Kv leave the cell
+  # overdamped, xi 2.1, which no correction path brings to Table 5.2's 0.68); the real pole is fast
+  # enough that the axial force settles after a load change as on the bare arm (-4, -27+-20j: the
+  # slow/soft design's step still 1.5 % low 2 s after it, twice the bare arm's); and the linearised
+  # cell keeps its lightly damped 24 rad/s mode damped (-2.0 /s; -0.5 /s with the joint and workpiece
+  # stiffness halved), which less damped pairs lose (-20, -19+-51j: +0.16 /s, unstable).  With them
+  # tune-cell fits Table 5.2 in z (TR -3.0 %, xi -1.4 %); docs/simulator.md, "The bundled poles".
+  cascade_poles: [-10, -24+24.5j, -24-24.5j]
   # Joint stiffness Kr (N*m/rad) and damping (N*m*s/rad): public script, "measured from EMA".
   stiffness: [2.3e6, 8.6e6, 2.8e6, 3.0e6, 0.2e6, 0.9e6]
   damping: [1.9e3, 1.4e3, 0.6e3, 1.9e3, 1.4e3, 1.4e3]
@@ -97,3 +111,18 @@ joint_torques:
   # Torque the A2 motors need in addition to M qdd + H + Ffr: minus the compensator torque on the
   # link, l = strut length.  Positive at q2 = 0 where G2 is -9.0 kN*m (see geometry.Cmp_*).
   2: "Cmp_a*Cmp_b*cos(q2)*(Cmp_F0 + Cmp_k*(sqrt(Cmp_a**2 + Cmp_b**2 + 2*Cmp_a*Cmp_b*sin(q2)) - Cmp_l0))/sqrt(Cmp_a**2 + Cmp_b**2 + 2*Cmp_a*Cmp_b*sin(q2))"
+# The FSW spindle head of the thesis' cell (spindle, its motor and housing, the tool holder).
+# CHOSEN: the thesis gives neither the spindle's mass nor its inertia.  A solid cylinder of radius
+# 0.2 m and length 0.5 m on the flange axis, its centre of mass 0.25 m beyond the flange (z6 =
+# -0.25 m; the tool tip is at -0.387 m).  The mass is the one that gives M44 the span of the
+# thesis' interval [76.0, 195.3] kg*m^2 (eq. 3.34: 119.3 kg*m^2 as q5 spans its range): 390 kg,
+# within the KR500's 500 kg rating.  What each figure comes to (docs/robot-data.md, "The FSW
+# spindle"): M44 [11.8, 131.0] kg*m^2 (span 119.2; the thesis' lower bound would need 64 kg*m^2
+# more inertia about the flange axis than any 390 kg spindle has); MRz along the linear seam
+# 639-642 kg (Fig. 5.3: 1400-1700 kg, which no rigid payload within the rating reaches: a rigid
+# payload adds its mass).
+payload:
+  frame: 6
+  mass: 390.0
+  com: [0, 0, -0.25]
+  inertia: [12.025, 12.025, 7.8, 0, 0, 0]   # about the com: m(3r^2 + L^2)/12, m(3r^2 + L^2)/12, m r^2/2

@@ -71,6 +71,13 @@ def kr500(robots) -> Robot:
 
 
 @pytest.fixture(scope="session")
+def bare_kr500_model(robots) -> SymbolicModel:
+    """The KR500 without its FSW spindle (kr500_2mt_bare.yaml), for the figures published for the
+    arm alone (the source's gravity torques, the thesis' simplification counts)."""
+    return derive_model(robots["kr500_2mt_bare"])
+
+
+@pytest.fixture(scope="session")
 def cell_dir(tmp_path_factory):
     """One folder for the compiled cell modules of the session, shared by the xdist workers: numba
     compiles each module once and the other worker loads it from numba's cache (the module files

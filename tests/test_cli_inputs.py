@@ -227,7 +227,7 @@ def test_cascade_poles_from_the_robot_file_and_the_command_line(work, capsys):
     from fswgen.robot.robot_file import bundled_robot_path
     from fswgen.sim.controller import CascadeController, gains_from_poles
 
-    text = bundled_robot_path("kr500_2mt").read_text(encoding="utf-8")
+    text = bundled_robot_path("kr500_2mt_bare").read_text(encoding="utf-8")
     assert "\ndrives:\n" in text
     tuned = parse_robot(text.replace("\ndrives:\n", "\ndrives:\n  cascade_poles: [-6, -20, -32]\n", 1), "tuned.yaml")
     assert tuned.drives.cascade_poles == (-6.0, -20.0, -32.0)

@@ -10,7 +10,7 @@ import pytest
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
 from fswgen.kinematics.trajectory import Trajectory
-from fswgen.robot.description import Drives, Friction
+from fswgen.robot.description import Friction
 from fswgen.sim.controller import CascadeController, gains_from_poles
 from fswgen.sim.plant import Plant
 from fswgen.sim.simulator import simulate
@@ -67,18 +67,17 @@ def test_poles_without_real_gains_are_refused():
 
 
 def test_the_cascade_holds_a_pose_against_gravity(models, kr500_cell):
-    """From rest at the undeflected pose, the motors settle on qd and the link on the static deflection."""
+    """From rest at the undeflected pose, the motors settle on qd and the link on the static deflection
+    (1.5 s: the spindle on the soft A5, 0.2 MN m/rad, with the bundled poles -20, -19±51j)."""
     model = models["kr500_2mt"]
     d = model.robot.drives  # without Coulomb friction, whose stiction band would blur the equilibrium
-    drives = Drives(
-        d.ratio, d.rotor_inertia, d.stiffness, d.damping, d.torque_constant, tuple(Friction() for _ in d.friction)
-    )
+    drives = dataclasses.replace(d, friction=tuple(Friction() for _ in d.friction))  # its poles kept
     robot = dataclasses.replace(model.robot, friction=tuple(Friction() for _ in model.robot.friction), drives=drives)
     numeric = NumericModel(dataclasses.replace(model, robot=robot))
     plant = Plant(numeric, kr500_cell)
     n = model.n
     q0 = np.radians([0, -60, 100, 0, 50, 0])
-    t = np.arange(0.0, 0.6 + 1e-9, 0.012)
+    t = np.arange(0.0, 1.5 + 1e-9, 0.012)
     hold = Trajectory("hold", t, np.tile(q0, (t.size, 1)), np.zeros((t.size, n)), np.zeros((t.size, n)))
     x0 = np.concatenate([q0, np.zeros(n), q0, np.zeros(n)])  # undeflected: the links start off equilibrium
     log = simulate(plant, CascadeController(numeric), hold, initial_state=x0)

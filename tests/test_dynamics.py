@@ -73,8 +73,9 @@ def test_M_H_G_T_match_pinocchio(robots, numeric, name):
         np.testing.assert_allclose(T[k], Tp + extra, rtol=0, atol=1e-9 * np.abs(Tp + extra).max())
 
 
-def test_published_gravity_torques(numeric):
-    kr = numeric["kr500_2mt"]
+def test_published_gravity_torques(numeric, bare_kr500_model):
+    """The source's gravity torques of the KR500 arm alone (its spindle: tests/test_payload.py)."""
+    kr = NumericModel(bare_kr500_model)
     np.testing.assert_allclose(kr.gravity(np.zeros(6)), [0, -9030.3699, -1110.7078, -8.6132, -48.5203, 0], atol=5e-4)
     home = np.radians([0, -90, 90, 0, 0, 0])
     np.testing.assert_allclose(kr.gravity(home), [0, -1110.7078, -1110.7078, -8.6132, -48.5203, 0], atol=5e-4)

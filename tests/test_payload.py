@@ -105,27 +105,30 @@ def test_bad_payload_files_name_the_file_and_the_field(tmp_path, capsys, text, w
     assert exc.value.code == 2 and len(err) == 1 and "bad_payload.yaml" in err[0]
 
 
-def test_the_bundled_fsw_spindle_gives_m44_the_thesis_span_and_needs_slower_cascade_poles(robots):
-    """robots/payloads/fsw_spindle.yaml on the KR500: M equals Pinocchio's with the spindle as a body
-    on frame 6; M44's span over the box is the thesis' 119.3 kg m² (eq. 3.34: [76.0, 195.3]); the
-    default cascade's velocity loop passes Kv T λ = 2 along the identification trajectory and the
-    poles the file recommends keep Kv T λ ≤ 1 in the whole box (gain margin 2)."""
+def test_the_bundled_fsw_spindle_gives_m44_the_thesis_span_and_needs_slower_cascade_poles(robots, models):
+    """The bundled KR500's spindle (its payload section): M, H and G equal Pinocchio's bare arm
+    (kr500_2mt_bare) with the spindle as a body on frame 6; M44's span over the box is the thesis'
+    119.3 kg m² (eq. 3.34: [76.0, 195.3]); the bare arm's default cascade would pass Kv T λ = 2
+    along the identification trajectory, and the bundled poles keep Kv T λ ≤ 1 in the whole box
+    (gain margin 2)."""
     import yaml
 
     from fswgen.kinematics.reference_trajectories import identification_trajectory
     from fswgen.sim.controller import CascadeController, inertia_ratio
 
-    path = bundled_robot_path("kr500_2mt").parent / "payloads" / "fsw_spindle.yaml"
-    bare = robots["kr500_2mt"]
-    robot = load_robot(bundled_robot_path("kr500_2mt"), payload=path)
-    numeric = NumericModel(derive_model(robot))
+    bare, robot = robots["kr500_2mt_bare"], robots["kr500_2mt"]
+    numeric = NumericModel(models["kr500_2mt"])
+    spindle = yaml.safe_load(bundled_robot_path("kr500_2mt").read_text())["payload"]
     pinocchio, ids = pinocchio_model(bare)
-    pinocchio = _with_payload(pinocchio, ids, bare, yaml.safe_load(path.read_text())["payload"])
+    pinocchio = _with_payload(pinocchio, ids, bare, spindle)
     data = pinocchio.createData()
-    Q = random_states(robot, 50, 3)
-    for q, M in zip(Q, numeric.inertia_matrix(Q), strict=True):
+    Q, QD = random_states(robot, 50, 3), random_rates(robot, 50, 4)
+    for q, qd, M, H in zip(Q, QD, numeric.inertia_matrix(Q), numeric.bias(Q, QD), strict=True):
         Mp = pin.crba(pinocchio, data, q)
         np.testing.assert_allclose(M, np.triu(Mp) + np.triu(Mp, 1).T, rtol=0, atol=1e-9 * np.abs(Mp).max())
+        Hp = pin.rnea(pinocchio, data, q, qd, np.zeros(6))
+        np.testing.assert_allclose(H, Hp, rtol=0, atol=1e-9 * np.abs(Hp).max())
+        np.testing.assert_allclose(numeric.gravity(q), pin.computeGeneralizedGravity(pinocchio, data, q), atol=1e-8)
     (lo5, hi5), (lo6, hi6) = robot.limits.q[4], robot.limits.q[5]
     q5, q6 = np.meshgrid(np.linspace(lo5, hi5, 241), np.linspace(lo6, hi6, 241))
     grid = np.zeros((q5.size, 6))
@@ -133,8 +136,9 @@ def test_the_bundled_fsw_spindle_gives_m44_the_thesis_span_and_needs_slower_casc
     m44 = np.asarray(numeric.inertia_matrix(grid))[:, 3, 3]  # M44 depends on q5 and q6 only (eq. 3.34)
     assert m44.max() - m44.min() == pytest.approx(195.3 - 76.0, rel=0.01)
     traj = identification_trajectory(robot, duration=15.0)
-    assert np.max(CascadeController(numeric).velocity_loop_gain(traj.q)) > 2.0  # it diverges at 4.7 s
-    slower = CascadeController(numeric, poles=(-10.0, -24 + 24.5j, -24 - 24.5j))  # the file's, underdamped
+    default = CascadeController(numeric, poles=bare.drives.cascade_poles)
+    assert np.max(default.velocity_loop_gain(traj.q)) > 2.0  # it diverges at 4.7 s
+    slower = CascadeController(numeric, poles=robot.drives.cascade_poles)  # the bundled -10, -24±24.5j
     box = random_states(robot, 4000, 1)
     assert np.max(slower.velocity_loop_gain(box)) <= 1.0
     assert 30.0 < np.max(inertia_ratio(numeric, box)) < 35.0  # the file's 32.9 (the bare arm: 11.4)

@@ -81,7 +81,7 @@ def test_static_deflection_under_a_wrench(models, kr500_cell):
     q_static = fsolve(lambda q: K * (theta - q) - load(q), theta, xtol=1e-14)
     x = np.concatenate([theta, np.zeros(n), theta, np.zeros(n)])
     h = plant.stable_step(theta)
-    for _ in range(round(0.6 / h)):
+    for _ in range(round(1.2 / h)):
         x = plant.step(x, h, np.zeros(n), wrench, motors_held=True)
     np.testing.assert_allclose(theta - x[:n], theta - q_static, rtol=1e-6, atol=1e-11)
     np.testing.assert_allclose(theta - q_static, load(q_static) / K, rtol=1e-9, atol=1e-14)

@@ -184,9 +184,25 @@ def test_bundled_kr500_contents(kr500):
     N = kr500.drives.ratio_matrix()
     nonzero = {(i + 1, k + 1) for i in range(6) for k in range(6) if N[i, k] != 0}
     assert nonzero == {(1, 1), (2, 2), (3, 3), (4, 4), (5, 4), (5, 5), (6, 4), (6, 5), (6, 6)}
-    assert [b.M for b in kr500.inertia] == [558.0, 485.0, 311.0, 86.0, 48.0, 7.0]
+    assert [b.M for b in kr500.inertia] == [558.0, 485.0, 311.0, 86.0, 48.0, 7.0 + 390.0]  # the spindle on body 6
+    assert [(p.frame, p.mass) for p in kr500.payloads] == [(6, 390.0)]
+    assert kr500.drives.cascade_poles == (-10.0, -24 + 24.5j, -24 - 24.5j)
     assert kr500.drives.stiffness == (2.3e6, 8.6e6, 2.8e6, 3.0e6, 0.2e6, 0.9e6)
     assert 2 in kr500.joint_torques
+
+
+def test_the_bare_kr500_is_the_bundled_one_without_its_spindle(robots):
+    """kr500_2mt_bare.yaml is kr500_2mt.yaml without the payload section and with the default
+    cascade poles: the two files agree on every other value (so that one cannot drift from the other)."""
+    bare = robots["kr500_2mt_bare"]
+    assert not bare.payloads and [b.M for b in bare.inertia] == [558.0, 485.0, 311.0, 86.0, 48.0, 7.0]
+    assert bare.drives.cascade_poles == (-15.0, -50.0, -80.0)
+    texts = {name: yaml.safe_load(bundled_robot_path(name).read_text()) for name in ("kr500_2mt", "kr500_2mt_bare")}
+    with_spindle, alone = texts["kr500_2mt"], texts["kr500_2mt_bare"]
+    assert with_spindle.pop("payload")["mass"] == 390.0 and "payload" not in alone
+    assert with_spindle["drives"].pop("cascade_poles") == [-10, "-24+24.5j", "-24-24.5j"]
+    assert (with_spindle.pop("name"), alone.pop("name")) == ("kr500_2mt", "kr500_2mt_bare")
+    assert with_spindle == alone
 
 
 def test_expressions_are_exact_and_geometry_may_reference_geometry():

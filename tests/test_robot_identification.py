@@ -23,8 +23,9 @@ FRICTION = {1: (250.0, 420.0), 2: (400.0, 330.0), 3: (200.0, 360.0), 4: (75.0, 4
 
 
 def _other_kr500(path: Path) -> Path:
-    """The bundled KR500 with each body's inertial parameters scaled and other link friction."""
-    text = bundled_robot_path().read_text(encoding="utf-8")
+    """The KR500 arm alone (kr500_2mt_bare: the excitation in tests/data was optimised for it) with
+    each body's inertial parameters scaled and other link friction."""
+    text = bundled_robot_path("kr500_2mt_bare").read_text(encoding="utf-8")
 
     def body(match: re.Match) -> str:
         j, fields = int(match.group(1)), match.group(2)
@@ -38,7 +39,7 @@ def _other_kr500(path: Path) -> Path:
         text = re.sub(
             rf"^  {j}: {{Fc: [0-9.]+, Fv: [0-9.]+}}", f"  {j}: {{Fc: {fc}, Fv: {fv}}}", text, count=1, flags=re.M
         )
-    path.write_text(text.replace("name: kr500_2mt", "name: kr500_other"), encoding="utf-8")
+    path.write_text(text.replace("name: kr500_2mt_bare", "name: kr500_other"), encoding="utf-8")
     return path
 
 

@@ -152,14 +152,31 @@ def test_norms_order_the_thresholds(models):
     assert total["sum"] < total["max"] < total["rms"]
 
 
-def test_kr500_targets_at_kt_5_kp_1(kr500_result):
-    errors = ModelPair(kr500_result).errors(*kr500_result.box.sample(20000, 0))
-    assert errors.global_rms["M"] <= 0.05 and errors.global_rms["H"] <= 0.05
+def test_kr500_targets_at_kt_5_kp_1(bare_kr500_model):
+    """The arm alone, as the thesis' §3.4 figures are for the model without its tool: global RMS
+    errors within 5 % and at least what step 2 alone removes from M (the thesis: 61 % of M)."""
     from fswgen.simplify.report import totals
 
-    t = totals(kr500_result)
+    result = simplify(bare_kr500_model, box_from_limits(bare_kr500_model.robot), Settings(0.05, 0.01, 0.0, "max"))
+    errors = ModelPair(result).errors(*result.box.sample(20000, 0))
+    assert errors.global_rms["M"] <= 0.05 and errors.global_rms["H"] <= 0.05
+    t = totals(result)
     assert t["M"]["removed_fraction"] >= 0.56  # at least what step 2 alone does on M
     assert t["M"]["compressed"] == 269 and t["M"]["symbolic"] == 988
+
+
+def test_the_spindle_keeps_more_of_the_model_and_makes_more_parameters_negligible(kr500_result):
+    """With its 390 kg spindle the wrist terms dominate: fewer terms fall below kt (M 43 % removed,
+    the bare arm 58 %), the small inertia products of bodies 3 and 4 fall below kp, and the errors
+    at kt 5 %, kp 1 % are those docs/simplification.md reports (M 3.9 %, H 5.2 %, T 4.5 %)."""
+    from fswgen.simplify.report import totals
+
+    errors = ModelPair(kr500_result).errors(*kr500_result.box.sample(20000, 0))
+    assert errors.global_rms["M"] <= 0.045 and errors.global_rms["H"] <= 0.06 and errors.global_rms["T"] <= 0.05
+    t = totals(kr500_result)
+    assert 0.40 <= t["M"]["removed_fraction"] < 0.56 and t["H"]["removed_fraction"] >= 0.75
+    assert t["M"]["compressed"] == 269 and t["M"]["symbolic"] == 988  # the same symbolic model
+    assert {"YZ2", "XZ3", "YZ3", "XY4", "YZ4"} <= set(kr500_result.negligible)
 
 
 def test_kw_removes_small_products_from_the_torque_only(models):

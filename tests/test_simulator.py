@@ -38,13 +38,18 @@ def test_tracking_of_the_identification_trajectory(robots, cell):
     log = simulate(plant, CascadeController(numeric), traj, settings=SimSettings())
     desired = hermite(traj, log.t)[0]
     motor_error = np.max(np.abs(log.theta_l - desired))
-    link_error = np.max(np.abs(log.q - desired))
-    # measured on the 15 s trajectory: motor side 0.62 mrad (axis 6), link 1.5 mrad (axis 1)
+    static = np.array([static_link_position(plant, d) for d in desired])  # Kr (θl − q) = G(q) + T_extra
+    deflection = np.max(np.abs(static - desired))
+    link_error = np.max(np.abs(log.q - static))
+    # measured on the 15 s trajectory: motor side 0.46 mrad (axis 5); the static deflection under
+    # the arm's and spindle's weight 9.8 mrad (axis 5: G5 ≈ 2 kN m on K5 = 0.2 MN m/rad); the link
+    # beyond it 4.7 mrad (axis 5: the spindle's inertia on that soft joint)
     assert motor_error < 1e-3, motor_error  # rad: the cascade with the model feed-forward
-    assert link_error < 2.5e-3, link_error  # adds the joint deflections under gravity and inertia
+    assert deflection < 0.011, deflection
+    assert link_error < 6e-3, link_error  # the dynamic deflection under inertia
     assert log.t.size == round(15.0 / 0.012) + 1
     tool_error = np.max(np.linalg.norm(log.tool - log.tool_desired, axis=1))
-    assert tool_error < 0.006  # m (4.3 mm measured: the deflection the motor-side loop cannot see)
+    assert tool_error < 0.02  # m (17.4 mm measured: the deflection the motor-side loop cannot see)
 
 
 def test_measurements_are_quantised_and_noisy(robots, cell):
@@ -148,8 +153,9 @@ def test_a_diverging_cell_is_a_one_line_error(tmp_path, capsys, monkeypatch, rob
 
 def test_the_velocity_loop_gain_bounds_the_cascade(cell):
     """Kv T λ (λ the largest eigenvalue of (NᵀIaN)⁻¹Me) is the sampled velocity loop's gain at its
-    Nyquist frequency: poles that give the KR500's hold pose 1.7 or 3 hold it (the rotor-only bound
-    of 2 is conservative for the bare arm), at 5 the motor currents blow up within a period."""
+    Nyquist frequency: poles that give the KR500 with its spindle at a hold pose 1 or 1.7 hold it, at
+    3 the motor currents blow up within a period (the bare arm still holds at 3: the rotor-only
+    bound of 2 is approximate)."""
     from fswgen.sim.controller import inertia_ratio
 
     numeric, module = cell
@@ -161,15 +167,16 @@ def test_the_velocity_loop_gain_bounds_the_cascade(cell):
     # from the static deflection with the motors turning at 1e-4 rad/s: a seed for any unstable mode
     x0 = np.concatenate([static_link_position(plant, q0), np.zeros(6), q0, np.full(6, 1e-4)])
     kv = gains_from_poles((-15.0, -50.0, -80.0))[1]
-    for target in (1.7, 3.0, 5.0):
+    for target in (1.0, 1.7, 3.0):
         scale = target / (kv * 0.0005 * lam)
         controller = CascadeController(numeric, poles=(-15.0 * scale, -50.0 * scale, -80.0 * scale))
         np.testing.assert_allclose(controller.velocity_loop_gain(q0), target, rtol=1e-12)
-        if target < 4:
+        if target < 2:
             log = simulate(plant, controller, hold, initial_state=x0)
-            assert np.abs(log.dtheta_l[-1]).max() < 1e-3 and np.abs(log.current).max() < 5.0
+            held = np.abs(log.current[-1]).max()  # the currents that hold the arm and its spindle
+            assert np.abs(log.dtheta_l[-1]).max() < 1e-3 and np.abs(log.current).max() < 1.1 * held
         else:
-            with pytest.raises(FswgenError, match=r"diverged at t = 0\.0.* Kv T λ = 5\.00 .* scaled by 0\.20"):
+            with pytest.raises(FswgenError, match=r"diverged at t = 0\.0.* Kv T λ = 3\.00 .* scaled by 0\.33"):
                 simulate(plant, controller, hold, initial_state=x0)
 
 
@@ -195,12 +202,27 @@ def test_a_divergence_of_an_outer_loop_is_not_put_down_to_the_cascade(robots, ce
 def test_a_trajectory_that_starts_in_motion_starts_in_steady_motion(cell):
     """At constant joint rates the link's steady state has Kr (θl − q) = H(q, q̇) + Ffr(q̇) + T_extra:
     the cell started there (and the cabinet's integrator holding what the feed-forward does not)
-    moves on at the commanded rates without a start-up transient, the link friction's step included."""
+    moves on along that steady deflected path, q̇ = d/dt q_steady(θl(t)), without a start-up
+    transient, the link friction's step included (started on the static deflection instead, A5's
+    rate is off by 0.016 rad/s; along the path the spindle's changing weight torque on A5 makes q̇5
+    differ from θ̇l5 by 4e-4 rad/s)."""
     numeric, module = cell
+    plant = Plant(numeric, module)
     q0 = np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0])
     rate = np.array([0.05, 0.04, -0.03, 0.05, 0.03, 0.05])
     t = np.arange(0.0, 0.3 + 1e-9, 0.012)
     steady = Trajectory("steady", t, q0 + np.outer(t, rate), np.tile(rate, (t.size, 1)), np.zeros((t.size, 6)))
-    log = simulate(Plant(numeric, module), CascadeController(numeric), steady)
-    error = np.abs(log.qd - rate).max()
-    assert error < 1e-4, error  # rad/s (measured 1.1e-5; started on the static deflection instead: 0.033)
+    log = simulate(plant, CascadeController(numeric), steady)
+    h = 1e-3  # s: the steady path's rate by central differences (its error is O(h²))
+    path_rate = np.array(
+        [
+            (
+                static_link_position(plant, q0 + (s + h) * rate, qd=rate)
+                - static_link_position(plant, q0 + (s - h) * rate, qd=rate)
+            )
+            / (2 * h)
+            for s in log.t
+        ]
+    )
+    error = np.abs(log.qd - path_rate).max()
+    assert error < 1.5e-4, error  # rad/s (measured 7.4e-5)
