@@ -279,3 +279,28 @@ def test_a_robot_without_drives_from_measured_torques(tmp_path, capsys):
             error = p["value"] - truth[p["name"]]
             assert abs(error) <= 0.10 * abs(truth[p["name"]]), p
     assert checked >= 10
+
+
+def test_link_positions_carry_the_deflection_of_the_springs_torque(identified):
+    """θl − Kr⁻¹ Γs from the log's motor positions and currents equals the simulator's true link
+    positions: Γs, the springs' torque, includes the A2 compensator's (it acts on the link beside
+    the spring), which the model's torque M q̈ + H + Ffr does not: with that torque A2's deflection
+    would be off by T_extra/K2, more than its whole deflection. Measured on the excitation: within
+    0.9 % (A2), 2.3 % (A3) and 6.2 % (A5: Γs also holds the joint damper's torque while moving) of
+    each loaded joint's RMS deflection."""
+    from fswgen.dynamics.cache import model_for
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.identify.idim import link_positions, read_identification_log
+    from fswgen.robot import load_robot
+
+    folder, robot = identified
+    model = model_for(load_robot(robot), folder / "model")[0]
+    numeric = NumericModel(model)
+    log = read_identification_log(folder / "log.csv", 6)
+    period = float(log.t[1] - log.t[0])
+    rate = np.gradient(log.theta_l, period, axis=0)
+    q = link_positions(numeric, log.theta_l, rate, np.gradient(rate, period, axis=0), log.current)
+    truth = read_identification_log(folder / "log.csv", 6, positions="q").q
+    deflection = np.sqrt(np.mean((log.theta_l - truth) ** 2, axis=0))
+    error = np.sqrt(np.mean((q - truth) ** 2, axis=0))
+    assert np.all(error[[1, 2, 4]] <= 0.10 * deflection[[1, 2, 4]]), (error, deflection)

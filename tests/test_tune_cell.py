@@ -186,3 +186,21 @@ def test_the_tuned_file_keeps_a_payload_given_with_payload(tmp_path):
     with pytest.raises(FswgenError, match="has a payload section of its own"):
         write_tuned_robot(tuning, load_robot(out, payload=spindle), tmp_path / "again.yaml", "table.yaml")
     assert not (tmp_path / "again.yaml").exists()
+
+
+def test_tune_poles_keeps_the_velocity_loop_within_its_margin(models, kr500_cell, cell_dir):
+    """--tune-poles on the KR500 with its spindle: the poles x1.4 would take Kv T λ past 1 (the
+    velocity loop's gain margin of 2, docs/simulator.md), so they are not tried; whatever scale
+    is chosen keeps Kv T λ ≤ 1 over the box and the z fit within 10 %."""
+    from fswgen.dynamics.numeric import NumericModel
+    from fswgen.force.tune_cell import tune_cell
+    from fswgen.sim.controller import CascadeController
+    from fswgen.simplify.box import box_from_limits
+
+    robot = models["kr500_2mt"].robot
+    said: list[str] = []
+    tuning = tune_cell(robot, MEASURED, tune_poles=True, model_dir=cell_dir, progress=said.append)
+    assert any("not trying the poles x1.4" in line for line in said), said
+    box = box_from_limits(robot).sample(4000, 1)[0]
+    gain = CascadeController(NumericModel(models["kr500_2mt"]), poles=tuning.poles).velocity_loop_gain(box)
+    assert np.max(gain) <= 1.0 and tuning.met

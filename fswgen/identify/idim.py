@@ -9,7 +9,8 @@
    as θ̈ (thesis eq. 5.58; rotor inertia,
    motor-side friction and the extra joint torques of the robot file are taken as known). Link
    positions: the log's ``q<j>`` when asked (link encoders), otherwise θl less the joints'
-   deflection Γ/Kr (eq. 2.56, the drives' stiffness), computed twice from the torques.
+   deflection Γs/Kr (eq. 2.56, the drives' stiffness), Γs the springs' torque, which carries the
+   robot file's extra joint torques too (:func:`link_positions`).
 2. The regressor W = Y(q, q̇, q̈) (base parameters, then Coulomb and viscous joint friction) and
    the torques are filtered and decimated in parallel (scipy.signal.decimate, zero phase), which
    removes what the model does not hold (ripple, resonances) from both sides alike.
@@ -143,8 +144,9 @@ def _derivative(x: np.ndarray, period: float) -> np.ndarray:
     return np.gradient(x, period, axis=0)
 
 
-def measured_torques(numeric: NumericModel, q, theta_l, dtheta_l, ddtheta_l, current) -> np.ndarray:
-    """Γ = Nᵀ (kt I − Ia θ̈ − Ffm(θ̇)) − T_extra(q), θ = N θl (eq. 5.58)."""
+def joint_spring_torques(numeric: NumericModel, dtheta_l, ddtheta_l, current) -> np.ndarray:
+    """The torque the joints' springs carry, Nᵀ (kt I − Ia θ̈ − Ffm(θ̇)), θ = N θl (eq. 2.55–2.56):
+    the motors' torque less their rotors' inertia and friction."""
     drives = numeric.robot.drives
     N = drives.ratio_matrix()
     kt, Ia = np.asarray(drives.torque_constant), np.asarray(drives.rotor_inertia)
@@ -155,7 +157,20 @@ def measured_torques(numeric: NumericModel, q, theta_l, dtheta_l, ddtheta_l, cur
     # differences, 1e-13 rad/s) would toggle the Coulomb torque at every row
     moving = np.where(np.abs(dtheta) >= MOVING, np.sign(dtheta), 0.0)
     motor = kt * current - Ia * ddtheta - (Fc * moving + Fv * dtheta)
-    return motor @ N - numeric.extra_torques(q)
+    return motor @ N
+
+
+def measured_torques(numeric: NumericModel, q, theta_l, dtheta_l, ddtheta_l, current) -> np.ndarray:
+    """Γ = Nᵀ (kt I − Ia θ̈ − Ffm(θ̇)) − T_extra(q), θ = N θl (eq. 5.58): what M q̈ + H + Ffr must equal."""
+    return joint_spring_torques(numeric, dtheta_l, ddtheta_l, current) - numeric.extra_torques(q)
+
+
+def link_positions(numeric: NumericModel, theta_l, dtheta_l, ddtheta_l, current) -> np.ndarray:
+    """q = θl − Kr⁻¹ Γs (eq. 2.56), Γs the joints' spring torque (:func:`joint_spring_torques`). The
+    spring also carries the robot file's extra joint torques (the KR500's A2 compensator acts on
+    the link beside it), so the deflection is not Kr⁻¹ of the model's torque M q̈ + H + Ffr."""
+    spring = joint_spring_torques(numeric, dtheta_l, ddtheta_l, current)
+    return theta_l - spring / np.asarray(numeric.robot.drives.stiffness)
 
 
 MOVING = 1e-4
@@ -266,12 +281,9 @@ def identify_parameters(
         dtheta_l = _derivative(theta_l, period)
         ddtheta_l = _derivative(dtheta_l, period)
         current = smooth(log.current)  # as θ̈ is: the rotor inertia term Ia θ̈ must see the same filter
-        q = smooth(log.q) if log.q is not None else theta_l
-        for _ in range(2 if log.q is None else 1):  # the links lag the motors by the deflection Γ/Kr
-            qd = _derivative(q, period)
-            tau = measured_torques(numeric, q, theta_l, dtheta_l, ddtheta_l, current)
-            if log.q is None:
-                q = theta_l - tau / np.asarray(drives.stiffness)
+        # the links lag the motors by the deflection (link encoders: the log's q)
+        q = smooth(log.q) if log.q is not None else link_positions(numeric, theta_l, dtheta_l, ddtheta_l, current)
+        tau = measured_torques(numeric, q, theta_l, dtheta_l, ddtheta_l, current)
     qd = _derivative(q, period)
     qdd = _derivative(qd, period)
     if reference is not None:
