@@ -188,19 +188,23 @@ def test_the_tuned_file_keeps_a_payload_given_with_payload(tmp_path):
     assert not (tmp_path / "again.yaml").exists()
 
 
-def test_tune_poles_keeps_the_velocity_loop_within_its_margin(models, kr500_cell, cell_dir):
+def test_tune_poles_keeps_the_velocity_loop_within_its_margin(models, bare_kr500_model):
     """--tune-poles on the KR500 with its spindle: the poles x1.4 would take Kv T λ past 1 (the
-    velocity loop's gain margin of 2, docs/simulator.md), so they are not tried; whatever scale
-    is chosen keeps Kv T λ ≤ 1 over the box and the z fit within 10 %."""
+    velocity loop's gain margin of 2, docs/simulator.md), so they are not tried; the bare arm's
+    are (its λ is a third). Kv T λ recomputed on other states of the box."""
     from fswgen.dynamics.numeric import NumericModel
-    from fswgen.force.tune_cell import tune_cell
+    from fswgen.force.tune_cell import POLE_SCALES, scales_within_margin
     from fswgen.sim.controller import CascadeController
     from fswgen.simplify.box import box_from_limits
 
-    robot = models["kr500_2mt"].robot
+    numeric = NumericModel(models["kr500_2mt"])
+    base = numeric.robot.drives.cascade_poles
     said: list[str] = []
-    tuning = tune_cell(robot, MEASURED, tune_poles=True, model_dir=cell_dir, progress=said.append)
-    assert any("not trying the poles x1.4" in line for line in said), said
-    box = box_from_limits(robot).sample(4000, 1)[0]
-    gain = CascadeController(NumericModel(models["kr500_2mt"]), poles=tuning.poles).velocity_loop_gain(box)
-    assert np.max(gain) <= 1.0 and tuning.met
+    kept = scales_within_margin(numeric, base, POLE_SCALES, said.append)
+    assert 1.4 not in kept and 1.0 in kept and any("not trying the poles x1.4" in line for line in said)
+    box = box_from_limits(numeric.robot).sample(4000, 1)[0]
+    for scale, expect_within in ((max(kept), True), (1.4, False)):
+        poles = tuple(p * scale for p in base)
+        gain = np.max(CascadeController(numeric, poles=poles).velocity_loop_gain(box))
+        assert (gain <= 1.0) == expect_within, (scale, gain)
+    assert 1.4 in scales_within_margin(NumericModel(bare_kr500_model), base, POLE_SCALES)

@@ -145,6 +145,23 @@ def _matched_in_the_cell(
     return best[1]
 
 
+def scales_within_margin(numeric, base, scales, say=lambda message: None) -> list[float]:
+    """The pole scales to try: every one up to 1 (the robot file's poles and slower), and a faster
+    one only while the velocity loop keeps Kv T λ within :data:`VELOCITY_LOOP_MARGIN` over the
+    limits box (2000 states); each scale's poles must have real gains (eq. 5.80)."""
+    box = box_from_limits(numeric.robot).sample(2000, 0)[0]
+    kept = []
+    for scale in scales:
+        poles = (base[0] * scale, base[1] * scale, base[2] * scale)
+        gains_from_poles(poles)  # real gains for every scale: the ratios of the poles are kept
+        limit = float(np.max(CascadeController(numeric, poles=poles).velocity_loop_gain(box)))
+        if scale > 1.0 and limit > VELOCITY_LOOP_MARGIN:
+            say(f"not trying the poles x{scale:g}: the velocity loop would reach Kv T lambda = {limit:.2f}")
+            continue
+        kept.append(scale)
+    return kept
+
+
 def tune_cell(
     robot: Robot,
     displacement_path: Path,
@@ -171,14 +188,8 @@ def tune_cell(
     scales = POLE_SCALES if tune_poles else (1.0,)
     delays = DELAYS if delay_cycles is None else (delay_cycles,)
     best = None
-    box = box_from_limits(robot).sample(2000, 0)[0]
-    for scale in scales:
+    for scale in scales_within_margin(numeric, base, scales, say):
         poles = (base[0] * scale, base[1] * scale, base[2] * scale)
-        gains_from_poles(poles)  # real gains for every scale: the ratios of the poles are kept
-        limit = float(np.max(CascadeController(numeric, poles=poles).velocity_loop_gain(box)))
-        if scale > 1.0 and limit > VELOCITY_LOOP_MARGIN:
-            say(f"not trying the poles x{scale:g}: the velocity loop would reach Kv T lambda = {limit:.2f}")
-            continue
         say(f"simulating the cell's 2 mm z step with the poles {pole_list(poles)} rad/s")
         t, step = _step_response(plant, numeric, poles, seam.start, near)
         u = (t >= 0).astype(float)
