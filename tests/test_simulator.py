@@ -226,3 +226,13 @@ def test_a_trajectory_that_starts_in_motion_starts_in_steady_motion(cell):
     )
     error = np.abs(log.qd - path_rate).max()
     assert error < 1.5e-4, error  # rad/s (measured 7.4e-5)
+
+
+def test_a_static_deflection_that_does_not_converge_is_a_one_line_error(cell):
+    """Joints 10⁴ times softer than the KR500's cannot carry its weight near the motors' pose: the
+    fixed point diverges, and the error says so rather than returning its last pass."""
+    numeric, module = cell
+    soft = Plant(numeric, module).with_stiffness(1e-4)
+    with pytest.raises(FswgenError, match=r"drives\.stiffness: the static deflection does not converge") as exc:
+        static_link_position(soft, np.radians([0.0, -60.0, 100.0, 0.0, 50.0, 0.0]))
+    assert "\n" not in str(exc.value)

@@ -128,6 +128,10 @@ def hermite(traj: Trajectory, t: float | np.ndarray) -> tuple[np.ndarray, np.nda
     return q, qd, qdd
 
 
+STATIC_PASSES = 200
+"""Fixed-point passes of :func:`static_link_position` at most (a stiff robot needs fewer than 10)."""
+
+
 def link_friction(plant: Plant, qd: np.ndarray) -> np.ndarray:
     """The link-side friction Ffr(q̇) = Fc sign(q̇) + Fv q̇ of the plant (eq. 2.52)."""
     return plant.data.fc * np.sign(qd) + plant.data.fv * qd
@@ -145,16 +149,22 @@ def static_link_position(
     q = np.array(theta_l, dtype=float)
     rate = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
     friction = link_friction(plant, rate)
-    for _ in range(200):  # contracts by |K⁻¹ ∂load/∂q| ≪ 1 per pass: a few passes reach 1e-15
+    step = np.inf
+    for _ in range(STATIC_PASSES):  # contracts by |K⁻¹ ∂load/∂q| ≪ 1 per pass: a few passes reach 1e-15
         load = (
             np.asarray(plant.bias(q, rate)).ravel() + friction + plant.data.extra_scale * plant.model.extra_torques(q)
         )
         if wrench is not None:
             load = load + external_wrench_torque(plant.model.robot, q, wrench)
         previous, q = q, theta_l - load / K
-        if np.max(np.abs(q - previous)) <= 1e-15 * (1.0 + np.max(np.abs(q))):
-            break
-    return q
+        step = float(np.max(np.abs(q - previous)))
+        if step <= 1e-15 * (1.0 + np.max(np.abs(q))):
+            return q
+    raise FswgenError(
+        f"{plant.model.robot.source}: drives.stiffness: the static deflection does not converge in "
+        f"{STATIC_PASSES} passes (last change {step:.3g} rad): the joints are too soft for the load "
+        "(Kr⁻¹ ∂load/∂q is not small), or the load has no equilibrium near the motors' position"
+    )
 
 
 def velocity_loop_diagnosis(controller: CascadeController, traj: Trajectory) -> str:
