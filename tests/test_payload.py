@@ -142,3 +142,17 @@ def test_the_bundled_fsw_spindle_gives_m44_the_thesis_span_and_needs_slower_casc
     box = random_states(robot, 4000, 1)
     assert np.max(slower.velocity_loop_gain(box)) <= 1.0
     assert 30.0 < np.max(inertia_ratio(numeric, box)) < 35.0  # the file's 32.9 (the bare arm: 11.4)
+
+
+def test_the_robot_file_is_known_apart_from_the_payload_file(tmp_path):
+    """Robot.robot_file is the robot file itself, also with a --payload file and a path that holds
+    " + " (what source writes between the two): tune-cell rewrites that file."""
+    folder = tmp_path / "a + b"
+    folder.mkdir()
+    robot_path = folder / "scara.yaml"
+    robot_path.write_text(_scara_text(None), encoding="utf-8")
+    payload = folder / "tool.yaml"
+    payload.write_text("payload: {frame: 5, mass: 2.0, com: [0, 0, 0.05], inertia: [0.01, 0.01, 0.005, 0, 0, 0]}\n")
+    plain, loaded = load_robot(robot_path), load_robot(robot_path, payload)
+    assert plain.robot_file == loaded.robot_file == str(robot_path)
+    assert loaded.source == f"{robot_path} + {payload}"

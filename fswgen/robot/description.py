@@ -198,10 +198,13 @@ class Robot:
     payloads: tuple = ()
     """The payloads lumped into ``inertia`` (:class:`fswgen.robot.payload.Payload`), for reports."""
 
+    file: str = ""
+    """The robot file itself (``source`` also names a ``--payload`` file after it); empty: ``source``."""
+
     @property
     def robot_file(self) -> str:
-        """The robot file itself: ``source`` without the ``--payload`` file that load_robot names after it."""
-        return self.source.split(" + ")[0]
+        """The robot file the description was read from, without the ``--payload`` file."""
+        return self.file or self.source
 
     base: tuple[tuple[float, ...], ...] = (
         (1.0, 0.0, 0.0, 0.0),

@@ -89,6 +89,7 @@ def load_robot(path: str | Path, payload: str | Path | None = None) -> Robot:
         payloads=robot.payloads + extra,
         sha256=digest,
         source=f"{robot.source} + {payload}",
+        file=robot.robot_file,
     )
 
 
@@ -263,6 +264,7 @@ class _Parser:
             warnings=tuple(self.warnings),
             base=tuple(tuple(float(x) for x in row) for row in base),
             payloads=payloads,
+            file=self.source,
         )
 
     def payloads(self, raw: Any, frames: tuple[Frame, ...], where: str) -> tuple[Payload, ...]:
