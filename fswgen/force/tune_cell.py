@@ -145,7 +145,12 @@ def _matched_in_the_cell(
     return best[1]
 
 
-def scales_within_margin(numeric, base, scales, say=lambda message: None) -> list[float]:
+def scales_within_margin(
+    numeric: NumericModel,
+    base: tuple[Pole, Pole, Pole],
+    scales: tuple[float, ...],
+    say: Callable[[str], None] = lambda message: None,
+) -> list[float]:
     """The pole scales to try: every one up to 1 (the robot file's poles and slower), and a faster
     one only while the velocity loop keeps Kv T λ within :data:`VELOCITY_LOOP_MARGIN` over the
     limits box (2000 states); each scale's poles must have real gains (eq. 5.80)."""

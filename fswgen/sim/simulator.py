@@ -132,11 +132,6 @@ STATIC_PASSES = 200
 """Fixed-point passes of :func:`static_link_position` at most (a stiff robot needs fewer than 10)."""
 
 
-def link_friction(plant: Plant, qd: np.ndarray) -> np.ndarray:
-    """The link-side friction Ffr(q̇) = Fc sign(q̇) + Fv q̇ of the plant (eq. 2.52)."""
-    return plant.data.fc * np.sign(qd) + plant.data.fv * qd
-
-
 def static_link_position(
     plant: Plant, theta_l: np.ndarray, wrench: np.ndarray | None = None, qd: np.ndarray | None = None
 ) -> np.ndarray:
@@ -148,7 +143,7 @@ def static_link_position(
     K = np.asarray(plant.drives.stiffness)
     q = np.array(theta_l, dtype=float)
     rate = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
-    friction = link_friction(plant, rate)
+    friction = plant.model.friction(rate)
     step = np.inf
     for _ in range(STATIC_PASSES):  # contracts by |K⁻¹ ∂load/∂q| ≪ 1 per pass: a few passes reach 1e-15
         load = (
@@ -306,7 +301,7 @@ def simulate(
         # T_extra) does not of the joint torque Kr (θl − q) at the start (the deflected pose, contact)
         q_d0, qd_d0 = desired[0, :n], desired[0, n : 2 * n]
         missing = plant.data.stiffness * (theta0 - x[:n]) - plant.bias(q_d0, qd_d0)
-        missing -= plant.data.extra_scale * plant.cell.Textra(q_d0) + link_friction(plant, qd_d0)  # fed forward
+        missing -= plant.data.extra_scale * plant.cell.Textra(q_d0) + plant.model.friction(qd_d0)  # fed forward
         me = plant.inertia(q_d0) + plant.data.rotor_inertia
         integral = np.linalg.solve(me, missing) / controller.gains[2]
     # the currents of the first row: the feed-forward that holds the cell at the start
