@@ -68,7 +68,7 @@ def test_poles_without_real_gains_are_refused():
 
 def test_the_cascade_holds_a_pose_against_gravity(models, kr500_cell):
     """From rest at the undeflected pose, the motors settle on qd and the link on the static deflection
-    (1.5 s: the spindle on the soft A5, 0.2 MN m/rad, with the bundled poles -20, -19±51j)."""
+    (1.5 s: the spindle on the soft A5, 0.2 MN m/rad, with the bundled poles -10, -24±24.5j)."""
     model = models["kr500_2mt"]
     d = model.robot.drives  # without Coulomb friction, whose stiction band would blur the equilibrium
     drives = dataclasses.replace(d, friction=tuple(Friction() for _ in d.friction))  # its poles kept

@@ -8,18 +8,23 @@ the cell gets a correction path (dead time d cycles and a low-pass ω, ξ:
 simulated z step matches the measured model's:
 
 1. per cascade speed tried (the robot file's poles, or with ``tune_poles`` those poles scaled by
-   0.25–1.4), the cell's 2 mm z step is simulated once without a path (2 mm steps, 12 ms, the
-   thesis' procedure of §5.4, at the linear seam's start pose);
-2. the cell is linear for millimetre corrections, so its response through any path is the sum of
-   its step response shifted to each cycle and scaled by the path's output increments; for each
-   dead time ``delay_cycles`` (or 0–4 when not given) ω and ξ minimise the squared difference
-   between that response and the measured model's step at the cell's own static gain (a path
-   cannot change Kdis; scipy least squares);
-3. the best (speed, d, ω, ξ) is simulated in full in x, y and z, and eq. 5.26 is fitted to the
-   responses as for a real robot: TR and ξR of z must come within 10 % of the measured ones.
+   0.25–1.4, the faster ones only while the velocity loop keeps Kv T λ ≤ 1:
+   :func:`scales_within_margin`), the cell's 2 mm z step is simulated once without a path (2 mm
+   steps, 12 ms, the thesis' procedure of §5.4, at the linear seam's start pose);
+2. the cell is nearly linear for millimetre corrections, so its response through any path is
+   about the sum of its step response shifted to each cycle and scaled by the path's output
+   increments; for each dead time ``delay_cycles`` (or 0–4 when not given) ω and ξ minimise the
+   squared difference between that response and the measured model's step at the cell's own
+   static gain (a path cannot change Kdis; scipy least squares);
+3. from the best (speed, d, ω, ξ), ω and ξ are refined on the simulated z step until eq. 5.26
+   fitted to it gives the measured TR and ξR (:func:`_matched_in_the_cell`: the joints' Coulomb
+   friction makes step 2's superposition inexact);
+4. the result is simulated in full in x, y and z, and eq. 5.26 is fitted to the responses as for
+   a real robot: TR and ξR of z must come within 10 % of the measured ones.
 
-What is fitted is the step response, not the two numbers: a path that only makes a 2nd-order fit
-report ξR = 0.68 without the overshoot would not load the force loop as the robot does.
+What step 2 fits is the step response, not the two numbers: a path that only makes a 2nd-order
+fit report ξR = 0.68 without the overshoot would not load the force loop as the robot does; step
+3 starts from it and keeps its shape.
 """
 
 from __future__ import annotations
@@ -65,7 +70,7 @@ class CellTuning:
     after: dict[str, DisplacementModel]  # the tuned cell
     poles: tuple[Pole, Pole, Pole]
     path: CorrectionPath
-    residual: float  # RMS difference of the z step responses, m, through the superposition
+    residual: float  # m, RMS difference of step 2's superposed z step from the measured one
     responses: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]  # z: (t, before, after)
     target: np.ndarray  # the measured model's z step at the same t
 
@@ -114,9 +119,16 @@ REFINEMENTS = 6
 
 
 def _matched_in_the_cell(
-    plant, numeric, poles, seam, near, path: CorrectionPath, measured: DisplacementModel, say
+    plant: Plant,
+    numeric: NumericModel,
+    poles: tuple[Pole, Pole, Pole],
+    seam: SeamSettings,
+    near: np.ndarray,
+    path: CorrectionPath,
+    measured: DisplacementModel,
+    say: Callable[[str], None],
 ) -> CorrectionPath:
-    """Step 4: the path's ω and ξ moved from the step-shape fit until eq. 5.26 fitted to the cell's
+    """Step 3: the path's ω and ξ moved from the step-shape fit until eq. 5.26 fitted to the cell's
     simulated z step gives the measured TR and ξR (within a third of the tolerance), by a fixed point
     on the simulation: ω ← ω TR/TR_m, ξ ← ξ (ξ_m/ξR)^(3/2) (TR scales as 1/ω; ξR grows with the
     path's ξ). The superposition of step 2 is exact only for a linear cell, and the joints' Coulomb

@@ -9,7 +9,7 @@ is wrong. Physically inconsistent inertia is a warning, kept in :attr:`Robot.war
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -154,7 +154,8 @@ def pole_text(pole: Pole) -> str:
     return f"{pole:.6g}"
 
 
-def pole_list(poles) -> str:
+def pole_list(poles: Iterable[Pole]) -> str:
+    """[-4, -27+20j, -27-20j]: the poles as a robot file's list."""
     return "[" + ", ".join(pole_text(p) for p in poles) + "]"
 
 

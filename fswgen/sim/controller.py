@@ -34,8 +34,8 @@ def inertia_ratio(model: NumericModel, q: np.ndarray) -> np.ndarray:
     loop of period T is a proportional loop on NᵀIaN, whose pole 1 − Kv T λ leaves the unit circle
     when Kv T λ > 2. λ is the arm's inertia over the rotors' as the velocity loop sees it. The
     bound is approximate: the KR500 with its FSW spindle diverged where Kv T λ passed ≈ 2.1 along
-    the identification trajectory (docs/simulator.md), the bare arm at a hold pose still holds at 3
-    and diverges at 5 (tests/test_simulator.py).
+    the identification trajectory and at a hold pose holds at 1.7 and diverges at 3
+    (tests/test_simulator.py), where the bare arm still holds at 3 (docs/simulator.md).
     """
     drives = model.robot.drives
     assert drives is not None
