@@ -9,6 +9,7 @@ need and counts the operations.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -246,7 +247,7 @@ def with_constants(function: Function, fixed: dict[int, float], name: str, doc: 
     outputs = [
         (array, element, mapping[v.index] if isinstance(v, Var) else v) for array, element, v in function.outputs
     ]
-    return b.function(name, outputs, doc)
+    return leaner(b.function(name, outputs, doc))
 
 
 _PYTHON_OPS = {
@@ -282,3 +283,142 @@ def python_callable(function: Function):
     namespace: dict[str, Any] = {"np": np}
     exec("\n".join(lines), namespace)
     return namespace["compiled"]
+
+
+@dataclass(frozen=True)
+class _Scaled:
+    """k · v: an intermediate v with a constant factor k ≠ 0 not yet multiplied in."""
+
+    k: float
+    v: Var
+
+
+class _ScalingBuilder:
+    """A :class:`Builder` front that carries constant factors and signs on the values, so that
+    ``c1 * (c2 * x)``, ``-(c * x)`` and ``c * x`` beside ``-c * x`` cost one multiply between them;
+    a factor is multiplied in only where a value meets another with a different one, a
+    trigonometric call, or an output."""
+
+    def __init__(self) -> None:
+        self.b = Builder()
+
+    def _exists(self, kind: str, *args) -> bool:
+        return (kind, *args) in self.b._cache
+
+    def _plain(self, a):
+        if isinstance(a, float):
+            return a
+        if a.k == 1.0:
+            return a.v
+        if a.k == -1.0:
+            return self.b.neg(a.v)
+        return self.b.mul(a.k, a.v)
+
+    def _new_cost(self, a) -> int:
+        """Ops :meth:`_plain` would add (0 when it is a factor 1 or already built)."""
+        if isinstance(a, float) or a.k == 1.0:
+            return 0
+        if a.k == -1.0:
+            return 0 if self._exists("neg", a.v) else 1
+        return 0 if self._exists("mul", *Builder._order(a.k, a.v)) else 1
+
+    @staticmethod
+    def _scaled(k: float, v) -> Any:
+        if isinstance(v, float):
+            return k * v
+        return _Scaled(k, v)
+
+    def input(self, array: str, element: int):
+        return _Scaled(1.0, self.b.input(array, element))
+
+    def mul(self, a, b):
+        if isinstance(a, float) and isinstance(b, float):
+            return a * b
+        if isinstance(a, float) or isinstance(b, float):
+            c, s = (a, b) if isinstance(a, float) else (b, a)
+            return 0.0 if c == 0.0 else _Scaled(c * s.k, s.v)
+        return self._scaled(a.k * b.k, self.b.mul(a.v, b.v))
+
+    def neg(self, a):
+        return -a if isinstance(a, float) else _Scaled(-a.k, a.v)
+
+    def add(self, a, b):
+        if isinstance(a, float) and isinstance(b, float):
+            return a + b
+        if isinstance(a, float) or isinstance(b, float):
+            c, s = (a, b) if isinstance(a, float) else (b, a)
+            return s if c == 0.0 else self._scaled(s.k, self.b.add(c / s.k, s.v))
+        if a.v == b.v:
+            k = a.k + b.k
+            return 0.0 if k == 0.0 else _Scaled(k, a.v)
+        if (abs(b.k), -b.v.index) > (abs(a.k), -a.v.index):
+            a, b = b, a
+        r = b.k / a.k
+        if r in (1.0, -1.0):
+            return self._scaled(a.k, self.b.add(a.v, b.v) if r == 1.0 else self.b.sub(a.v, b.v))
+        # k_a (v_a + r v_b) or k_a v_a + k_b v_b: whichever adds fewer new ops (the first on a tie)
+        factored = 0 if self._exists("mul", *Builder._order(r, b.v)) else 1
+        if self._new_cost(a) + self._new_cost(b) < factored:
+            return self._scaled(1.0, self.b.add(self._plain(a), self._plain(b)))
+        return self._scaled(a.k, self.b.add(a.v, self.b.mul(r, b.v)))
+
+    def sub(self, a, b):
+        return self.add(a, self.neg(b))
+
+    def _call(self, kind: str, a):
+        if isinstance(a, float):
+            return float(NUMPY_OPS[kind]([a]))
+        return _Scaled(1.0, self.b._new(kind, (self._plain(a),)))
+
+    def cos(self, a):
+        return self._call("cos", a)
+
+    def sin(self, a):
+        return self._call("sin", a)
+
+    def sqrt(self, a):
+        return self._call("sqrt", a)
+
+    def sign(self, a):
+        if isinstance(a, float):
+            return float((a > 0) - (a < 0))
+        return _Scaled(1.0 if a.k > 0 else -1.0, self.b._new("sign", (a.v,)))
+
+
+TRIG_WEIGHT = 20
+"""A trigonometric call counts as 20 adds or multiplies in the cost model."""
+
+
+def cost(function: Function) -> int:
+    """The deterministic cost model of the emitter: adds + multiplies + negations + 20 × trig calls."""
+    c = function.counts()
+    return c["adds"] + c["multiplies"] + c["negations"] + TRIG_WEIGHT * c["trig"] + c["other"]
+
+
+def leaner(function: Function) -> Function:
+    """``function`` or its :func:`rescaled` form, whichever costs less (``function`` on a tie)."""
+    other = rescaled(function)
+    return other if cost(other) < cost(function) else function
+
+
+def rescaled(function: Function) -> Function:
+    """``function`` rebuilt with its constant factors and signs carried forward
+    (:class:`_ScalingBuilder`): the same values up to rounding, fewer multiplies and no negations
+    left but those an output or a call needs."""
+    if function.calls is not None:
+        return function
+    sb = _ScalingBuilder()
+    mapping: dict[int, Any] = {}
+    for op in function.ops:
+        i = op.target.index
+        if op.kind == "input":
+            mapping[i] = sb.input(*op.args)
+        else:
+            args = [mapping[a.index] if isinstance(a, Var) else a for a in op.args]
+            mapping[i] = getattr(sb, op.kind)(*args)
+    outputs = [
+        (array, element, sb._plain(mapping[v.index]) if isinstance(v, Var) else v)
+        for array, element, v in function.outputs
+    ]
+    out = sb.b.function(function.name, outputs, function.doc)
+    return dataclasses.replace(function, inputs=out.inputs, ops=out.ops, outputs=out.outputs)

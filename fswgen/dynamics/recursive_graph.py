@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from fswgen.dynamics.graph import Builder
+from fswgen.dynamics.graph import Builder, leaner
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.symbols import INERTIAL_NAMES
 
@@ -312,28 +312,34 @@ def friction_values(b: Builder, model: SymbolicModel, qd: list) -> list:
     return out
 
 
-def recursive_function(model: SymbolicModel, key: str):
-    """The exact M (composite links), H or T (Newton–Euler, T with the friction) as one function.
+def recursive_function(model: SymbolicModel, key: str, lean: bool = True):
+    """The exact M (composite links), H or T (Newton–Euler, T with the friction) as one function;
+    with ``lean``, its :func:`fswgen.dynamics.graph.leaner` form.
 
     The graph is the same for the same model, op for op: the simplification's recursive form
     (:mod:`fswgen.simplify.recursive_form`) names its nodes by their index in it."""
+    finish = leaner if lean else (lambda f: f)
     n = model.n
     b = Builder()
     if key == "M":
         M = composite_inertia_matrix(b, model, Chain(b, model))
         outputs = [("M", i * n + j, M[i][j]) for i in range(n) for j in range(n)]
-        return b.function("M", outputs, "exact inertia matrix M(q), symmetric")
+        return finish(b.function("M", outputs, "exact inertia matrix M(q), symmetric"))
     if key == "H":
         chain = Chain(b, model)
         qd = [b.input("qd", j) for j in range(n)]
         H = newton_euler_torques(b, model, chain, qd, [0.0] * n, True)
-        return b.function("H", [("H", i, H[i]) for i in range(n)], "exact H(q, qd) = Coriolis + centrifugal + gravity")
+        return finish(
+            b.function("H", [("H", i, H[i]) for i in range(n)], "exact H(q, qd) = Coriolis + centrifugal + gravity")
+        )
     if key != "T":
         raise ValueError(f"no recursive function {key!r}")
     qd = [b.input("qd", j) for j in range(n)]
     chain = Chain(b, model)
     T = newton_euler_torques(b, model, chain, qd, [b.input("qdd", j) for j in range(n)], True)
     fr = friction_values(b, model, qd)
-    return b.function(
-        "T", [("T", i, b.add(T[i], fr[i])) for i in range(n)], "exact torque T = M(q) qdd + H(q, qd) + Ffr(qd)"
+    return finish(
+        b.function(
+            "T", [("T", i, b.add(T[i], fr[i])) for i in range(n)], "exact torque T = M(q) qdd + H(q, qd) + Ffr(qd)"
+        )
     )

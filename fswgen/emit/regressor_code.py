@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fswgen.dynamics.graph import Builder, Function
+from fswgen.dynamics.graph import Builder, Function, leaner
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.recursive_graph import Chain, link_kinematics
 from fswgen.dynamics.symbols import parameter_kind
@@ -115,7 +115,7 @@ def regressor_function(model: SymbolicModel, columns: RegressorColumns, name: st
     width = len(columns)
     outputs = [("Y", i * width + c, Y[i][c]) for i in range(model.n) for c in range(width)]
     listing = ", ".join(columns.names)
-    return b.function(name, outputs, f"{doc}\ncolumns: {listing}")
+    return leaner(b.function(name, outputs, f"{doc}\ncolumns: {listing}"))
 
 
 def column_tables(model: SymbolicModel, simplification_negligible: tuple[str, ...] | None) -> list:

@@ -8,14 +8,16 @@ Newton–Euler for H and T; :func:`fswgen.dynamics.recursive_graph.recursive_fun
 
 - every node of the graph is evaluated at ``PRUNE_POINTS`` states drawn in the box (seed
   ``PRUNE_SEED``, not the error analysis' states);
-- in order of their spread times their number of users, smallest first, each node is tried as the
-  constant 0, then as its mean over the states; the replacement is kept when, with every
-  replacement kept so far, (a) each output's largest change stays within kt of its interval norm
-  (the component's after step 1, as eq. 3.31 measures terms; T_i: its largest value on the
-  states), and (b) the global RMS error of M, H or T (eq. 3.43–3.44) stays within 98 % of that
-  of the harmonic simplification at the same settings on the same states;
-- the constants are then folded into their users and what no output needs is dropped
-  (:func:`fswgen.dynamics.graph.with_constants`); the parameters of step 3 are in the graph's
+- in order of their standard deviation over the states times their number of users, smallest
+  first, each node is tried as the constant 0, then as its mean over the states; the
+  replacement is kept when, with every replacement kept so far, (a) each output's largest
+  change stays within kt of its interval norm (the component's after step 1, as eq. 3.31
+  measures terms; T_i: its largest value on the states), and (b) the global RMS error of M, H
+  or T (eq. 3.43–3.44) stays within 98 % of that of the harmonic simplification at the same
+  settings on the same states;
+- the constants are then folded into their users, constant factors and signs carried forward
+  and what no output needs is dropped (:func:`fswgen.dynamics.graph.with_constants`,
+  :func:`fswgen.dynamics.graph.rescaled`); the parameters of step 3 are in the graph's
   constants, so the kp step acts through (b).
 
 Each of Ms, Hs, Ts is then emitted in the cheaper of the two forms by the emitter's cost model;
@@ -34,13 +36,13 @@ from fswgen.dynamics.graph import (
     NUMPY_OPS,
     Function,
     Var,
+    cost,
     evaluate,
     node_values,
     output_values,
     python_callable,
     with_constants,
 )
-from fswgen.dynamics.harmonic_graph import cost
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.dynamics.recursive_graph import recursive_function
@@ -128,7 +130,7 @@ def prune_graph(
     outputs = exact.copy()
     fixed: dict[int, float] = {}
     order = sorted(
-        (float(np.ptp(values[op.target.index])) * len(users[op.target.index]), op.target.index)
+        (float(np.std(values[op.target.index])) * len(users[op.target.index]), op.target.index)
         for op in function.ops
         if op.kind != "input"
     )

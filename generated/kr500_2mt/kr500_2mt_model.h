@@ -4,33 +4,33 @@
  * Numeric parameter values are folded in (shortest round-trip literals).
  * Simplification: kt 0.05, kp 0.01, kw 0, norm max; box: limits.
  * Operation counts (adds, multiplies, negations, trig calls, other):
- *   M: 108 adds, 142 multiplies, 9 negations, 8 trig, 0 other
- *   H: 150 adds, 220 multiplies, 18 negations, 10 trig, 0 other
- *   G: 13 adds, 29 multiplies, 6 negations, 8 trig, 0 other
- *   T: 184 adds, 250 multiplies, 17 negations, 10 trig, 6 other
+ *   M: 91 adds, 147 multiplies, 0 negations, 8 trig, 0 other
+ *   H: 148 adds, 224 multiplies, 0 negations, 10 trig, 0 other
+ *   G: 13 adds, 30 multiplies, 0 negations, 8 trig, 0 other
+ *   T: 183 adds, 249 multiplies, 0 negations, 10 trig, 6 other
  *   Me: 12 adds, 0 multiplies, 0 negations, 0 trig, 0 other
- *   JtF: 27 adds, 43 multiplies, 9 negations, 10 trig, 0 other
- *   DGM: 37 adds, 67 multiplies, 12 negations, 12 trig, 0 other
+ *   JtF: 27 adds, 49 multiplies, 0 negations, 10 trig, 0 other
+ *   DGM: 37 adds, 67 multiplies, 4 negations, 12 trig, 0 other
  *   J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
- *   Y: 381 adds, 594 multiplies, 66 negations, 10 trig, 6 other
+ *   Y: 358 adds, 566 multiplies, 39 negations, 10 trig, 6 other
  *   Ys: 0 adds, 0 multiplies, 0 negations, 0 trig, 0 other
- *   Ms: 56 adds, 98 multiplies, 9 negations, 8 trig, 0 other
- *   Hs: 67 adds, 118 multiplies, 15 negations, 8 trig, 0 other
- *   Ts: 99 adds, 147 multiplies, 14 negations, 8 trig, 3 other
+ *   Ms: 52 adds, 100 multiplies, 0 negations, 8 trig, 0 other
+ *   Hs: 60 adds, 103 multiplies, 0 negations, 8 trig, 0 other
+ *   Ts: 94 adds, 128 multiplies, 0 negations, 8 trig, 5 other
  * Code shapes (cost = adds + multiplies + negations + 20 x trig + other):
- *   M: composite links with named intermediates, cost 419; the straight-line harmonic form of the full IR would cost 903
- *   H: recursive Newton-Euler with named intermediates, cost 588; the straight-line harmonic form of the full IR would cost 3185
- *   G: recursive Newton-Euler with named intermediates, cost 208
- *   T: recursive Newton-Euler with named intermediates, cost 657; the straight-line harmonic form of the full IR would cost 3843
+ *   M: composite links with named intermediates, cost 398; the straight-line harmonic form of the full IR would cost 899
+ *   H: recursive Newton-Euler with named intermediates, cost 572; the straight-line harmonic form of the full IR would cost 3185
+ *   G: recursive Newton-Euler with named intermediates, cost 203
+ *   T: recursive Newton-Euler with named intermediates, cost 638; the straight-line harmonic form of the full IR would cost 3843
  *   Me: a call of M plus the constant N^T Ia N (12 adds)
- *   JtF: recursive Newton-Euler with named intermediates, cost 279
- *   DGM: the product of the MDH transforms with named intermediates, cost 356
+ *   JtF: recursive Newton-Euler with named intermediates, cost 276
+ *   DGM: the product of the MDH transforms with named intermediates, cost 348
  *   J: the MDH transforms' axes and origins with named intermediates, cost 340
- *   Y: recursive Newton-Euler per parameter, 48 columns, cost 1247
+ *   Y: recursive Newton-Euler per parameter, 48 columns, cost 1169
  *   Ys: a call of Y without the columns of YZ2, XZ3, YZ3, XY4, YZ4, MY4R
- *   Ms: the exact recursion with 66 nodes fixed by step 4, cost 323; the harmonic sums would cost 578
- *   Hs: the exact recursion with 150 nodes fixed by step 4, cost 360; the harmonic sums would cost 1100
- *   Ts: the exact recursion with 147 nodes fixed by step 4, cost 423; the harmonic sums would cost 1488
+ *   Ms: the exact recursion with 56 nodes fixed by step 4, cost 312; the harmonic sums would cost 567
+ *   Hs: the exact recursion with 166 nodes fixed by step 4, cost 323; the harmonic sums would cost 1100
+ *   Ts: the exact recursion with 154 nodes fixed by step 4, cost 387; the harmonic sums would cost 1488
  */
 #ifndef KR500_2MT_MODEL_H
 #define KR500_2MT_MODEL_H
@@ -71,13 +71,13 @@ void kr500_2mt_Y(const double q[], const double qd[], const double qdd[], double
 /* regressor without the simplification's negligible parameters (kp step): a call of Y, its columns 0, 1, 2, 3, 5, 6, 7, 8, 9, 12, 13, 14, 15, 17, 19, 20, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47 */
 void kr500_2mt_Ys(const double q[], const double qd[], const double qdd[], double Y[]);
 
-/* simplified inertia matrix M(q), symmetric (the exact recursion with 66 nodes fixed by step 4) */
+/* simplified inertia matrix M(q), symmetric (the exact recursion with 56 nodes fixed by step 4) */
 void kr500_2mt_Ms(const double q[], double M[]);
 
-/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 150 nodes fixed by step 4) */
+/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 166 nodes fixed by step 4) */
 void kr500_2mt_Hs(const double q[], const double qd[], double H[]);
 
-/* simplified torque T = M(q) qdd + H(q, qd) + Ffr(qd) (the exact recursion with 147 nodes fixed by step 4) */
+/* simplified torque T = M(q) qdd + H(q, qd) + Ffr(qd) (the exact recursion with 154 nodes fixed by step 4) */
 void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], double T[]);
 
 /* robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none */
