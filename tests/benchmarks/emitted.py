@@ -470,3 +470,132 @@ def _pinocchio_ns(robot, folder: Path) -> tuple[float, str]:
             pin.nonLinearEffects(model, data, q, v)
         best = min(best, time.perf_counter() - t0)
     return 1e9 * best / len(Q), f"Python API, including the Python call overhead: {reason}"
+
+
+FRONTIER_KT = (0.03, 0.05, 0.07, 0.10)
+"""The kt of the frontier: the emitted code's cost against its error (kp 1 %)."""
+FRONTIER_STATES, FRONTIER_SEED = 20_000, 11
+
+FRONTIER_DRIVER = (
+    TIMING_PROLOGUE
+    + r"""typedef void (*mfun)(const double *, double *);
+typedef void (*hfun)(const double *, const double *, double *);
+typedef void (*tfun)(const double *, const double *, const double *, double *);
+int main(void) {
+    static double q[STATES][6], qd[STATES][6];
+    double M[36], H[6], T[6], acc = 0.0;
+    mfun ms[] = {%(ms)s};
+    hfun hs[] = {%(hs)s};
+    tfun ts[] = {%(ts)s};
+    const char *names[] = {%(names)s};
+    for (int k = 0; k < STATES; ++k)
+        for (int j = 0; j < 6; ++j) { q[k][j] = 2.0 * sin(1.3 * k + 0.7 * j); qd[k][j] = cos(0.9 * k * (j + 1)); }
+    for (int c = 0; c < %(count)d; ++c) {
+        double best_mh = 1e30, best_t = 1e30;
+        for (int trial = 0; trial < 5; ++trial) {
+            double t0 = now();
+            for (int r = 0; r < 100; ++r)
+                for (int k = 0; k < STATES; ++k) { ms[c](q[k], M); hs[c](q[k], qd[k], H); acc += M[7] + H[2]; }
+            double t1 = now();
+            for (int r = 0; r < 100; ++r)
+                for (int k = 0; k < STATES; ++k) { ts[c](q[k], qd[k], qd[STATES - 1 - k], T); acc += T[1]; }
+            double t2 = now();
+            if (t1 - t0 < best_mh) best_mh = t1 - t0;
+            if (t2 - t1 < best_t) best_t = t2 - t1;
+        }
+        printf("%%s %%.3f %%.3f\n", names[c], 1e9 * best_mh / (100 * STATES), 1e9 * best_t / (100 * STATES));
+    }
+    printf("checksum %%g\n", acc);
+    return 0;
+}
+"""
+)
+
+
+def bench_frontier() -> None:
+    """Issue #17's goal against kt: the emitted Ms + Hs and Ts (step 4 where chosen) of the KR500 at
+    kt 3–10 %, kp 1 %: adds + multiplies and C ns per call as ratios to the exact code, beside the
+    global RMS errors of the emitted form and of the harmonic simplification on the same states.
+    Where the ratio crosses 0.5 and what error it costs there is the measurement behind the README's
+    statement that the goal is not reached at kt 5 %."""
+    from fswgen.dynamics.model import derive_model
+    from fswgen.emit.printers import c_function, c_prototype
+    from fswgen.emit.program import PARAMS, emit_model
+    from fswgen.robot.robot_file import bundled_robot_path, load_robot
+    from fswgen.simplify.accuracy import ModelPair
+    from fswgen.simplify.box import box_from_limits
+    from fswgen.simplify.steps import Settings, simplify
+
+    robot = load_robot(bundled_robot_path())
+    model = derive_model(robot)
+    box = box_from_limits(robot)
+    states = box.sample(FRONTIER_STATES, FRONTIER_SEED)
+    sets: dict[str, dict] = {}
+    rows = []
+    for kt in FRONTIER_KT:
+        result = simplify(model, box, Settings(kt, 0.01, 0.0, "max"))
+        emitted = {f.name: f for f, _, _ in emit_model(model, result).functions}
+        harmonic = simplify(model, box, Settings(kt, 0.01, 0.0, "max", "harmonic"))
+        if not sets:
+            sets["exact"] = {key: emitted[key] for key in ("M", "H", "T")}
+        label = f"kt{round(kt * 100)}"
+        sets[label] = {key: emitted[f"{key}s"] for key in ("M", "H", "T")}
+        rows.append(
+            (
+                kt,
+                label,
+                ModelPair(result).errors(*states).global_rms,
+                ModelPair(harmonic).errors(*states).global_rms,
+                sorted(result.recursive),
+            )
+        )
+
+    def ops(f) -> int:
+        c = f.counts()
+        return c["adds"] + c["multiplies"]
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        n = model.n
+        defs, protos = [], []
+        for label, functions in sets.items():
+            for key, f in functions.items():
+                size = n * n if key == "M" else n
+                defs.append(c_function(f, label, PARAMS[key], n, size))
+                protos.append(c_prototype(f, label, PARAMS[key]))
+        (folder / "frontier.c").write_text("#include <math.h>\n\n" + "\n\n".join(defs) + "\n")
+        names = {label: {key: f"{label}_{f.name}" for key, f in functions.items()} for label, functions in sets.items()}
+        (folder / "fdriver.c").write_text(
+            FRONTIER_DRIVER
+            % {
+                "prototypes": "\n".join(protos),
+                "ms": ", ".join(names[x]["M"] for x in sets),
+                "hs": ", ".join(names[x]["H"] for x in sets),
+                "ts": ", ".join(names[x]["T"] for x in sets),
+                "names": ", ".join(f'"{x}"' for x in sets),
+                "count": len(sets),
+            }
+        )
+        exe = folder / "fdriver"
+        subprocess.run(
+            ["gcc", "-std=c99", "-O2", str(folder / "fdriver.c"), str(folder / "frontier.c"), "-o", str(exe), "-lm"],
+            check=True,
+        )
+        out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
+    ns = {line.split()[0]: (float(line.split()[1]), float(line.split()[2])) for line in out if line[:2] in "exkt"}
+    exact = sets["exact"]
+    mh_exact, t_exact = ops(exact["M"]) + ops(exact["H"]), ops(exact["T"])
+    print(
+        f"frontier of the emitted simplified code (KR500, kp 1 %, errors on {FRONTIER_STATES} states; exact M+H "
+        f"{mh_exact} adds+multiplies, {ns['exact'][0]:.1f} ns; exact T {t_exact}, {ns['exact'][1]:.1f} ns):"
+    )
+    for kt, label, err, harm, forms in rows:
+        s = sets[label]
+        mh = ops(s["M"]) + ops(s["H"])
+        print(
+            f"  kt {kt * 100:g} %: Ms+Hs {mh} ({mh / mh_exact:.2f}x ops, {ns[label][0] / ns['exact'][0]:.2f}x ns), "
+            f"Ts {ops(s['T'])} ({ops(s['T']) / t_exact:.2f}x ops, {ns[label][1] / ns['exact'][1]:.2f}x ns); "
+            f"global RMS M {100 * err['M']:.2f} %, H {100 * err['H']:.2f} %, T {100 * err['T']:.2f} % "
+            f"(harmonic simplification {100 * harm['M']:.2f}, {100 * harm['H']:.2f}, {100 * harm['T']:.2f} %); "
+            f"step 4 forms: {', '.join(forms) or 'none'}"
+        )

@@ -137,12 +137,13 @@ def bench_evaluation() -> None:
 
 
 def main() -> None:
-    from emitted import bench_emitted
+    from emitted import bench_emitted, bench_frontier
     from many_axes import bench_many_axes
     from simulation import bench_simulation
 
     bench_startup()
     bench_emitted()
+    bench_frontier()
     bench_simulation()
     bench_derive()
     bench_simplify()
