@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import re
 
 import numpy as np
 import pinocchio as pin
@@ -351,11 +352,18 @@ def test_model_json_round_trip_is_exact_and_deterministic(models, numeric, name)
     q = random_states(models[name].robot, 5, 2)
     np.testing.assert_array_equal(NumericModel(again).inertia_matrix(q), numeric[name].inertia_matrix(q))
     assert doc["format"] == "fswgen-model/1"
+    # every name in a coefficient is a base parameter, a geometry name or gravity (the strings are
+    # sums of products of rationals and names; sympify of all of them took 8 s, the names' tokens
+    # are the same set, and one component is parsed by sympy to check that they are)
+    allowed = set(doc["parameters"]["base"]) | set(doc["parameters"]["geometry"]) | {"G1", "G2", "G3"}
+    names = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
     for comp in doc["components"].values():
         for t in comp["terms"]:
-            free = {str(s) for s in sp.sympify(t["cos"]).free_symbols | sp.sympify(t["sin"]).free_symbols}
-            allowed = set(doc["parameters"]["base"]) | set(doc["parameters"]["geometry"]) | {"G1", "G2", "G3"}
-            assert free <= allowed
+            assert set(names.findall(t["cos"])) | set(names.findall(t["sin"])) <= allowed
+    first = doc["components"]["M11"]["terms"]
+    assert {str(s) for t in first for s in sp.sympify(t["cos"]).free_symbols | sp.sympify(t["sin"]).free_symbols} == {
+        x for t in first for x in names.findall(t["cos"]) + names.findall(t["sin"])
+    }
 
 
 @pytest.mark.parametrize("component", ["M21", "H6"])

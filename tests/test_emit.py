@@ -168,7 +168,7 @@ def test_reported_errors_equal_an_independent_evaluation(robots, emitted, name):
 
 
 @pytest.mark.slow  # compiles the numba module or derives in a fresh process
-@pytest.mark.parametrize("name", ROBOTS)
+@pytest.mark.parametrize("name", ["kr500_2mt", "scara_rrpr"])  # a 6R arm and a prismatic joint
 def test_numba_module_equals_c(robots, emitted, name):
     robot = robots[name]
     _, _, lib, module = emitted[name]

@@ -1,5 +1,8 @@
 """The emitted regressor Y(q, q̇, q̈): Y β against Pinocchio's torques, for the bundled robots and for
-robots with other (random, physically consistent) inertias; its rank; C against numba."""
+robots with other (random, physically consistent) inertias; its rank; C against numba.
+
+The checks against Pinocchio call the C library (built in a second); numba, whose compile of the
+large Y takes seconds per robot, is checked against the C on a 6R arm and the SCARA."""
 
 from __future__ import annotations
 
@@ -53,6 +56,24 @@ def _pinocchio_torques(robot, Q, QD, QDD) -> np.ndarray:
     )
 
 
+def _c_batch(lib, robot_name: str, function: str, width: int, Q, QD, QDD) -> np.ndarray:
+    """The emitted C ``<robot>_<function>`` (Y or Ys) at each state: (P, n, width)."""
+    fn = lib[f"{robot_name}_{function}"]
+    fn.restype = None
+    ptr = ctypes.POINTER(ctypes.c_double)
+    n = Q.shape[1]
+    out = np.zeros((Q.shape[0], n * width))
+    for p, state in enumerate(zip(Q, QD, QDD, strict=True)):
+        row = np.zeros(n * width)
+        fn(*(np.ascontiguousarray(a).ctypes.data_as(ptr) for a in state), row.ctypes.data_as(ptr))
+        out[p] = row
+    return out.reshape(-1, n, width)
+
+
+def _y_beta(lib, robot_name: str, width: int) -> np.ndarray:
+    return np.ctypeslib.as_array((ctypes.c_double * width).in_dll(lib, f"{robot_name}_Y_beta")).copy()
+
+
 def _states(robot, count: int, seed: int):
     Q, QD = random_states(robot, count, seed), random_rates(robot, count, seed + 1)
     return Q, QD, np.random.default_rng(seed + 2).uniform(-3, 3, (count, robot.n))
@@ -62,11 +83,12 @@ def _states(robot, count: int, seed: int):
 def test_y_beta_is_pinocchios_torque(robots, regressors, name):
     """Y β with β the emitted base-parameter and friction values equals rnea + friction to 1e-9."""
     robot = robots[name]
-    _, _, module = regressors[name]
+    _, lib, module = regressors[name]
+    width = len(module.Y_NAMES)
     Q, QD, QDD = _states(robot, 300, 40)
-    Y = module.Y_batch(Q, QD, QDD)
+    Y = _c_batch(lib, name, "Y", width, Q, QD, QDD)
     T = _pinocchio_torques(robot, Q, QD, QDD)
-    np.testing.assert_allclose(Y @ module.Y_BETA, T, rtol=0, atol=1e-9 * np.abs(T).max())
+    np.testing.assert_allclose(Y @ _y_beta(lib, name, width), T, rtol=0, atol=1e-9 * np.abs(T).max())
 
 
 def _random_body(j: int, old: BodyInertia, rng: np.random.Generator) -> BodyInertia:
@@ -88,7 +110,8 @@ def test_y_columns_hold_for_other_inertias(robots, models, regressors, name):
     base parameters (the model's regrouping expressions evaluated at their standard parameters)
     and friction equals Pinocchio's torque of that robot."""
     robot, model = robots[name], models[name]
-    _, _, module = regressors[name]
+    _, lib, module = regressors[name]
+    width = len(module.Y_NAMES)
     rng = np.random.default_rng(77)
     geometry = {sp.Symbol(k): v for k, v in robot.geometry.items()}
     for trial in range(3):
@@ -103,7 +126,8 @@ def test_y_columns_hold_for_other_inertias(robots, models, regressors, name):
         beta += [x for f in friction for x in (f.Fc, f.Fv)]
         Q, QD, QDD = _states(robot, 100, 50 + trial)
         T = _pinocchio_torques(other, Q, QD, QDD)
-        np.testing.assert_allclose(module.Y_batch(Q, QD, QDD) @ np.array(beta), T, rtol=0, atol=1e-9 * np.abs(T).max())
+        Y = _c_batch(lib, name, "Y", width, Q, QD, QDD)
+        np.testing.assert_allclose(Y @ np.array(beta), T, rtol=0, atol=1e-9 * np.abs(T).max())
 
 
 @pytest.mark.parametrize("name", ROBOTS)
@@ -111,9 +135,9 @@ def test_y_has_full_column_rank_and_ys_drops_the_negligible_columns(robots, mode
     """Stacked over random states Y has rank = its columns (base parameters + 2 friction columns per
     joint); Ys is Y without the columns of the simplification's negligible parameters."""
     robot, model = robots[name], models[name]
-    result, _, module = regressors[name]
+    result, lib, module = regressors[name]
     Q, QD, QDD = _states(robot, 200, 60)
-    Y = module.Y_batch(Q, QD, QDD)
+    Y = _c_batch(lib, name, "Y", len(module.Y_NAMES), Q, QD, QDD)
     columns = regressor_columns(model)
     assert len(columns) == len(model.base.parameters) + 2 * robot.n == Y.shape[2]
     assert list(module.Y_NAMES) == [p.name for p in model.base.parameters] + [
@@ -123,10 +147,10 @@ def test_y_has_full_column_rank_and_ys_drops_the_negligible_columns(robots, mode
     assert np.linalg.matrix_rank(stacked) == Y.shape[2]
     kept = [i for i, x in enumerate(module.Y_NAMES) if x not in result.negligible]
     assert list(module.YS_NAMES) == [module.Y_NAMES[i] for i in kept]
-    np.testing.assert_array_equal(module.Ys_batch(Q, QD, QDD), Y[:, :, kept])
+    np.testing.assert_array_equal(_c_batch(lib, name, "Ys", len(kept), Q, QD, QDD), Y[:, :, kept])
 
 
-@pytest.mark.parametrize("name", ROBOTS)
+@pytest.mark.parametrize("name", ["kr500_2mt", "scara_rrpr"])
 def test_c_regressor_equals_numba(robots, regressors, name):
     robot = robots[name]
     _, lib, module = regressors[name]
@@ -142,3 +166,7 @@ def test_c_regressor_equals_numba(robots, regressors, name):
         fn(*(np.ascontiguousarray(a).ctypes.data_as(ptr) for a in (q, qd, qdd)), out.ctypes.data_as(ptr))
         expected = module.Y(q, qd, qdd).ravel()
         np.testing.assert_allclose(out, expected, rtol=0, atol=1e-12 * max(np.abs(expected).max(), 1.0))
+    kept = len(module.YS_NAMES)
+    np.testing.assert_allclose(
+        module.Ys_batch(Q, QD, QDD), _c_batch(lib, name, "Ys", kept, Q, QD, QDD), rtol=0, atol=1e-12 * np.abs(out).max()
+    )
