@@ -23,6 +23,40 @@ from fswgen.simplify.recursive_form import simplified_numeric
 from fswgen.simplify.steps import Settings, simplify
 
 FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_shared_kinematics_functions_equal_the_self_contained_ones(robots, emitted, name):
+    """``<p>_kinematics(q, K)`` holds q, then each revolute joint's cos and sin as numpy computes
+    them ((1, 0) for a prismatic joint); every ``<f>_k(K, …)`` gives ``<f>(q, …)`` bit for bit (the
+    same operations in the same order, with the joints' cos/sin read from K)."""
+    robot = robots[name]
+    _, _, lib, _ = emitted[name]
+    n = robot.n
+    Q, QD = random_states(robot, 20, 21), random_rates(robot, 20, 22)
+    QDD = np.random.default_rng(23).uniform(-3, 3, (20, n))
+    F = np.random.default_rng(24).normal(size=(20, 6)) * 1000
+    revolute = np.array([f.sigma == 0 for f in robot.joint_frames])
+    for p in range(20):
+        K = _call(lib, name, "kinematics", Q[p], size=3 * n)
+        np.testing.assert_array_equal(K[:n], Q[p])
+        np.testing.assert_allclose(K[n::2], np.where(revolute, np.cos(Q[p]), 1.0), rtol=0, atol=4e-16)
+        np.testing.assert_allclose(K[n + 1 :: 2], np.where(revolute, np.sin(Q[p]), 0.0), rtol=0, atol=4e-16)
+        for fn, args, size in (
+            ("M", (), n * n),
+            ("H", (QD[p],), n),
+            ("G", (), n),
+            ("T", (QD[p], QDD[p]), n),
+            ("JtF", (F[p],), n),
+            ("Ms", (), n * n),
+            ("Hs", (QD[p],), n),
+            ("Ts", (QD[p], QDD[p]), n),
+        ):
+            np.testing.assert_array_equal(
+                _call(lib, name, f"{fn}_k", K, *args, size=size), _call(lib, name, fn, Q[p], *args, size=size), fn
+            )
+
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -186,6 +220,8 @@ def test_numba_module_equals_c(robots, emitted, name):
     ]
     checks.append(("JtF", (Q, np.random.default_rng(10).normal(size=(50, 6)) * 1000), n))
     checks += [("DGM", (Q,), 16), ("J", (Q,), 6 * n)]
+    K = module.kinematics_batch(Q)
+    checks += [("kinematics", (Q,), 3 * n), ("M_k", (K,), n * n), ("Hs_k", (K, QD), n)]
     if robot.drives is not None:
         checks.append(("Me", (Q,), n * n))
     for fn, args, size in checks:

@@ -1,4 +1,4 @@
-"""The harmonic sums on builder values (thesis §3.4, eq. 3.37), and the cost model of code shapes.
+"""The harmonic sums on builder values (thesis §3.4, eq. 3.37).
 
 cos(k·q) and sin(k·q) are built from the sin/cos of each joint by complex products,
 e^{ik·q} = Π_j (cos q_j + i sin q_j)^{k_j}, so that only 2n trigonometric calls remain and the

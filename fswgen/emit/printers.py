@@ -15,6 +15,7 @@ PARAMETER_DOCS = {
     "qd": "joint velocities (rad/s; m/s)",
     "qdd": "joint accelerations (rad/s^2; m/s^2)",
     "F": "tool wrench [Fx, Fy, Fz, Cx, Cy, Cz] in the tool frame (N, N m)",
+    "K": "shared kinematics (the kinematics function): q, then cos q_j, sin q_j of each joint",
 }
 OUTPUT_UNITS = "SI: kg m^2, kg m, kg for M; N m, N for torques and forces"
 
@@ -29,9 +30,10 @@ class _Names:
     """The printed name of every value: inputs ``q[j]``, joint trig ``c<j>``/``s<j>``, temporaries
     ``v<k>``; a negation is its operand's name with a sign, never a temporary of its own."""
 
-    def __init__(self, function: Function, output: str | None = None, rename: str | None = None) -> None:
+    def __init__(self, function: Function, output: str | None = None, rename: str | None = None, n: int = 0) -> None:
         self.name: dict[int, str] = {}
         self.negated: dict[int, int] = {}
+        self.read: list[tuple[str, str]] = []  # (name, element read): the cos/sin read from K
         ops = function.ops
         count = 0
         for op in ops:
@@ -39,6 +41,9 @@ class _Names:
             if op.kind == "input":
                 array, element = op.args
                 self.name[i] = f"{array}[{element}]"
+                if array == "K" and n <= element < 3 * n:  # kinematics_code's layout
+                    self.name[i] = f"{'cs'[(element - n) % 2]}{(element - n) // 2 + 1}"
+                    self.read.append((self.name[i], f"K[{element}]"))
             elif op.kind == "neg":
                 self.negated[i] = op.args[0].index
             elif op.kind in ("cos", "sin") and isinstance(op.args[0], Var) and ops[op.args[0].index].kind == "input":
@@ -114,7 +119,7 @@ def doc_lines(function: Function, params: list[str], n: int, out_size: int) -> l
     """The function's doc block: what it computes, each argument with its shape and units, op counts."""
     lines = function.doc.splitlines()
     for p in params[:-1]:
-        size = 6 if p == "F" else n
+        size = {"F": 6, "K": 3 * n}.get(p, n)
         lines.append(f"  {p:<4} [{size}] {PARAMETER_DOCS.get(p, '')}".rstrip())
     rows, cols = output_shape(function.name, n, out_size)
     layout = f"{rows}x{cols} row-major" if cols else f"{out_size}"
@@ -155,13 +160,14 @@ def c_function(function: Function, prefix: str, params: list[str], n: int, out_s
         ]
         lines += [f"    {out}[{element}] += {literal(value)};" for element, value in function.constants]
         return "\n".join([*lines, "}"])
-    names = _Names(function)
+    names = _Names(function, n=n)
     used = {op.args[0] for op in function.ops if op.kind == "input"}
     lines = [*head, f"void {prefix}_{function.name}({_c_signature(params)})", "{"]
     for p in params[:-1]:
         if p not in used:
             lines.append(f"    (void){p};")
     lines.append("    /* intermediates */")
+    lines += [f"    const double {name} = {element};" for name, element in names.read]
     for op in function.ops:
         if op.kind not in ("input", "neg"):
             lines.append(f"    const double {names.name[op.target.index]} = {_expr(op, names, 'c')};")
@@ -199,8 +205,9 @@ def numba_function(function: Function, params: list[str], n: int, out_size: int,
         lines = [*head, f"    out = {function.calls}({', '.join(params[:-1])}).ravel().copy()"]
         lines += [f"    out[{element}] += {literal(value)}" for element, value in function.constants]
         return "\n".join([*lines, f"    return out.reshape({shape})"])
-    names = _Names(function, out, "out")
+    names = _Names(function, out, "out", n)
     lines = [*head, f"    out = np.empty({out_size})"]
+    lines += [f"    {name} = {element}" for name, element in names.read]
     for op in function.ops:
         if op.kind not in ("input", "neg"):
             lines.append(f"    {names.name[op.target.index]} = {_expr(op, names, 'py')}")
@@ -217,8 +224,8 @@ def numba_batch(name: str, params: list[str], shape: str) -> str:
     return (
         f"@njit(cache=True)\ndef {name}_batch({', '.join(upper)}):\n"
         f'    """{name} over states stacked in rows: (P, n) arrays -> (P, {shape[1:-1]})."""\n'
-        f"    out = np.empty((Q.shape[0],) + {shape})\n"
-        f"    for p in range(Q.shape[0]):\n"
+        f"    out = np.empty(({upper[0]}.shape[0],) + {shape})\n"
+        f"    for p in range({upper[0]}.shape[0]):\n"
         f"        out[p] = {name}({rows})\n"
         f"    return out"
     )

@@ -28,6 +28,7 @@ from fswgen.dynamics.recursive_graph import (
     wrench_torques,
 )
 from fswgen.emit.joint_torques_code import joint_torques_c, joint_torques_numba
+from fswgen.emit.kinematics_code import shared_kinematics
 from fswgen.emit.printers import c_function, c_prototype, numba_batch, numba_function, output_shape
 from fswgen.emit.regressor_code import (
     column_tables,
@@ -178,6 +179,13 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
                 other = f"; one cos(k.q - phi) call per term would cost {cost(direct[key])}" if key in direct else ""
                 choices.append(f"{f.name}: shared complex products of each joint's cos/sin, cost {cost(f)}{other}")
             functions.append((f, PARAMS[key], n * n if key == "M" else n))
+    shared = shared_kinematics(model, functions)
+    choices.append(
+        "kinematics: q and each joint's cos/sin once per control cycle, read by "
+        + ", ".join(f.name for f, _, _ in shared[1:])
+        + f" (cost {cost(shared[0][0])}; each _k function costs its own less its trig calls)"
+    )
+    functions += shared
     return Emitted(tuple(functions), tuple(choices))
 
 

@@ -17,6 +17,15 @@
  *   Ms: 52 adds, 100 multiplies, 0 negations, 8 trig, 0 other
  *   Hs: 60 adds, 103 multiplies, 0 negations, 8 trig, 0 other
  *   Ts: 94 adds, 128 multiplies, 0 negations, 8 trig, 5 other
+ *   kinematics: 0 adds, 0 multiplies, 0 negations, 12 trig, 0 other
+ *   M_k: 91 adds, 147 multiplies, 0 negations, 0 trig, 0 other
+ *   H_k: 148 adds, 224 multiplies, 0 negations, 0 trig, 0 other
+ *   G_k: 13 adds, 30 multiplies, 0 negations, 0 trig, 0 other
+ *   T_k: 183 adds, 249 multiplies, 0 negations, 0 trig, 6 other
+ *   JtF_k: 27 adds, 49 multiplies, 0 negations, 0 trig, 0 other
+ *   Ms_k: 52 adds, 100 multiplies, 0 negations, 0 trig, 0 other
+ *   Hs_k: 60 adds, 103 multiplies, 0 negations, 0 trig, 0 other
+ *   Ts_k: 94 adds, 128 multiplies, 0 negations, 0 trig, 5 other
  * Code shapes (cost = adds + multiplies + negations + 20 x trig + other):
  *   M: composite links with named intermediates, cost 398; the straight-line harmonic form of the full IR would cost 899
  *   H: recursive Newton-Euler with named intermediates, cost 572; the straight-line harmonic form of the full IR would cost 3185
@@ -31,6 +40,7 @@
  *   Ms: the exact recursion with 56 nodes fixed by step 4, cost 312; the harmonic sums would cost 567
  *   Hs: the exact recursion with 166 nodes fixed by step 4, cost 323; the harmonic sums would cost 1100
  *   Ts: the exact recursion with 154 nodes fixed by step 4, cost 387; the harmonic sums would cost 1488
+ *   kinematics: q and each joint's cos/sin once per control cycle, read by M_k, H_k, G_k, T_k, JtF_k, Ms_k, Hs_k, Ts_k (cost 240; each _k function costs its own less its trig calls)
  */
 #ifndef KR500_2MT_MODEL_H
 #define KR500_2MT_MODEL_H
@@ -79,6 +89,33 @@ void kr500_2mt_Hs(const double q[], const double qd[], double H[]);
 
 /* simplified torque T = M(q) qdd + H(q, qd) + Ffr(qd) (the exact recursion with 154 nodes fixed by step 4) */
 void kr500_2mt_Ts(const double q[], const double qd[], const double qdd[], double T[]);
+
+/* shared kinematics of one control cycle: K = [q, cos q1, sin q1, ..., cos qn, sin qn] */
+void kr500_2mt_kinematics(const double q[], double K[]);
+
+/* exact inertia matrix M(q), symmetric, from K of the shared kinematics step */
+void kr500_2mt_M_k(const double K[], double M[]);
+
+/* exact H(q, qd) = Coriolis + centrifugal + gravity, from K of the shared kinematics step */
+void kr500_2mt_H_k(const double K[], const double qd[], double H[]);
+
+/* exact gravity torques G(q), from K of the shared kinematics step */
+void kr500_2mt_G_k(const double K[], double G[]);
+
+/* exact torque T = M(q) qdd + H(q, qd) + Ffr(qd), from K of the shared kinematics step */
+void kr500_2mt_T_k(const double K[], const double qd[], const double qdd[], double T[]);
+
+/* J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46), from K of the shared kinematics step */
+void kr500_2mt_JtF_k(const double K[], const double F[], double JtF[]);
+
+/* simplified inertia matrix M(q), symmetric (the exact recursion with 56 nodes fixed by step 4), from K of the shared kinematics step */
+void kr500_2mt_Ms_k(const double K[], double M[]);
+
+/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 166 nodes fixed by step 4), from K of the shared kinematics step */
+void kr500_2mt_Hs_k(const double K[], const double qd[], double H[]);
+
+/* simplified torque T = M(q) qdd + H(q, qd) + Ffr(qd) (the exact recursion with 154 nodes fixed by step 4), from K of the shared kinematics step */
+void kr500_2mt_Ts_k(const double K[], const double qd[], const double qdd[], double T[]);
 
 /* robot file joint_torques(q) (e.g. gravity compensator), added to M qdd + H + Ffr; zeros if none */
 void kr500_2mt_Textra(const double q[], double Textra[]);

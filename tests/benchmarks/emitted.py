@@ -50,7 +50,8 @@ int main(int argc, char **argv) {
         printf("%g\n", acc);
         return 0;
     }
-    double best[4] = {1e30, 1e30, 1e30, 1e30}, T[6];
+    double best[8] = {1e30, 1e30, 1e30, 1e30, 1e30, 1e30, 1e30, 1e30}, T[6], K[18], J[6];
+    const double F[6] = {10, -20, 9000, 1, 2, 3};
     for (int trial = 0; trial < 5; ++trial) {
         double t0 = now();
         for (int r = 0; r < reps; ++r)
@@ -69,13 +70,41 @@ int main(int argc, char **argv) {
         for (int r = 0; r < reps; ++r)
             for (int k = 0; k < STATES; ++k) { kr500_2mt_Ts(q[k], qd[k], qd[STATES - 1 - k], T); acc += T[1]; }
         double t4 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) {
+                kr500_2mt_kinematics(q[k], K); kr500_2mt_M_k(K, M); kr500_2mt_H_k(K, qd[k], H); acc += M[7] + H[2];
+            }
+        double t5 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) {
+                kr500_2mt_kinematics(q[k], K); kr500_2mt_Ms_k(K, M); kr500_2mt_Hs_k(K, qd[k], H); acc += M[7] + H[2];
+            }
+        double t6 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) {
+                kr500_2mt_M(q[k], M); kr500_2mt_H(q[k], qd[k], H); kr500_2mt_T(q[k], qd[k], qd[STATES - 1 - k], T);
+                kr500_2mt_JtF(q[k], F, J); acc += M[7] + H[2] + T[1] + J[3];
+            }
+        double t7 = now();
+        for (int r = 0; r < reps; ++r)
+            for (int k = 0; k < STATES; ++k) {
+                kr500_2mt_kinematics(q[k], K); kr500_2mt_M_k(K, M); kr500_2mt_H_k(K, qd[k], H);
+                kr500_2mt_T_k(K, qd[k], qd[STATES - 1 - k], T); kr500_2mt_JtF_k(K, F, J);
+                acc += M[7] + H[2] + T[1] + J[3];
+            }
+        double t8 = now();
+        if (t5 - t4 < best[4]) best[4] = t5 - t4;
+        if (t6 - t5 < best[5]) best[5] = t6 - t5;
+        if (t7 - t6 < best[6]) best[6] = t7 - t6;
+        if (t8 - t7 < best[7]) best[7] = t8 - t7;
         if (t1 - t0 < best[0]) best[0] = t1 - t0;
         if (t2 - t1 < best[1]) best[1] = t2 - t1;
         if (t3 - t2 < best[2]) best[2] = t3 - t2;
         if (t4 - t3 < best[3]) best[3] = t4 - t3;
     }
-    printf("exact %.3f\nsimplified %.3f\nT %.3f\nTs %.3f\nchecksum %g\n", 1e9 * best[0] / (reps * STATES),
-           1e9 * best[1] / (reps * STATES), 1e9 * best[2] / (reps * STATES), 1e9 * best[3] / (reps * STATES), acc);
+    const char *labels[8] = {"exact", "simplified", "T", "Ts", "exact_k", "simplified_k", "cycle", "cycle_k"};
+    for (int i = 0; i < 8; ++i) printf("%s %.3f\n", labels[i], 1e9 * best[i] / (reps * STATES));
+    printf("checksum %g\n", acc);
     return 0;
 }
 """
@@ -339,6 +368,7 @@ def bench_emitted() -> None:
             for line in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
         )
         exact, simplified = float(timing["exact"]), float(timing["simplified"])
+        shared = {key: float(timing[key]) for key in ("exact_k", "simplified_k", "cycle", "cycle_k")}
         t_exact, t_simplified = float(timing["T"]), float(timing["Ts"])
         (folder / "observer_exact").mkdir()
         (folder / "observer_simplified").mkdir()
@@ -406,6 +436,12 @@ def bench_emitted() -> None:
         f"of which the trigonometric calls alone, ns per call: exact M+H {trig['exact']:.1f}, simplified Ms+Hs "
         f"{trig['simplified']:.1f}; the rest (arithmetic): exact {rest['exact']:.1f}, simplified "
         f"{rest['simplified']:.1f}, ratio {rest['simplified'] / rest['exact']:.2f}"
+    )
+    print(
+        f"with one shared kinematics step (kinematics + M_k + H_k), ns per cycle: exact {shared['exact_k']:.1f}, "
+        f"simplified {shared['simplified_k']:.1f}, ratio {shared['simplified_k'] / shared['exact_k']:.2f}; "
+        f"a control cycle's M, H, T, JtF: self-contained {shared['cycle']:.1f}, on one kinematics step "
+        f"{shared['cycle_k']:.1f}, ratio {shared['cycle_k'] / shared['cycle']:.2f}"
     )
     goals = {
         "Ms+Hs ops": mh,
