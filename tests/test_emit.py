@@ -220,8 +220,9 @@ def test_numba_module_equals_c(robots, emitted, name):
     ]
     checks.append(("JtF", (Q, np.random.default_rng(10).normal(size=(50, 6)) * 1000), n))
     checks += [("DGM", (Q,), 16), ("J", (Q,), 6 * n)]
-    K = module.kinematics_batch(Q)
-    checks += [("kinematics", (Q,), 3 * n), ("M_k", (K,), n * n), ("Hs_k", (K, QD), n)]
+    if name == "kr500_2mt":  # the _k functions print through the same path: one robot is enough
+        K = module.kinematics_batch(Q)
+        checks += [("kinematics", (Q,), 3 * n), ("M_k", (K,), n * n), ("Hs_k", (K, QD), n)]
     if robot.drives is not None:
         checks.append(("Me", (Q,), n * n))
     for fn, args, size in checks:
