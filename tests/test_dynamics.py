@@ -419,3 +419,17 @@ def test_joint_torque_is_stiffness_times_deflection(robots):
         joint_torque(drives, theta, q, np.ones(6), np.zeros(6)),
         np.array(drives.stiffness) * 1e-4 + np.array(drives.damping),
     )
+
+
+def test_fewer_collections_sets_and_restores_the_collectors_thresholds():
+    import gc
+
+    from fswgen.dynamics.allocation import THRESHOLDS, fewer_collections
+
+    before = gc.get_threshold()
+    with fewer_collections():
+        assert gc.get_threshold() == THRESHOLDS
+    assert gc.get_threshold() == before
+    with pytest.raises(ValueError), fewer_collections():
+        raise ValueError("a failing derivation")
+    assert gc.get_threshold() == before

@@ -8,7 +8,7 @@ The coefficients a, b of each term are the constants computed offline.
 
 from __future__ import annotations
 
-from fswgen.dynamics.graph import Builder, Function, cost, leaner
+from fswgen.dynamics.graph import Builder, Function, cost
 from fswgen.dynamics.model import SymbolicModel, Term, mij
 from fswgen.dynamics.numeric import coefficient_value, generator_values
 from fswgen.dynamics.recursive_graph import friction_values
@@ -134,7 +134,7 @@ def harmonic_functions(
     values = values_of(b, model, [f"H{i + 1}" for i in range(n)])
     out["H"] = b.function(f"H{suffix}", [("H", i, values[f"H{i + 1}"]) for i in range(n)], f"{doc} H(q, qd)")
     if direct:
-        return {key: leaner(f) for key, f in out.items()}
+        return out
     b = Builder()
     basis = HarmonicBasis(b, model)
     names = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)] + [f"H{i + 1}" for i in range(n)]
@@ -151,7 +151,7 @@ def harmonic_functions(
         [("T", i, T[i]) for i in range(n)],
         f"{doc} torque T = M qdd + H + Ffr" + (" (kw products removed)" if removed else ""),
     )
-    return {key: leaner(f) for key, f in out.items()}
+    return out
 
 
 def cheapest_costs(shared: dict[str, Function], direct: dict[str, Function]) -> dict[str, int]:

@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 from sympy.polys.rings import PolyElement
 
+from fswgen.dynamics.allocation import fewer_collections
 from fswgen.dynamics.base_parameters import (
     BaseParameters,
     base_parameters,
@@ -113,6 +114,7 @@ def _merged(velocity: dict, gravity: dict) -> dict:
     return out
 
 
+@fewer_collections()
 def derive_model(
     robot: Robot, progress: Callable[[str], None] | None = None, max_terms: int = MAX_TERMS, steps=None
 ) -> SymbolicModel:

@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fswgen import __version__
+from fswgen.dynamics.allocation import fewer_collections
 from fswgen.dynamics.graph import TRIG_WEIGHT, Builder, Function, cost, leaner
 from fswgen.dynamics.harmonic_graph import cheapest_costs, harmonic_functions
 from fswgen.dynamics.model import SymbolicModel
@@ -109,6 +110,7 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
     return out
 
 
+@fewer_collections()
 def emit_model(model: SymbolicModel, simplification: Simplification | None) -> Emitted:
     n = model.n
     recursive = recursive_functions(model)

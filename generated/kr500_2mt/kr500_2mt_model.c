@@ -27,7 +27,7 @@
  *   Hs_k: 60 adds, 103 multiplies, 0 negations, 0 trig, 0 other
  *   Ts_k: 94 adds, 128 multiplies, 0 negations, 0 trig, 5 other
  * Code shapes (cost = adds + multiplies + negations + 20 x trig + other):
- *   M: composite links with named intermediates, cost 398; the straight-line harmonic form of the full IR would cost 899
+ *   M: composite links with named intermediates, cost 398; the straight-line harmonic form of the full IR would cost 903
  *   H: recursive Newton-Euler with named intermediates, cost 572; the straight-line harmonic form of the full IR would cost 3185
  *   G: recursive Newton-Euler with named intermediates, cost 203
  *   T: recursive Newton-Euler with named intermediates, cost 638; the straight-line harmonic form of the full IR would cost 3843
@@ -37,7 +37,7 @@
  *   J: the MDH transforms' axes and origins with named intermediates, cost 340
  *   Y: recursive Newton-Euler per parameter, 48 columns, cost 1169
  *   Ys: a call of Y without the columns of YZ2, XZ3, YZ3, XY4, YZ4, MY4R
- *   Ms: the exact recursion with 56 nodes fixed by step 4, cost 312; the harmonic sums would cost 567
+ *   Ms: the exact recursion with 56 nodes fixed by step 4, cost 312; the harmonic sums would cost 578
  *   Hs: the exact recursion with 166 nodes fixed by step 4, cost 323; the harmonic sums would cost 1100
  *   Ts: the exact recursion with 154 nodes fixed by step 4, cost 387; the harmonic sums would cost 1488
  *   kinematics: q and each joint's cos/sin once per control cycle, read by M_k, H_k, G_k, T_k, JtF_k, Ms_k, Hs_k, Ts_k (cost 240; each _k function costs its own less its trig calls)
