@@ -244,7 +244,7 @@ def geometric_dependencies(
     random lengths, incremental least squares in ``order``), then solved and verified exactly
     with sympy on the participating columns. Returns (independent, dependencies).
     """
-    rows = sorted({row[:3] for name in order for row in columns[name]}, key=repr)
+    rows = sorted({row[:3] for name in order for row in columns[name]})  # (component, k, part): comparable
     row_index = {row: i for i, row in enumerate(rows)}
     symbols = [sp.Symbol(str(s)) for s in table.ring.symbols]
     constant_idx = [table.index(n) for n in (*table.geometry, *table.gravity)]

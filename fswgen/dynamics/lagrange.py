@@ -81,20 +81,20 @@ def velocity_terms_expanded(M: dict[tuple[int, int], PolyElement], table: Symbol
                     new[ci] -= 1
                     new[si] += 1
                     t = tuple(new)
-                    out[t] = out.get(t, QQ(0)) - ec * coeff
+                    out[t] = out.get(t, _ZERO) - ec * coeff
                 if es:  # ∂s/∂q = c
                     new = list(monom)
                     new[si] -= 1
                     new[ci] += 1
                     t = tuple(new)
-                    out[t] = out.get(t, QQ(0)) + es * coeff
+                    out[t] = out.get(t, _ZERO) + es * coeff
             else:
                 e = monom[kind[1]]
                 if e:
                     new = list(monom)
                     new[kind[1]] -= 1
                     t = tuple(new)
-                    out[t] = out.get(t, QQ(0)) + e * coeff
+                    out[t] = out.get(t, _ZERO) + e * coeff
         cache[key] = {m2: c for m2, c in out.items() if c}
         return cache[key]
 
@@ -104,7 +104,7 @@ def velocity_terms_expanded(M: dict[tuple[int, int], PolyElement], table: Symbol
             new[qd[j]] += 1
             new[qd[k]] += 1
             t = tuple(new)
-            target[t] = target.get(t, QQ(0)) + scale * coeff
+            target[t] = target.get(t, _ZERO) + scale * coeff
 
     out = []
     for i in range(n):
@@ -130,6 +130,8 @@ def velocity_terms_harmonic(
     cache: dict[tuple[int, int, int], dict] = {}
 
     def derivative(a: int, b: int, m: int) -> dict:
+        """∂M_ab/∂q_m as (k, q_p exponents) → (cos poly, its factor, sin poly, its factor): the
+        polynomials of M itself, not copied; the factors are applied once, in ``combination``."""
         key = (max(a, b), min(a, b), m)
         if key in cache:
             return cache[key]
@@ -137,20 +139,44 @@ def velocity_terms_harmonic(
         for (k, qp, _), (ca, sb) in _lower(M, a, b).items():
             if revolute[m]:
                 if k[m]:  # (a, b) → (k_m b, −k_m a)
-                    out[(k, qp)] = (_scaled(sb, QQ(k[m])), _scaled(ca, QQ(-k[m])))
+                    out[(k, qp)] = (sb, QQ(k[m]), ca, QQ(-k[m]))
             elif qp[m]:
-                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (_scaled(ca, QQ(qp[m])), _scaled(sb, QQ(qp[m])))
+                e = QQ(qp[m])
+                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (ca, e, sb, e)
         cache[key] = out
         return out
 
+    def summed(parts: list[tuple[PolyElement, object]]) -> PolyElement:
+        """Σ factor · poly, copying each polynomial's terms once."""
+        if len(parts) == 1:
+            return _scaled(*parts[0])
+        acc: dict = {}
+        for poly, factor in parts:
+            for monom, c in poly.items():
+                acc[monom] = acc.get(monom, _ZERO) + c * factor
+        first = parts[0][0]
+        return first.new({monom: c for monom, c in acc.items() if c})
+
     def combination(parts: list[tuple[dict, object]]) -> dict:
-        out: dict[tuple, tuple] = {}
+        gathered: dict[tuple, tuple[list, list]] = {}
         for terms, scale in parts:
-            for key, (a, b) in terms.items():
-                if scale != 1:
-                    a, b = _scaled(a, scale), _scaled(b, scale)
-                old = out.get(key)
-                out[key] = (a, b) if old is None else (old[0] + a, old[1] + b)
+            for key, (a, fa, b, fb) in terms.items():
+                lists = gathered.get(key)
+                if lists is None:
+                    lists = gathered[key] = ([], [])
+                if a:
+                    lists[0].append((a, fa * scale))
+                if b:
+                    lists[1].append((b, fb * scale))
+        out: dict[tuple, tuple] = {}
+        for key, (cos_parts, sin_parts) in gathered.items():
+            if not cos_parts and not sin_parts:
+                continue
+            ring = (cos_parts or sin_parts)[0][0].ring
+            out[key] = (
+                summed(cos_parts) if cos_parts else ring.zero,
+                summed(sin_parts) if sin_parts else ring.zero,
+            )
         return out
 
     out = []
