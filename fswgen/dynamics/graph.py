@@ -234,20 +234,28 @@ def with_constants(function: Function, fixed: dict[int, float], name: str, doc: 
     again so that the constants fold into their users, identical operations are shared and what no
     output needs any more is dropped."""
     b = Builder()
+    mapping = replayed(function, b, fixed)
+    outputs = [
+        (array, element, mapping[v.index] if isinstance(v, Var) else v) for array, element, v in function.outputs
+    ]
+    return leaner(b.function(name, outputs, doc))
+
+
+def replayed(function: Function, builder, fixed: dict[int, float] | None = None) -> dict[int, Any]:
+    """The value of each op of ``function`` (by index) built again on ``builder`` (a
+    :class:`Builder` or a front with its methods), the ops of ``fixed`` as those constants."""
+    fixed = fixed or {}
     mapping: dict[int, Any] = {}
     for op in function.ops:
         i = op.target.index
         if i in fixed:
             mapping[i] = float(fixed[i])
         elif op.kind == "input":
-            mapping[i] = b.input(*op.args)
+            mapping[i] = builder.input(*op.args)
         else:
             args = [mapping[a.index] if isinstance(a, Var) else a for a in op.args]
-            mapping[i] = getattr(b, op.kind)(*args)
-    outputs = [
-        (array, element, mapping[v.index] if isinstance(v, Var) else v) for array, element, v in function.outputs
-    ]
-    return leaner(b.function(name, outputs, doc))
+            mapping[i] = getattr(builder, op.kind)(*args)
+    return mapping
 
 
 _PYTHON_OPS = {
@@ -408,14 +416,7 @@ def rescaled(function: Function) -> Function:
     if function.calls is not None:
         return function
     sb = _ScalingBuilder()
-    mapping: dict[int, Any] = {}
-    for op in function.ops:
-        i = op.target.index
-        if op.kind == "input":
-            mapping[i] = sb.input(*op.args)
-        else:
-            args = [mapping[a.index] if isinstance(a, Var) else a for a in op.args]
-            mapping[i] = getattr(sb, op.kind)(*args)
+    mapping = replayed(function, sb)
     outputs = [
         (array, element, sb._plain(mapping[v.index]) if isinstance(v, Var) else v)
         for array, element, v in function.outputs
