@@ -445,3 +445,19 @@ def test_component_warnings_name_large_errors_and_near_zero_components():
     assert warnings[2].startswith("H1: RMS error 20 %") and warnings[5].startswith(
         "H1: RMS error 20 % of the component along seam.csv"
     )
+
+
+def test_global_rms_error_closed_forms():
+    """Eq. 3.43–3.44: an approximation off by the same fraction e in every component has the
+    global error e; a component that is zero and stays zero counts 0, one that is not, inf."""
+    from fswgen.simplify.error_measures import global_rms, ratio
+
+    rng = np.random.default_rng(5)
+    exact = rng.normal(size=(400, 3)) * np.array([1.0, 50.0, 0.01])
+    assert global_rms(exact, exact * 1.03) == pytest.approx(0.03, rel=1e-12)
+    # one column off by d: sqrt(mean of RMS(diff)^2) / sqrt(mean of RMS(full)^2)
+    off = exact.copy()
+    off[:, 0] += 0.5
+    expected = np.sqrt(0.25 / 3) / np.sqrt(np.mean(np.mean(exact**2, axis=0)))
+    assert global_rms(exact, off) == pytest.approx(expected, rel=1e-12)
+    assert ratio(0.0, 0.0) == 0.0 and ratio(1.0, 0.0) == float("inf")

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fswgen.dynamics.numeric import NumericModel
+from fswgen.simplify.error_measures import global_ratio, ratio, rms
 from fswgen.simplify.recursive_form import simplified_numeric
 from fswgen.simplify.steps import Simplification
 
@@ -27,16 +28,6 @@ class ErrorReport:
     component_max: dict[str, float]
     global_rms: dict[str, float]  # "M", "H", "T"
     component_scale: dict[str, float] = field(default_factory=dict)  # RMS of each exact component
-
-
-def _ratio(num: float, den: float) -> float:
-    if den == 0.0:
-        return 0.0 if num == 0.0 else float("inf")
-    return num / den
-
-
-def rms(x: np.ndarray, axis: int = 0) -> np.ndarray:
-    return np.sqrt(np.mean(np.square(x), axis=axis))
 
 
 class ModelPair:
@@ -68,15 +59,15 @@ class ModelPair:
         for i in range(n):
             for j in range(i + 1):
                 name = f"M{i + 1}{j + 1}"
-                comp_rms[name] = _ratio(float(rm_diff[i, j]), float(rm_full[i, j]))
+                comp_rms[name] = ratio(float(rm_diff[i, j]), float(rm_full[i, j]))
                 scale[name] = float(rm_full[i, j])
                 comp_max[name] = float(np.max(np.abs(Ms[:, i, j] - M[:, i, j])))
-        glob["M"] = _ratio(float(np.sqrt(np.mean(rm_diff**2))), float(np.sqrt(np.mean(rm_full**2))))
+        glob["M"] = global_ratio(rm_diff, rm_full)
         for key, full, simp in (("H", H, Hs), ("T", T, Ts)):
             r_full, r_diff = rms(full), rms(simp - full)
             for i in range(n):
-                comp_rms[f"{key}{i + 1}"] = _ratio(float(r_diff[i]), float(r_full[i]))
+                comp_rms[f"{key}{i + 1}"] = ratio(float(r_diff[i]), float(r_full[i]))
                 scale[f"{key}{i + 1}"] = float(r_full[i])
                 comp_max[f"{key}{i + 1}"] = float(np.max(np.abs(simp[:, i] - full[:, i])))
-            glob[key] = _ratio(float(np.sqrt(np.mean(r_diff**2))), float(np.sqrt(np.mean(r_full**2))))
+            glob[key] = global_ratio(r_diff, r_full)
         return ErrorReport(q.shape[0], comp_rms, comp_max, glob, scale)

@@ -46,6 +46,7 @@ from fswgen.dynamics.graph import (
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.dynamics.recursive_graph import recursive_function
+from fswgen.simplify.error_measures import global_rms
 from fswgen.simplify.steps import Simplification
 
 PRUNE_POINTS = 2000
@@ -66,13 +67,6 @@ class PrunedGraph:
 
     def to_json(self) -> dict:
         return {"ops": self.ops, "fixed": [[i, c] for i, c in self.fixed]}
-
-
-def global_rms(exact: np.ndarray, approx: np.ndarray) -> float:
-    """Eq. 3.43–3.44 over the columns of (P, outputs) arrays."""
-    scale = np.sqrt(np.mean(np.sqrt(np.mean(exact**2, axis=0)) ** 2))
-    error = np.sqrt(np.mean(np.sqrt(np.mean((approx - exact) ** 2, axis=0)) ** 2))
-    return float(error / scale) if scale > 0 else 0.0
 
 
 def _interval_norms(result: Simplification, key: str, n: int) -> np.ndarray | None:
