@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from fswgen.dynamics.graph import Builder, Function, Var
+from fswgen.dynamics.graph import Builder, Function, Var, replayed
 from fswgen.dynamics.model import SymbolicModel
 
 SHARED = ("M", "H", "G", "T", "JtF", "Ms", "Hs", "Ts")
@@ -40,27 +40,45 @@ def kinematics_function(model: SymbolicModel) -> Function:
     return b.function("kinematics", outputs, doc)
 
 
+class _OnKinematics:
+    """A :class:`Builder` front for :func:`replayed` that reads q_j from K[j] and turns cos q_j,
+    sin q_j into reads of K[n + 2j], K[n + 2j + 1]; every other operation is the builder's."""
+
+    def __init__(self, n: int) -> None:
+        self.b, self.n = Builder(), n
+        self.joint: dict[int, int] = {}  # the K[j] read of q_j → j
+
+    def input(self, array: str, element: int) -> Var:
+        var = self.b.input("K" if array == "q" else array, element)
+        if array == "q":
+            self.joint[var.index] = element
+        return var
+
+    def _trig(self, kind: str, a) -> Any:
+        if isinstance(a, Var) and a.index in self.joint:
+            return self.b.input("K", self.n + 2 * self.joint[a.index] + (kind == "sin"))
+        return getattr(self.b, kind)(a)
+
+    def cos(self, a) -> Any:
+        return self._trig("cos", a)
+
+    def sin(self, a) -> Any:
+        return self._trig("sin", a)
+
+    def __getattr__(self, kind: str) -> Any:  # add, sub, mul, neg, sign
+        return getattr(self.b, kind)
+
+
 def on_kinematics(function: Function, n: int) -> Function:
     """``function`` reading K: q_j → K[j], cos q_j → K[n + 2j], sin q_j → K[n + 2j + 1]."""
-    joint = {op.target.index: op.args[1] for op in function.ops if op.kind == "input" and op.args[0] == "q"}
-    b = Builder()
-    mapping: dict[int, Any] = {}
-    for op in function.ops:
-        i = op.target.index
-        if op.kind == "input":
-            array, element = op.args
-            mapping[i] = b.input("K" if array == "q" else array, element)
-        elif op.kind in ("cos", "sin") and isinstance(op.args[0], Var) and op.args[0].index in joint:
-            mapping[i] = b.input("K", n + 2 * joint[op.args[0].index] + (op.kind == "sin"))
-        else:
-            args = [mapping[a.index] if isinstance(a, Var) else a for a in op.args]
-            mapping[i] = getattr(b, op.kind)(*args)
+    front = _OnKinematics(n)
+    mapping = replayed(function, front)
     outputs = [
         (array, element, mapping[v.index] if isinstance(v, Var) else v) for array, element, v in function.outputs
     ]
     first, _, rest = function.doc.partition("\n")
     doc = f"{first}, from K of the shared kinematics step" + (f"\n{rest}" if rest else "")
-    return b.function(f"{function.name}_k", outputs, doc)
+    return front.b.function(f"{function.name}_k", outputs, doc)
 
 
 def shared_kinematics(

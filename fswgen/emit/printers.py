@@ -223,7 +223,7 @@ def numba_batch(name: str, params: list[str], shape: str) -> str:
     rows = ", ".join(f"{p}[p]" for p in upper)
     return (
         f"@njit(cache=True)\ndef {name}_batch({', '.join(upper)}):\n"
-        f'    """{name} over states stacked in rows: (P, n) arrays -> (P, {shape[1:-1]})."""\n'
+        f'    """{name} over states stacked in rows: (P, ...) arrays -> (P, {shape[1:-1]})."""\n'
         f"    out = np.empty(({upper[0]}.shape[0],) + {shape})\n"
         f"    for p in range({upper[0]}.shape[0]):\n"
         f"        out[p] = {name}({rows})\n"

@@ -66,31 +66,29 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
     out = {key: recursive_function(model, key) for key in ("M", "H")}
     b = Builder()
     G = newton_euler_torques(b, model, Chain(b, model), [0.0] * n, [0.0] * n, True)
-    out["G"] = leaner(b.function("G", [("G", i, G[i]) for i in range(n)], "exact gravity torques G(q)"))
+    out["G"] = b.function("G", [("G", i, G[i]) for i in range(n)], "exact gravity torques G(q)")
     out["T"] = recursive_function(model, "T")
     b = Builder()
     tau = wrench_torques(b, model, Chain(b, model))
-    out["JtF"] = leaner(
-        b.function(
-            "JtF",
-            [("JtF", i, tau[i]) for i in range(n)],
-            "J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46)",
-        )
+    out["JtF"] = b.function(
+        "JtF",
+        [("JtF", i, tau[i]) for i in range(n)],
+        "J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46)",
     )
     b = Builder()
     R_t, P_t, Jg = tool_pose_and_jacobian(b, model, Chain(b, model))
     pose = [("T", 4 * i + k, (R_t[i][k] if k < 3 else P_t[i])) for i in range(3) for k in range(4)]
     pose += [("T", 12 + k, 1.0 if k == 3 else 0.0) for k in range(4)]
-    out["DGM"] = leaner(
-        b.function("DGM", pose, "direct geometric model: the tool frame's 4x4 transform in frame 0 (eq. 2.15-2.17)")
+    out["DGM"] = b.function(
+        "DGM", pose, "direct geometric model: the tool frame's 4x4 transform in frame 0 (eq. 2.15-2.17)"
     )
-    out["J"] = leaner(
-        b.function(
-            "J",
-            [("J", i * n + j, Jg[i][j]) for i in range(6) for j in range(n)],
-            "geometric Jacobian of the tool origin, rows [v; w] in frame 0 (eq. 2.43-2.46)",
-        )
+    out["J"] = b.function(
+        "J",
+        [("J", i * n + j, Jg[i][j]) for i in range(6) for j in range(n)],
+        "geometric Jacobian of the tool origin, rows [v; w] in frame 0 (eq. 2.43-2.46)",
     )
+    for key in ("G", "JtF", "DGM", "J"):  # M, H, T: recursive_function gives the leaner form
+        out[key] = leaner(out[key])
     drives = model.robot.drives
     if drives is not None:
         import numpy as np

@@ -345,7 +345,7 @@ def M(q):
 
 @njit(cache=True)
 def M_batch(Q):
-    """M over states stacked in rows: (P, n) arrays -> (P, 6, 6)."""
+    """M over states stacked in rows: (P, ...) arrays -> (P, 6, 6)."""
     out = np.empty((Q.shape[0],) + (6, 6))
     for p in range(Q.shape[0]):
         out[p] = M(Q[p])
@@ -754,7 +754,7 @@ def H(q, qd):
 
 @njit(cache=True)
 def H_batch(Q, QD):
-    """H over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """H over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((Q.shape[0],) + (6,))
     for p in range(Q.shape[0]):
         out[p] = H(Q[p], QD[p])
@@ -831,7 +831,7 @@ def G(q):
 
 @njit(cache=True)
 def G_batch(Q):
-    """G over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """G over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((Q.shape[0],) + (6,))
     for p in range(Q.shape[0]):
         out[p] = G(Q[p])
@@ -1307,7 +1307,7 @@ def T(q, qd, qdd):
 
 @njit(cache=True)
 def T_batch(Q, QD, QDD):
-    """T over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """T over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((Q.shape[0],) + (6,))
     for p in range(Q.shape[0]):
         out[p] = T(Q[p], QD[p], QDD[p])
@@ -1339,7 +1339,7 @@ def Me(q):
 
 @njit(cache=True)
 def Me_batch(Q):
-    """Me over states stacked in rows: (P, n) arrays -> (P, 6, 6)."""
+    """Me over states stacked in rows: (P, ...) arrays -> (P, 6, 6)."""
     out = np.empty((Q.shape[0],) + (6, 6))
     for p in range(Q.shape[0]):
         out[p] = Me(Q[p])
@@ -1452,7 +1452,7 @@ def JtF(q, F):
 
 @njit(cache=True)
 def JtF_batch(Q, F):
-    """JtF over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """JtF over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((Q.shape[0],) + (6,))
     for p in range(Q.shape[0]):
         out[p] = JtF(Q[p], F[p])
@@ -1604,7 +1604,7 @@ def DGM(q):
 
 @njit(cache=True)
 def DGM_batch(Q):
-    """DGM over states stacked in rows: (P, n) arrays -> (P, 4, 4)."""
+    """DGM over states stacked in rows: (P, ...) arrays -> (P, 4, 4)."""
     out = np.empty((Q.shape[0],) + (4, 4))
     for p in range(Q.shape[0]):
         out[p] = DGM(Q[p])
@@ -1796,7 +1796,7 @@ def J(q):
 
 @njit(cache=True)
 def J_batch(Q):
-    """J over states stacked in rows: (P, n) arrays -> (P, 6, 6)."""
+    """J over states stacked in rows: (P, ...) arrays -> (P, 6, 6)."""
     out = np.empty((Q.shape[0],) + (6, 6))
     for p in range(Q.shape[0]):
         out[p] = J(Q[p])
@@ -3047,7 +3047,7 @@ def Y(q, qd, qdd):
 
 @njit(cache=True)
 def Y_batch(Q, QD, QDD):
-    """Y over states stacked in rows: (P, n) arrays -> (P, 6, 48)."""
+    """Y over states stacked in rows: (P, ...) arrays -> (P, 6, 48)."""
     out = np.empty((Q.shape[0],) + (6, 48))
     for p in range(Q.shape[0]):
         out[p] = Y(Q[p], QD[p], QDD[p])
@@ -3069,7 +3069,7 @@ def Ys(q, qd, qdd):
 
 @njit(cache=True)
 def Ys_batch(Q, QD, QDD):
-    """Ys over states stacked in rows: (P, n) arrays -> (P, 6, 42)."""
+    """Ys over states stacked in rows: (P, ...) arrays -> (P, 6, 42)."""
     out = np.empty((Q.shape[0],) + (6, 42))
     for p in range(Q.shape[0]):
         out[p] = Ys(Q[p], QD[p], QDD[p])
@@ -3285,7 +3285,7 @@ def Ms(q):
 
 @njit(cache=True)
 def Ms_batch(Q):
-    """Ms over states stacked in rows: (P, n) arrays -> (P, 6, 6)."""
+    """Ms over states stacked in rows: (P, ...) arrays -> (P, 6, 6)."""
     out = np.empty((Q.shape[0],) + (6, 6))
     for p in range(Q.shape[0]):
         out[p] = Ms(Q[p])
@@ -3483,7 +3483,7 @@ def Hs(q, qd):
 
 @njit(cache=True)
 def Hs_batch(Q, QD):
-    """Hs over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """Hs over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((Q.shape[0],) + (6,))
     for p in range(Q.shape[0]):
         out[p] = Hs(Q[p], QD[p])
@@ -3746,7 +3746,7 @@ def Ts(q, qd, qdd):
 
 @njit(cache=True)
 def Ts_batch(Q, QD, QDD):
-    """Ts over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """Ts over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((Q.shape[0],) + (6,))
     for p in range(Q.shape[0]):
         out[p] = Ts(Q[p], QD[p], QDD[p])
@@ -3797,7 +3797,7 @@ def kinematics(q):
 
 @njit(cache=True)
 def kinematics_batch(Q):
-    """kinematics over states stacked in rows: (P, n) arrays -> (P, 18,)."""
+    """kinematics over states stacked in rows: (P, ...) arrays -> (P, 18,)."""
     out = np.empty((Q.shape[0],) + (18,))
     for p in range(Q.shape[0]):
         out[p] = kinematics(Q[p])
@@ -4099,7 +4099,7 @@ def M_k(K):
 
 @njit(cache=True)
 def M_k_batch(K):
-    """M_k over states stacked in rows: (P, n) arrays -> (P, 6, 6)."""
+    """M_k over states stacked in rows: (P, ...) arrays -> (P, 6, 6)."""
     out = np.empty((K.shape[0],) + (6, 6))
     for p in range(K.shape[0]):
         out[p] = M_k(K[p])
@@ -4508,7 +4508,7 @@ def H_k(K, qd):
 
 @njit(cache=True)
 def H_k_batch(K, QD):
-    """H_k over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """H_k over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((K.shape[0],) + (6,))
     for p in range(K.shape[0]):
         out[p] = H_k(K[p], QD[p])
@@ -4585,7 +4585,7 @@ def G_k(K):
 
 @njit(cache=True)
 def G_k_batch(K):
-    """G_k over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """G_k over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((K.shape[0],) + (6,))
     for p in range(K.shape[0]):
         out[p] = G_k(K[p])
@@ -5061,7 +5061,7 @@ def T_k(K, qd, qdd):
 
 @njit(cache=True)
 def T_k_batch(K, QD, QDD):
-    """T_k over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """T_k over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((K.shape[0],) + (6,))
     for p in range(K.shape[0]):
         out[p] = T_k(K[p], QD[p], QDD[p])
@@ -5174,7 +5174,7 @@ def JtF_k(K, F):
 
 @njit(cache=True)
 def JtF_k_batch(K, F):
-    """JtF_k over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """JtF_k over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((K.shape[0],) + (6,))
     for p in range(K.shape[0]):
         out[p] = JtF_k(K[p], F[p])
@@ -5390,7 +5390,7 @@ def Ms_k(K):
 
 @njit(cache=True)
 def Ms_k_batch(K):
-    """Ms_k over states stacked in rows: (P, n) arrays -> (P, 6, 6)."""
+    """Ms_k over states stacked in rows: (P, ...) arrays -> (P, 6, 6)."""
     out = np.empty((K.shape[0],) + (6, 6))
     for p in range(K.shape[0]):
         out[p] = Ms_k(K[p])
@@ -5588,7 +5588,7 @@ def Hs_k(K, qd):
 
 @njit(cache=True)
 def Hs_k_batch(K, QD):
-    """Hs_k over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """Hs_k over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((K.shape[0],) + (6,))
     for p in range(K.shape[0]):
         out[p] = Hs_k(K[p], QD[p])
@@ -5851,7 +5851,7 @@ def Ts_k(K, qd, qdd):
 
 @njit(cache=True)
 def Ts_k_batch(K, QD, QDD):
-    """Ts_k over states stacked in rows: (P, n) arrays -> (P, 6,)."""
+    """Ts_k over states stacked in rows: (P, ...) arrays -> (P, 6,)."""
     out = np.empty((K.shape[0],) + (6,))
     for p in range(K.shape[0]):
         out[p] = Ts_k(K[p], QD[p], QDD[p])

@@ -243,68 +243,93 @@ def _trig_ns(functions: dict, folder: Path) -> dict[str, float]:
     return {line.split()[0]: float(line.split()[1]) for line in out if line and not line.startswith("checksum")}
 
 
-CANDIDATE_DRIVER = (
+SHAPES_DRIVER = (
     TIMING_PROLOGUE
     + r"""typedef void (*mfun)(const double *, double *);
 typedef void (*hfun)(const double *, const double *, double *);
+typedef void (*tfun)(const double *, const double *, const double *, double *);
 int main(void) {
     static double q[STATES][6], qd[STATES][6];
-    double M[36], H[6], acc = 0.0;
+    double M[36], H[6], T[6], acc = 0.0;
     mfun ms[] = {%(ms)s};
     hfun hs[] = {%(hs)s};
+    tfun ts[] = {%(ts)s};
     const char *names[] = {%(names)s};
     for (int k = 0; k < STATES; ++k)
         for (int j = 0; j < 6; ++j) { q[k][j] = 2.0 * sin(1.3 * k + 0.7 * j); qd[k][j] = cos(0.9 * k * (j + 1)); }
     for (int c = 0; c < %(count)d; ++c) {
-        double best = 1e30;
+        double best_mh = 1e30, best_t = 1e30;
         for (int trial = 0; trial < 5; ++trial) {
             double t0 = now();
             for (int r = 0; r < 100; ++r)
                 for (int k = 0; k < STATES; ++k) { ms[c](q[k], M); hs[c](q[k], qd[k], H); acc += M[7] + H[2]; }
-            double t = now() - t0;
-            if (t < best) best = t;
+            double t1 = now();
+            for (int r = 0; r < 100 && ts[c]; ++r)
+                for (int k = 0; k < STATES; ++k) { ts[c](q[k], qd[k], qd[STATES - 1 - k], T); acc += T[1]; }
+            double t2 = now();
+            if (t1 - t0 < best_mh) best_mh = t1 - t0;
+            if (t2 - t1 < best_t) best_t = t2 - t1;
         }
-        printf("%%s %%.3f\n", names[c], 1e9 * best / (100 * STATES));
+        printf("%%s %%.3f %%.3f\n", names[c], 1e9 * best_mh / (100 * STATES), 1e9 * best_t / (100 * STATES));
     }
     printf("checksum %%g\n", acc);
     return 0;
 }
 """
 )
+"""A timing loop per code shape: M + H (and T where the shape has one; 0 in ``ts`` where not) over
+1000 states, the best of 5 trials: one line "<label> <ns M+H> <ns T>" per shape."""
+
+
+def _time_shapes(sets: dict[str, dict], n: int, folder: Path) -> dict[str, tuple[float, float | None]]:
+    """C ns per call of each labelled set of functions ({"M": …, "H": …, optionally "T": …}),
+    compiled together (gcc -O2) and timed in one run: {label: (M + H, T or None)}."""
+    from fswgen.emit.printers import c_function, c_prototype
+    from fswgen.emit.program import PARAMS
+
+    defs, protos = [], []
+    for label, functions in sets.items():
+        for key, f in functions.items():
+            defs.append(c_function(f, label, PARAMS[key], n, n * n if key == "M" else n))
+            protos.append(c_prototype(f, label, PARAMS[key]))
+    (folder / "shapes.c").write_text("#include <math.h>\n\n" + "\n\n".join(defs) + "\n")
+
+    def pointers(key: str) -> str:
+        return ", ".join(f"{label}_{fs[key].name}" if key in fs else "0" for label, fs in sets.items())
+
+    (folder / "sdriver.c").write_text(
+        SHAPES_DRIVER
+        % {
+            "prototypes": "\n".join(protos),
+            "ms": pointers("M"),
+            "hs": pointers("H"),
+            "ts": pointers("T"),
+            "names": ", ".join(f'"{x}"' for x in sets),
+            "count": len(sets),
+        }
+    )
+    exe = folder / "sdriver"
+    subprocess.run(
+        ["gcc", "-std=c99", "-O2", str(folder / "sdriver.c"), str(folder / "shapes.c"), "-o", str(exe), "-lm"],
+        check=True,
+    )
+    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
+    times = {}
+    for line in out:
+        label, *values = line.split()
+        if label in sets:
+            times[label] = (float(values[0]), float(values[1]) if "T" in sets[label] else None)
+    return times
 
 
 def _time_candidates(model, result, folder: Path) -> dict[str, float]:
     """ns per M+H call of every code shape (exact recursive / harmonic, simplified shared / direct)."""
-    from fswgen.emit.printers import c_function, c_prototype
-    from fswgen.emit.program import PARAMS, candidate_functions
+    from fswgen.emit.program import candidate_functions
 
     functions = candidate_functions(model, result)
     labels = ["rec", "harm", "shared", "direct", "step4"]
-    params = {name: PARAMS[name.split("_")[0]] for name in functions}
-    n = model.n
-    sizes = {name: n * n if name.startswith("M") else n for name in functions}
-    source = "#include <math.h>\n" + "\n\n".join(
-        c_function(f, "cand", params[name], n, sizes[name]) for name, f in functions.items()
-    )
-    (folder / "candidates.c").write_text(source)
-    protos = "\n".join(c_prototype(f, "cand", params[name]) for name, f in functions.items())
-    (folder / "cdriver.c").write_text(
-        CANDIDATE_DRIVER
-        % {
-            "prototypes": protos,
-            "ms": ", ".join(f"cand_M_{x}" for x in labels),
-            "hs": ", ".join(f"cand_H_{x}" for x in labels),
-            "names": ", ".join(f'"{x}"' for x in labels),
-            "count": len(labels),
-        }
-    )
-    exe = folder / "cdriver"
-    subprocess.run(
-        ["gcc", "-std=c99", "-O2", str(folder / "cdriver.c"), str(folder / "candidates.c"), "-o", str(exe), "-lm"],
-        check=True,
-    )
-    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split("\n")
-    return {line.split()[0]: float(line.split()[1]) for line in out if line and not line.startswith("checksum")}
+    sets = {label: {key: functions[f"{key}_{label}"] for key in ("M", "H")} for label in labels}
+    return {label: mh for label, (mh, _) in _time_shapes(sets, model.n, folder).items()}
 
 
 def _callgrind(exe: Path, mode: int, calls: int) -> int | None:
@@ -512,41 +537,6 @@ FRONTIER_KT = (0.03, 0.05, 0.07, 0.10)
 """The kt of the frontier: the emitted code's cost against its error (kp 1 %)."""
 FRONTIER_STATES, FRONTIER_SEED = 20_000, 11
 
-FRONTIER_DRIVER = (
-    TIMING_PROLOGUE
-    + r"""typedef void (*mfun)(const double *, double *);
-typedef void (*hfun)(const double *, const double *, double *);
-typedef void (*tfun)(const double *, const double *, const double *, double *);
-int main(void) {
-    static double q[STATES][6], qd[STATES][6];
-    double M[36], H[6], T[6], acc = 0.0;
-    mfun ms[] = {%(ms)s};
-    hfun hs[] = {%(hs)s};
-    tfun ts[] = {%(ts)s};
-    const char *names[] = {%(names)s};
-    for (int k = 0; k < STATES; ++k)
-        for (int j = 0; j < 6; ++j) { q[k][j] = 2.0 * sin(1.3 * k + 0.7 * j); qd[k][j] = cos(0.9 * k * (j + 1)); }
-    for (int c = 0; c < %(count)d; ++c) {
-        double best_mh = 1e30, best_t = 1e30;
-        for (int trial = 0; trial < 5; ++trial) {
-            double t0 = now();
-            for (int r = 0; r < 100; ++r)
-                for (int k = 0; k < STATES; ++k) { ms[c](q[k], M); hs[c](q[k], qd[k], H); acc += M[7] + H[2]; }
-            double t1 = now();
-            for (int r = 0; r < 100; ++r)
-                for (int k = 0; k < STATES; ++k) { ts[c](q[k], qd[k], qd[STATES - 1 - k], T); acc += T[1]; }
-            double t2 = now();
-            if (t1 - t0 < best_mh) best_mh = t1 - t0;
-            if (t2 - t1 < best_t) best_t = t2 - t1;
-        }
-        printf("%%s %%.3f %%.3f\n", names[c], 1e9 * best_mh / (100 * STATES), 1e9 * best_t / (100 * STATES));
-    }
-    printf("checksum %%g\n", acc);
-    return 0;
-}
-"""
-)
-
 
 def bench_frontier() -> None:
     """Issue #17's goal against kt: the emitted Ms + Hs and Ts (step 4 where chosen) of the KR500 at
@@ -555,8 +545,7 @@ def bench_frontier() -> None:
     Where the ratio crosses 0.5 and what error it costs there is the measurement behind the README's
     statement that the goal is not reached at kt 5 %."""
     from fswgen.dynamics.model import derive_model
-    from fswgen.emit.printers import c_function, c_prototype
-    from fswgen.emit.program import PARAMS, emit_model
+    from fswgen.emit.program import emit_model
     from fswgen.robot.robot_file import bundled_robot_path, load_robot
     from fswgen.simplify.accuracy import ModelPair
     from fswgen.simplify.box import box_from_limits
@@ -591,34 +580,7 @@ def bench_frontier() -> None:
         return c["adds"] + c["multiplies"]
 
     with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
-        n = model.n
-        defs, protos = [], []
-        for label, functions in sets.items():
-            for key, f in functions.items():
-                size = n * n if key == "M" else n
-                defs.append(c_function(f, label, PARAMS[key], n, size))
-                protos.append(c_prototype(f, label, PARAMS[key]))
-        (folder / "frontier.c").write_text("#include <math.h>\n\n" + "\n\n".join(defs) + "\n")
-        names = {label: {key: f"{label}_{f.name}" for key, f in functions.items()} for label, functions in sets.items()}
-        (folder / "fdriver.c").write_text(
-            FRONTIER_DRIVER
-            % {
-                "prototypes": "\n".join(protos),
-                "ms": ", ".join(names[x]["M"] for x in sets),
-                "hs": ", ".join(names[x]["H"] for x in sets),
-                "ts": ", ".join(names[x]["T"] for x in sets),
-                "names": ", ".join(f'"{x}"' for x in sets),
-                "count": len(sets),
-            }
-        )
-        exe = folder / "fdriver"
-        subprocess.run(
-            ["gcc", "-std=c99", "-O2", str(folder / "fdriver.c"), str(folder / "frontier.c"), "-o", str(exe), "-lm"],
-            check=True,
-        )
-        out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.splitlines()
-    ns = {line.split()[0]: (float(line.split()[1]), float(line.split()[2])) for line in out if line[:2] in "exkt"}
+        ns = _time_shapes(sets, model.n, Path(tmp))
     exact = sets["exact"]
     mh_exact, t_exact = ops(exact["M"]) + ops(exact["H"]), ops(exact["T"])
     print(
