@@ -68,3 +68,32 @@ def test_rescaling_lowers_the_kr500_inertia_matrix_cost(models):
     counts, again = built.counts(), rescaled(built).counts()
     assert again["multiplies"] + again["negations"] < counts["multiplies"] + counts["negations"]
     assert again["adds"] <= counts["adds"]
+
+
+@pytest.mark.parametrize("key", ["M", "H", "T"])
+def test_harmonic_sum_bound_is_a_lower_bound_of_the_built_cost(models, key):
+    """The emitter skips building the full IR's harmonic sums when :func:`sum_exceeds` proves
+    they cost more than the recursion. Against the KR500's built sums: whenever the bound names a
+    component, the built function costs more than the limit; and it does name one just below
+    the largest component's own count of additions, so the bound is not vacuous."""
+    from fswgen.dynamics.harmonic_graph import harmonic_functions, sum_exceeds, summed_components
+    from fswgen.dynamics.numeric import coefficient_value, generator_values
+
+    model = models["kr500_2mt"]
+    built = cost(harmonic_functions(model, "", None, "exact", keys=(key,))[key])
+    values = generator_values(model)
+    leaves = max(
+        sum(
+            1
+            for t in model.components[name].terms
+            if (any(t.k) or any(t.qp) or any(t.qd))
+            and (coefficient_value(t.cos, values) != 0.0 or coefficient_value(t.sin, values) != 0.0)
+        )
+        for name in summed_components(model, key)
+    )
+    assert leaves - 1 <= built
+    for limit in (0, leaves // 2, leaves - 2, leaves - 1, built - 1, built, 10 * built):
+        named = sum_exceeds(model, key, limit)
+        assert (named is not None) == (leaves - 1 > limit), limit
+        if named is not None:
+            assert built > limit

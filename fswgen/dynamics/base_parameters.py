@@ -204,7 +204,9 @@ def drop_generators(poly: PolyElement, indices: list[int]) -> PolyElement:
     if not poly or not indices:
         return poly
     kept = {m: c for m, c in poly.items() if not any(m[i] for i in indices)}
-    return poly.ring.from_dict(kept) if kept else poly.ring(0)
+    if len(kept) == len(poly):
+        return poly
+    return poly.new(kept) if kept else poly.ring.zero  # the coefficients are the ring's already
 
 
 def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) -> dict[str, Harmonic]:

@@ -118,27 +118,66 @@ def matrix_outputs(array: str, M: list[list], n: int) -> list:
     return [(array, i * n + j, M[i][j]) for i in range(n) for j in range(n)]
 
 
+def summed_components(model: SymbolicModel, key: str) -> list[str]:
+    """The components whose harmonic sums the function ``key`` (M, H or T) adds up."""
+    n = model.n
+    M = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)]
+    H = [f"H{i + 1}" for i in range(n)]
+    return {"M": M, "H": H, "T": M + H}[key]
+
+
+def sum_exceeds(model: SymbolicModel, key: str, limit: int) -> str | None:
+    """A component of the function ``key`` whose harmonic sum alone costs more than ``limit``, or None.
+
+    A lower bound, found without building anything: a component whose N terms are not constant
+    and not numerically zero has N distinct term nodes (each its own cos(k·q), sin(k·q) or q̇, q
+    monomial), and adding N distinct values takes at least N − 1 additions, whatever is shared
+    with other outputs. Components are tried largest first, each counted only until it is over."""
+    values = generator_values(model)
+    names = sorted(summed_components(model, key), key=lambda c: (-len(model.components[c].terms), c))
+    for name in names:
+        terms = model.components[name].terms
+        if len(terms) - 1 <= limit:
+            return None  # the rest are no larger
+        count = 0
+        for t in terms:
+            if not (any(t.k) or any(t.qp) or any(t.qd)):
+                continue
+            if coefficient_value(t.cos, values) != 0.0 or coefficient_value(t.sin, values) != 0.0:
+                count += 1
+                if count - 1 > limit:
+                    return name
+    return None
+
+
 def harmonic_functions(
-    model: SymbolicModel, suffix: str, kw_removed: dict | None, doc: str, direct: bool = False
+    model: SymbolicModel,
+    suffix: str,
+    kw_removed: dict | None,
+    doc: str,
+    direct: bool = False,
+    keys: tuple[str, ...] = ("M", "H", "T"),
 ) -> dict[str, Function]:
-    """M, H, T of a harmonic IR (the full or the simplified model) as shared-product sums, or with
-    one cos call per term (``direct``, the other candidate shape: M and H only)."""
+    """M, H, T (those in ``keys``) of a harmonic IR (the full or the simplified model) as
+    shared-product sums, or with one cos call per term (``direct``, the other candidate shape: M
+    and H only)."""
     n = model.n
     out = {}
     values_of = direct_component_values if direct else component_values
-    b = Builder()
-    values = values_of(b, model, [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)])
-    M = [[values[mij(i + 1, j + 1)] for j in range(n)] for i in range(n)]
-    out["M"] = b.function(f"M{suffix}", matrix_outputs("M", M, n), f"{doc} inertia matrix M(q), symmetric")
-    b = Builder()
-    values = values_of(b, model, [f"H{i + 1}" for i in range(n)])
-    out["H"] = b.function(f"H{suffix}", [("H", i, values[f"H{i + 1}"]) for i in range(n)], f"{doc} H(q, qd)")
-    if direct:
+    if "M" in keys:
+        b = Builder()
+        values = values_of(b, model, summed_components(model, "M"))
+        M = [[values[mij(i + 1, j + 1)] for j in range(n)] for i in range(n)]
+        out["M"] = b.function(f"M{suffix}", matrix_outputs("M", M, n), f"{doc} inertia matrix M(q), symmetric")
+    if "H" in keys:
+        b = Builder()
+        values = values_of(b, model, summed_components(model, "H"))
+        out["H"] = b.function(f"H{suffix}", [("H", i, values[f"H{i + 1}"]) for i in range(n)], f"{doc} H(q, qd)")
+    if direct or "T" not in keys:
         return out
     b = Builder()
     basis = HarmonicBasis(b, model)
-    names = [mij(i + 1, j + 1) for i in range(n) for j in range(i + 1)] + [f"H{i + 1}" for i in range(n)]
-    values = component_values(b, model, names, basis)
+    values = component_values(b, model, summed_components(model, "T"), basis)
     qd, qdd = inputs(b, n, "qd"), inputs(b, n, "qdd")
     fr = friction_values(b, model, qd)
     removed = kw_removed or {}

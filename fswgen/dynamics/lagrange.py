@@ -146,10 +146,24 @@ def velocity_terms_harmonic(
         cache[key] = out
         return out
 
+    scaled: dict[tuple[int, object], PolyElement] = {}  # (id of a polynomial of M, factor) → copy
+
+    def scaled_copy(poly: PolyElement, factor) -> PolyElement:
+        """factor · poly, each (polynomial, factor) made once: a derivative of M_ab serves up to
+        three Christoffel symbols, often with the same factor. M's polynomials outlive the cache,
+        so their ids are stable keys."""
+        if factor == 1:
+            return poly
+        key = (id(poly), factor)
+        got = scaled.get(key)
+        if got is None:
+            got = scaled[key] = _scaled(poly, factor)
+        return got
+
     def summed(parts: list[tuple[PolyElement, object]]) -> PolyElement:
         """Σ factor · poly, copying each polynomial's terms once."""
         if len(parts) == 1:
-            return _scaled(*parts[0])
+            return scaled_copy(*parts[0])
         acc: dict = {}
         for poly, factor in parts:
             for monom, c in poly.items():
@@ -157,37 +171,41 @@ def velocity_terms_harmonic(
         first = parts[0][0]
         return first.new({monom: c for monom, c in acc.items() if c})
 
-    def combination(parts: list[tuple[dict, object]]) -> dict:
-        gathered: dict[tuple, tuple[list, list]] = {}
+    def combination(parts: list[tuple[dict, object]], qd: tuple[int, ...], out: Harmonic) -> None:
+        """Adds Σ scale · derivative, over two or three derivatives of M, to ``out`` as the
+        coefficient of the q̇ monomial ``qd``. Most keys occur in one derivative: those are scaled
+        copies (memoised); only the shared keys are summed."""
+        key_sets = [set(terms) for terms, _ in parts]
+        shared: set = set()
+        for x in range(len(key_sets)):
+            for y in range(x + 1, len(key_sets)):
+                shared |= key_sets[x] & key_sets[y]
+        gathered: dict[tuple, tuple[list, list]] = {key: ([], []) for key in shared}
         for terms, scale in parts:
             for key, (a, fa, b, fb) in terms.items():
-                lists = gathered.get(key)
-                if lists is None:
-                    lists = gathered[key] = ([], [])
-                if a:
-                    lists[0].append((a, fa * scale))
-                if b:
-                    lists[1].append((b, fb * scale))
-        out: dict[tuple, tuple] = {}
+                if key in shared:
+                    lists = gathered[key]
+                    if a:
+                        lists[0].append((a, fa * scale))
+                    if b:
+                        lists[1].append((b, fb * scale))
+                elif a or b:
+                    out[(*key, qd)] = (scaled_copy(a, fa * scale), scaled_copy(b, fb * scale))
         for key, (cos_parts, sin_parts) in gathered.items():
             if not cos_parts and not sin_parts:
                 continue
             ring = (cos_parts or sin_parts)[0][0].ring
-            out[key] = (
-                summed(cos_parts) if cos_parts else ring.zero,
-                summed(sin_parts) if sin_parts else ring.zero,
-            )
-        return out
+            ca = summed(cos_parts) if cos_parts else ring.zero
+            sb = summed(sin_parts) if sin_parts else ring.zero
+            if ca or sb:
+                out[(*key, qd)] = (ca, sb)
 
     out = []
     for i in range(n):
         terms: Harmonic = {}
         for j, k, parts in _christoffel(i, n):
             qd = tuple((x == j) + (x == k) for x in range(n))
-            combined = combination([(derivative(a, b, m), scale) for a, b, m, scale in parts])
-            for (kv, qp), (ca, sb) in combined.items():
-                if ca or sb:
-                    terms[(kv, qp, qd)] = (ca, sb)
+            combination([(derivative(a, b, m), scale) for a, b, m, scale in parts], qd, terms)
         out.append(terms)
         if done is not None:
             done()

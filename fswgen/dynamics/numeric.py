@@ -7,6 +7,7 @@ component. T = M q̈ + H + Ffr + extra joint torques (eq. 3.24, 3.45); Me = M + 
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,18 +68,49 @@ class TermArrays:
         return out
 
 
+_FACTORS: dict[int, tuple[weakref.ref, dict[tuple, tuple]]] = {}
+"""Per generator-value array (by id, checked by a weak reference): each monomial's non-unit factors
+values[i] ** e, so that a 100-generator monomial is scanned once, not at every coefficient."""
+
+
+def _factors_of(values: np.ndarray) -> dict[tuple, tuple]:
+    entry = _FACTORS.get(id(values))
+    if entry is not None and entry[0]() is values:
+        return entry[1]
+    for key in [key for key, (ref, _) in _FACTORS.items() if ref() is None]:
+        del _FACTORS[key]
+    factors: dict[tuple, tuple] = {}
+    _FACTORS[id(values)] = (weakref.ref(values), factors)
+    return factors
+
+
 def coefficient_value(poly, values: np.ndarray) -> float:
     """Numeric value of a constant polynomial given the value of every ring generator.
 
     Summed in sorted monomial order, so the value does not depend on how the polynomial was
-    built (derived or read back from model.json): same input, same bits.
+    built (derived or read back from model.json): same input, same bits. ``values`` is read once
+    per monomial and cached with it: do not change it in place after a call.
     """
+    if not poly:
+        return 0.0
+    return _value(poly, _factors_of(values), values)
+
+
+def coefficient_values(polys, values: np.ndarray) -> np.ndarray:
+    """:func:`coefficient_value` of each polynomial, as an array (the same bits, one cache lookup)."""
+    factors = _factors_of(values)
+    return np.array([_value(poly, factors, values) if poly else 0.0 for poly in polys], dtype=float)
+
+
+def _value(poly, factors: dict[tuple, tuple], values: np.ndarray) -> float:
     total = 0.0
-    for monom, coeff in sorted(poly.items()):
+    for monom, coeff in sorted(poly.items()) if len(poly) > 1 else poly.items():
+        powers = factors.get(monom)
+        if powers is None:
+            powers = factors[monom] = tuple(values[i] ** e for i, e in enumerate(monom) if e)
         term = float(coeff)
-        for i, e in enumerate(monom):
-            if e:
-                term *= values[i] ** e
+        for x in powers:
+            term *= x
         total += term
     return total
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from fswgen import __version__
 from fswgen.dynamics.allocation import fewer_collections
 from fswgen.dynamics.graph import TRIG_WEIGHT, Builder, Function, cost, leaner
-from fswgen.dynamics.harmonic_graph import cheapest_costs, harmonic_functions
+from fswgen.dynamics.harmonic_graph import cheapest_costs, harmonic_functions, sum_exceeds
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.recursive_graph import (
     Chain,
@@ -112,7 +112,8 @@ def recursive_functions(model: SymbolicModel) -> dict[str, Function]:
 def emit_model(model: SymbolicModel, simplification: Simplification | None) -> Emitted:
     n = model.n
     recursive = recursive_functions(model)
-    harmonic_full = harmonic_functions(model, "", None, "exact")
+    over = {key: sum_exceeds(model, key, cost(recursive[key])) for key in ("M", "H", "T")}
+    harmonic_full = harmonic_functions(model, "", None, "exact", keys=tuple(k for k, v in over.items() if v is None))
     functions = []
     choices = []
     for key in ("M", "H", "G", "T", "Me", "JtF", "DGM", "J"):
@@ -127,7 +128,12 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
         }.get(key, "recursive Newton-Euler")
         note = ""
         alt = harmonic_full.get(key)
-        if alt is not None:
+        if over.get(key) is not None:
+            note = (
+                f"; the straight-line harmonic form of the full IR would cost more: its {over[key]} alone "
+                f"sums more than {cost(f) + 1} terms (not built)"
+            )
+        elif alt is not None:
             note = f"; the straight-line harmonic form of the full IR would cost {cost(alt)}"
             if cost(alt) < cost(f):
                 f, shape, note = Function(key, alt.inputs, alt.ops, alt.outputs, f.doc), "harmonic sums", ""

@@ -28,7 +28,7 @@ from sympy.polys.rings import PolyElement
 from fswgen.dynamics.base_parameters import drop_generators
 from fswgen.dynamics.harmonic_graph import harmonic_costs
 from fswgen.dynamics.model import Component, SymbolicModel, Term
-from fswgen.dynamics.numeric import coefficient_value, generator_values
+from fswgen.dynamics.numeric import coefficient_values, generator_values
 from fswgen.simplify import intervals as iv
 from fswgen.simplify.box import Box
 
@@ -127,10 +127,7 @@ class UnitIntervals:
 
 
 def _coefficients(units: list[Unit], values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return (
-        np.array([coefficient_value(u.cos, values) for u in units]),
-        np.array([coefficient_value(u.sin, values) for u in units]),
-    )
+    return coefficient_values([u.cos for u in units], values), coefficient_values([u.sin for u in units], values)
 
 
 def _arrays(units: list[Unit]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -211,9 +208,15 @@ def _aggregate(norms: np.ndarray, how: str) -> float:
     return float(np.sqrt(np.mean(norms**2)))
 
 
-def _parameter_part(poly: PolyElement, index: int) -> PolyElement:
-    kept = {m: c for m, c in poly.items() if m[index]}
-    return poly.ring.from_dict(kept) if kept else poly.ring(0)
+def _parameter_parts(poly: PolyElement, indices: list[int]) -> dict[int, PolyElement]:
+    """{generator index: the monomials of ``poly`` that contain it}, for the given indices (the
+    base parameters: the model is linear in them, so the parts are disjoint)."""
+    groups: dict[int, dict] = {}
+    for monom, coeff in poly.items():
+        for index in indices:
+            if monom[index]:
+                groups.setdefault(index, {})[monom] = coeff
+    return {index: poly.new(terms) for index, terms in groups.items()}
 
 
 def drop_zero_valued(component: Component, zero_idx: list[int], values: np.ndarray) -> list[Unit]:
@@ -251,20 +254,28 @@ def prune_parameters(
 ) -> list[Unit]:
     """Step 3, eq. 3.32: in each unit, zero the base parameters whose part of the unit has an
     interval norm at most kp of the unit's (the unit's norm updated after each removal)."""
+    indices = list(base_index.values())
     for u, current in zip(units, norms, strict=True):
-        for index in base_index.values():
-            part_c, part_s = _parameter_part(u.cos, index), _parameter_part(u.sin, index)
-            if not part_c and not part_s:
-                continue
-            K, QP, QD = _arrays([u])
-            part = box_iv.of(
-                K,
-                QP,
-                QD,
-                np.array([coefficient_value(part_c, values)]),
-                np.array([coefficient_value(part_s, values)]),
+        cos_parts, sin_parts = _parameter_parts(u.cos, indices), _parameter_parts(u.sin, indices)
+        present = [i for i in indices if i in cos_parts or i in sin_parts]
+        if not present:
+            continue
+        zero = u.cos.ring.zero
+        parts = [(cos_parts.get(i, zero), sin_parts.get(i, zero)) for i in present]
+        K, QP, QD = _arrays([u])
+        rows = len(parts)
+        # The parts are disjoint, so each one's norm is independent of the removals before it.
+        part_norms = iv.norm(
+            box_iv.of(
+                np.repeat(K, rows, axis=0),
+                np.repeat(QP, rows, axis=0),
+                np.repeat(QD, rows, axis=0),
+                coefficient_values([c for c, _ in parts], values),
+                coefficient_values([s for _, s in parts], values),
             )
-            if float(iv.norm(part)[0]) <= kp * current:
+        )
+        for (part_c, part_s), part_norm in zip(parts, part_norms, strict=True):
+            if float(part_norm) <= kp * current:
                 u.cos, u.sin = u.cos - part_c, u.sin - part_s
                 current = float(iv.norm(box_iv.of(K, QP, QD, *_coefficients([u], values)))[0])
     return [u for u in units if u.cos or u.sin]
