@@ -28,7 +28,7 @@ import sympy as sp
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
 
-from fswgen.dynamics.symbols import INERTIAL_NAMES, SymbolTable, inertial_parameter_names
+from fswgen.dynamics.symbols import INERTIAL_NAMES, SymbolTable, inertial_parameter_names, polynomial
 from fswgen.robot.description import Robot
 
 Harmonic = dict[tuple, tuple[PolyElement, PolyElement]]
@@ -224,7 +224,7 @@ def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) ->
         if not poly:
             return poly
         kept = {m: c for m, c in poly.items() if m[first:].index(1) not in removed}
-        return poly if len(kept) == len(poly) else poly.ring.from_dict(kept) if kept else poly.ring(0)
+        return poly if len(kept) == len(poly) else polynomial(poly.ring, kept)
 
     out: dict[str, Harmonic] = {}
     for comp, terms in harmonic.items():

@@ -16,7 +16,7 @@ from typing import Any
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
 
-from fswgen.dynamics.symbols import SymbolTable
+from fswgen.dynamics.symbols import SymbolTable, polynomial
 
 Key = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
 """(k harmonic vector, prismatic-q exponents, q̇ exponents), each of length n."""
@@ -156,7 +156,7 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
             slot[part][rest_list[rid]] = value
     result: dict[Key, tuple[PolyElement, PolyElement]] = {}
     for k_qp_qd, (cos_terms, sin_terms) in collected.items():
-        result[k_qp_qd] = (R.from_dict(cos_terms) if cos_terms else R(0), R.from_dict(sin_terms) if sin_terms else R(0))
+        result[k_qp_qd] = (polynomial(R, cos_terms), polynomial(R, sin_terms))
     return result
 
 
@@ -241,6 +241,6 @@ def harmonic_forms(
             a = {m: v for m, v in a.items() if v}
             b = {m: v for m, v in b.items() if v}
             if a or b:
-                out[key] = (ring.from_dict(a) if a else ring(0), ring.from_dict(b) if b else ring(0))
+                out[key] = (polynomial(ring, a), polynomial(ring, b))
         result[name] = out
     return result

@@ -22,7 +22,7 @@ from typing import TypeVar
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
 
-from fswgen.dynamics.symbols import SymbolTable
+from fswgen.dynamics.symbols import SymbolTable, polynomial
 
 Harmonic = dict[tuple, tuple[PolyElement, PolyElement]]
 _HALF = QQ(1, 2)
@@ -113,7 +113,7 @@ def velocity_terms_expanded(M: dict[tuple[int, int], PolyElement], table: Symbol
             for a, b, m, scale in parts:
                 add(acc, derivative(a, b, m), scale, j, k)
         kept = {m: c for m, c in acc.items() if c}
-        out.append(R.from_dict(kept) if kept else R(0))
+        out.append(polynomial(R, kept))
     return out
 
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 from sympy.polys.rings import PolyElement
 
-from fswgen.dynamics.symbols import SymbolTable, build_symbol_table
+from fswgen.dynamics.symbols import SymbolTable, build_symbol_table, polynomial
 from fswgen.robot.description import Robot
 
 
@@ -137,8 +137,8 @@ def split_inertia_and_bias(dynamics: InverseDynamics) -> tuple[list[list[PolyEle
             reduced[qdd_index[k]] = 0
             parts.setdefault(k, {})[tuple(reduced)] = coeff
         for k, terms in parts.items():
-            M[i][k] = R.from_dict(terms)
-        H[i] = R.from_dict(bias) if bias else R(0)
+            M[i][k] = polynomial(R, terms)
+        H[i] = polynomial(R, bias)
     return M, H
 
 
@@ -148,5 +148,5 @@ def gravity_part(table: SymbolTable, H: list[PolyElement]) -> list[PolyElement]:
     out = []
     for h in H:
         terms = {m: c for m, c in h.items() if not any(m[idx] for idx in qd_index)}
-        out.append(table.ring.from_dict(terms) if terms else table.ring(0))
+        out.append(polynomial(table.ring, terms))
     return out

@@ -201,3 +201,10 @@ def build_symbol_table(robot: Robot) -> tuple[SymbolTable, dict[int, FrameGeomet
         P = [cg * local[0] - sg * local[1], sg * local[0] + cg * local[1], local[2]]
         geometry[f.j] = FrameGeometry(R=rot, P=[R(x) for x in P])
     return table, geometry
+
+
+def polynomial(ring, terms: dict) -> PolyElement:
+    """The polynomial of ``ring`` with ``terms`` ({monomial: coefficient}), taken as they are: the
+    coefficients must already be non-zero elements of the ring's domain (``ring.from_dict``
+    converts each one, a third of the time of building a large model)."""
+    return ring.zero.new(terms) if terms else ring.zero
