@@ -138,10 +138,13 @@ def _arrays(units: list[Unit]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
 
 
-def units_interval(units: list[Unit], box_iv: UnitIntervals, values: np.ndarray, n: int) -> iv.Interval:
+def units_interval(
+    units: list[Unit], box_iv: UnitIntervals, values: np.ndarray, n: int, coefficients: tuple | None = None
+) -> iv.Interval:
+    """Each unit's interval over the box; ``coefficients`` (a, b), when the caller has them."""
     if not units:
         return np.zeros(0), np.zeros(0)
-    a, b = _coefficients(units, values)
+    a, b = coefficients if coefficients is not None else _coefficients(units, values)
     K, QP, QD = _arrays(units)
     return box_iv.of(K.reshape(-1, n), QP.reshape(-1, n), QD.reshape(-1, n), a, b)
 
@@ -219,9 +222,12 @@ def _parameter_parts(poly: PolyElement, indices: list[int]) -> dict[int, PolyEle
     return {index: poly.new(terms) for index, terms in groups.items()}
 
 
-def drop_zero_valued(component: Component, zero_idx: list[int], values: np.ndarray) -> list[Unit]:
+def drop_zero_valued(
+    component: Component, zero_idx: list[int], values: np.ndarray
+) -> tuple[list[Unit], np.ndarray, np.ndarray]:
     """Step 1 (§3.4.1): the component's exact harmonic units, without the zero-valued base
-    parameters, and without the units that then vanish or whose coefficients evaluate to 0."""
+    parameters, and without the units that then vanish or whose coefficients evaluate to 0; with
+    the kept units' coefficient values (a, b)."""
     units = []
     for u in _units_of(component):
         u.cos, u.sin = drop_generators(u.cos, zero_idx), drop_generators(u.sin, zero_idx)
@@ -229,7 +235,7 @@ def drop_zero_valued(component: Component, zero_idx: list[int], values: np.ndarr
             units.append(u)
     a, b = _coefficients(units, values)
     nonzero = (a != 0) | (b != 0)
-    return [u for u, keep in zip(units, nonzero, strict=True) if keep]
+    return [u for u, keep in zip(units, nonzero, strict=True) if keep], a[nonzero], b[nonzero]
 
 
 def prune_terms(units: list[Unit], unit_iv: iv.Interval, settings: Settings) -> tuple[list[Unit], np.ndarray, tuple]:
@@ -305,8 +311,8 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
         comp = model.components[name]
         record = ComponentSteps(name, comp.compressed)
         record.intervals["expanded"] = expanded_interval(comp, model, box, values)
-        units = drop_zero_valued(comp, zero_idx, values)
-        unit_iv = units_interval(units, box_iv, values, n)
+        units, a, b = drop_zero_valued(comp, zero_idx, values)
+        unit_iv = units_interval(units, box_iv, values, n, (a, b))
         record.compressed = sum(u.count() for u in units)
         record.intervals["compressed"] = sum_interval(unit_iv)
         units, norms, record.ratios = prune_terms(units, unit_iv, settings)
