@@ -36,15 +36,31 @@ from fswgen.dynamics.model import derive_model
 from fswgen.simplify.box import box_from_limits
 from fswgen.simplify.steps import Settings, simplify
 from fswgen.emit.program import emit_model
+from fswgen.dynamics.allocation import fewer_collections
+from fswgen.dynamics.model import Component, Term
+@fewer_collections()
+def output_floor(model):
+    # CPU-s to build the derived model's objects again from its own: the least any derivation
+    # producing this IR spends, whatever its algorithm (each polynomial copied, no arithmetic).
+    start = cpu()
+    for name, c in model.components.items():
+        terms = tuple(Term(t.k, t.qp, t.qd, t.cos.new(t.cos), t.sin.new(t.sin)) for t in c.terms)
+        form = c.expanded_form.new(c.expanded_form) if c.expanded_form is not None else None
+        Component(name, terms, c.expanded, c.compressed, form)
+    return cpu() - start
 def cpu():  # this process and its finished workers (the harmonic stage forks a pool)
     own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 robot = load_robot(sys.argv[1])
-out = {"n": robot.n}
+out = {"n": robot.n, "stages": []}
+marks = []
 start, wall = cpu(), time.perf_counter()
-model = derive_model(robot)
-out["derive_s"] = cpu() - start
+model = derive_model(robot, progress=lambda text: marks.append((text, cpu())))
+end = cpu()
+out["derive_s"] = end - start
 out["derive_wall_s"] = time.perf_counter() - wall
+out["stages"] = [(text, later - at) for (text, at), later in zip(marks, [m[1] for m in marks[1:]] + [end], strict=True)]
+out["output_s"] = output_floor(model)
 out["terms_H"] = sum(c.expanded for name, c in model.components.items() if name.startswith("H"))
 out["harmonic_H"] = sum(c.compressed for name, c in model.components.items() if name.startswith("H"))
 if sys.argv[2] == "all":
@@ -116,6 +132,25 @@ def _panda(folder: Path) -> Path:
     return path
 
 
+STAGES = {
+    "Newton-Euler": "Newton-Euler",
+    "harmonic": "harmonic M, G",
+    "base": "base parameters, expanded H",
+    "H": "Lagrange H, sorting",
+}
+"""Short names of derive_model's progress messages, by their first word."""
+
+
+def _stages(got: dict, reference: dict) -> str:
+    ref = {text.split()[0]: t for text, t in reference["stages"]}
+    parts = []
+    for text, t in got["stages"]:
+        key = text.split()[0]
+        ratio = f" ({t / ref[key]:.0f}x)" if ref.get(key) else ""
+        parts.append(f"{STAGES.get(key, key)} {t:.2f}{ratio}")
+    return ", ".join(parts)
+
+
 def bench_many_axes() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
@@ -125,6 +160,11 @@ def bench_many_axes() -> None:
             f"({reference['derive_wall_s']:.1f} s wall), simplify {reference['simplify_s']:.1f} s, emit "
             f"{reference['emit_s']:.1f} s, peak {reference['rss_mb']:.0f} MB (largest worker "
             f"{reference['worker_rss_mb']:.0f} MB); H {reference['harmonic_H']} harmonic terms"
+        )
+        print(
+            "  by stage, CPU-s: "
+            + ", ".join(f"{STAGES.get(text.split()[0], text)} {t:.2f}" for text, t in reference["stages"])
+            + f"; building its output objects alone takes {reference['output_s']:.2f} s"
         )
         robots = {"panda": _panda(folder), **_composed(folder)}
         for name, path in robots.items():
@@ -143,6 +183,11 @@ def bench_many_axes() -> None:
                 f"{got['derive_wall_s']:.1f} s wall (ratio to the KR500 {ratio:.1f}), simplify "
                 f"{got['simplify_s']:.1f} s, emit {got['emit_s']:.1f} s, peak {got['rss_mb']:.0f} MB "
                 f"(largest worker {got['worker_rss_mb']:.0f} MB){goal}"
+            )
+            print(
+                f"  {name}'s derivation by stage, CPU-s (ratio to the KR500's): {_stages(got, reference)}; "
+                f"building its output objects alone (copies of its polynomials, no arithmetic) takes "
+                f"{got['output_s']:.2f} s = {got['output_s'] / reference['derive_s']:.1f}x the KR500's whole derivation"
             )
 
 
