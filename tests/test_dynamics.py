@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -27,6 +28,7 @@ from fswgen.dynamics.numeric import (
     term_arrays,
 )
 from fswgen.dynamics.symbols import inertial_parameter_names
+from fswgen.robot import load_robot
 
 STATES = 1000
 
@@ -433,3 +435,55 @@ def test_fewer_collections_sets_and_restores_the_collectors_thresholds():
     with pytest.raises(ValueError), fewer_collections():
         raise ValueError("a failing derivation")
     assert gc.get_threshold() == before
+
+
+OBLIQUE = Path(__file__).parent / "data" / "oblique_arm.yaml"
+
+
+def test_constant_angle_reduction_in_closed_form():
+    """x² = 1 − y² on small polynomials: c² + s² is 1, s³ is s − c²s, and with cos(π/3) = 1/2
+    exact, sin² is 3/4."""
+    from fswgen.dynamics.constant_angles import reduced
+    from fswgen.dynamics.symbols import build_symbol_table
+
+    table, _ = build_symbol_table(load_robot(OBLIQUE))
+    c, s = table.gen("cos_alpha2"), table.gen("sin_alpha2")
+    assert reduced(c**2 + s**2, table) == table.ring.one
+    assert reduced(s**3, table) == s - c**2 * s
+    assert reduced(c**2 * s**4, table) == c**2 - 2 * c**4 + c**6
+    s3 = table.gen("sin_alpha3")
+    assert reduced(5 * s3**2 * c, table) == sp.Rational(15, 4) * c
+    assert reduced(s * c, table) == s * c
+
+
+def test_oblique_angles_are_reduced_and_the_model_matches_pinocchio():
+    """A robot whose twists and offsets are not multiples of π/2: no coefficient keeps a power ≥ 2
+    of a constant angle's named sine, no term is numerically zero (unreduced, 24 were), and M, H, G
+    equal Pinocchio's at 300 random states."""
+    from fswgen.dynamics.constant_angles import identities
+    from fswgen.dynamics.model import derive_model
+
+    robot = load_robot(OBLIQUE)
+    model = derive_model(robot)
+    rules = identities(model.table)
+    assert len(rules) == 4
+    values = generator_values(model)
+    for comp in model.components.values():
+        polys = [p for t in comp.terms for p in (t.cos, t.sin)] + [comp.expanded_form]
+        assert all(monom[x] < 2 for p in polys for monom in p for x, _, _ in rules), comp.name
+        for t in comp.terms:
+            size = abs(coefficient_value(t.cos, values)) + abs(coefficient_value(t.sin, values))
+            assert size > 1e-12, (comp.name, t.k)
+    nm = NumericModel(model)
+    pmodel, _ = pinocchio_model(robot)
+    data = pmodel.createData()
+    Q, QD, _ = _pinocchio_states(robot, 300, 7)
+    M, H, G = nm.inertia_matrix(Q), nm.bias(Q, QD), nm.gravity(Q)
+    for k in range(len(Q)):
+        Mp = pin.crba(pmodel, data, Q[k])
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        np.testing.assert_allclose(M[k], Mp, rtol=0, atol=1e-9 * np.abs(Mp).max())
+        Hp = pin.rnea(pmodel, data, Q[k], QD[k], np.zeros(robot.n))
+        np.testing.assert_allclose(H[k], Hp, rtol=0, atol=1e-9 * np.abs(Hp).max())
+        Gp = pin.computeGeneralizedGravity(pmodel, data, Q[k])
+        np.testing.assert_allclose(G[k], Gp, rtol=0, atol=1e-9 * max(np.abs(Gp).max(), 1.0))

@@ -23,6 +23,7 @@ from fswgen.dynamics.base_parameters import (
     drop_generators,
     regrouping_rules,
 )
+from fswgen.dynamics.constant_angles import reduced
 from fswgen.dynamics.harmonic import harmonic_forms
 from fswgen.dynamics.lagrange import velocity_terms_expanded, velocity_terms_harmonic
 from fswgen.dynamics.newton_euler import newton_euler, split_inertia_and_bias
@@ -30,7 +31,7 @@ from fswgen.dynamics.symbols import SymbolTable
 from fswgen.errors import FswgenError
 from fswgen.robot.description import Robot
 
-MODEL_REVISION = 2
+MODEL_REVISION = 3
 """Revision of the derivation and of the IR it produces. Bump it with any change that alters a
 derived model (Newton–Euler, base parameters, harmonic form, coefficient format): cached
 ``model.json`` files of another revision are derived again."""
@@ -134,6 +135,8 @@ def derive_model(
     dynamics = newton_euler(robot, frozenset(rules[1]), velocities=False)
     table = dynamics.table
     M, G = split_inertia_and_bias(dynamics)
+    M = [[reduced(p, table) for p in row] for row in M]  # cos² + sin² = 1 of constant angles
+    G = [reduced(g, table) for g in G]
     n = robot.n
     polys = {f"M{i + 1}{j + 1}": M[i][j] for i in range(n) for j in range(i + 1)}
     polys.update({f"G{i + 1}": G[i] for i in range(n)})

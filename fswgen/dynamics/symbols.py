@@ -37,6 +37,7 @@ class SymbolTable:
     inertial: tuple[str, ...] = ()  # standard inertial parameter names, body order
     geometry: tuple[str, ...] = ()  # geometry names and auxiliary constants
     gravity: tuple[str, ...] = ()  # G1..G3 names present
+    angle_pairs: tuple[tuple[object, object], ...] = ()  # (cos, sin) of constant angles: a name or a rational
 
     def gen(self, name: str) -> PolyElement:
         return self.gens[name]
@@ -77,13 +78,18 @@ class _Constants:
     def __init__(self, robot: Robot) -> None:
         self.robot = robot
         self.aux: dict[str, tuple[sp.Expr, float]] = {}
+        self.pairs: list[tuple[object, object]] = []  # (cos, sin) with a name: cos² + sin² = 1 holds
 
     def trig(self, angle: sp.Expr, label: str) -> tuple[sp.Expr, sp.Expr]:
         """(cos, sin) of a constant angle: exact when rational, else auxiliary names."""
         c, s = sp.cos(angle), sp.sin(angle)
         if c.is_Rational and s.is_Rational:
             return c, s
-        return self.constant(c, f"cos_{label}"), self.constant(s, f"sin_{label}")
+        pair = self.constant(c, f"cos_{label}"), self.constant(s, f"sin_{label}")
+        kinds = [x.name if isinstance(x, sp.Symbol) else x if x.is_Rational else None for x in pair]
+        if None not in kinds and any(isinstance(x, str) for x in kinds):
+            self.pairs.append((kinds[0], kinds[1]))
+        return pair
 
     def constant(self, expr: sp.Expr, label: str) -> sp.Expr:
         expr = sp.sympify(expr)
@@ -181,6 +187,7 @@ def build_symbol_table(robot: Robot) -> tuple[SymbolTable, dict[int, FrameGeomet
         inertial=tuple(inertial),
         geometry=tuple(geometry_names),
         gravity=tuple(gravity_names),
+        angle_pairs=tuple(consts.pairs),
     )
     geometry: dict[int, FrameGeometry] = {}
     for f, ca, sa, cg, sg, theta, r, d, b in sym_frames:
