@@ -209,15 +209,9 @@ def test_numba_module_equals_c(robots, emitted, name):
     n = robot.n
     Q, QD = random_states(robot, 50, 7), random_rates(robot, 50, 8)
     QDD = np.random.default_rng(9).uniform(-3, 3, (50, n))
-    checks = [
-        ("M", (Q,), n * n),
-        ("H", (Q, QD), n),
-        ("G", (Q,), n),
-        ("T", (Q, QD, QDD), n),
-        ("Ms", (Q,), n * n),
-        ("Hs", (Q, QD), n),
-        ("Ts", (Q, QD, QDD), n),
-    ]
+    checks = [("M", (Q,), n * n), ("H", (Q, QD), n), ("T", (Q, QD, QDD), n), ("Ms", (Q,), n * n)]
+    if name != "kr500_2mt":  # the same printer as H, T and Ms; numba takes 3 s to compile each of the KR500's
+        checks += [("G", (Q,), n), ("Hs", (Q, QD), n), ("Ts", (Q, QD, QDD), n)]
     checks.append(("JtF", (Q, np.random.default_rng(10).normal(size=(50, 6)) * 1000), n))
     checks += [("DGM", (Q,), 16), ("J", (Q,), 6 * n)]
     if name == "kr500_2mt":  # the _k functions print through the same path: one robot is enough
