@@ -127,29 +127,56 @@ def regrouping_rules(robot: Robot) -> tuple[dict[str, sp.Expr], set[str]]:
     return params, eliminated
 
 
-def _columns(harmonic: dict[str, Harmonic], table: SymbolTable, kept: list[str]) -> dict[str, dict]:
-    """Exact regressor columns: {parameter: {row: rational}}, linear in the inertial parameters."""
+@dataclass
+class Regressor:
+    """The model's exact regressor in harmonic form, rows numbered once (so that the elimination
+    hashes integers, not monomials): row r is the coefficient of the geometry/gravity monomial
+    ``heads[r]`` in the polynomial ``polynomials[polynomial_of[r]]`` = (component, harmonic key,
+    "c" or "s"); ``columns[p]`` = {row: rational} of the inertial parameter p."""
+
+    columns: dict[str, dict[int, Any]]
+    polynomial_of: list[int]
+    heads: list[tuple]
+    polynomials: list[tuple]
+
+
+def _columns(harmonic: dict[str, Harmonic], table: SymbolTable, kept: list[str]) -> Regressor:
+    """The regressor's columns of the parameters ``kept``, linear in the inertial parameters.
+
+    The inertial parameters are the last generators of the ring: a monomial's tail holds one 1
+    (its parameter), its head (the rest) names its row within its polynomial."""
     index = {name: table.index(name) for name in kept}
     first = min(table.index(name) for name in table.inertial)
     if sorted(table.index(name) for name in table.inertial) != list(range(first, len(table.ring.symbols))):
         raise AssertionError("inertial parameters must be the last generators of the ring")
     columns: dict[str, dict] = {name: {} for name in kept}
-    by_index = {v: k for k, v in index.items()}
+    by_index = {v - first: columns[k] for k, v in index.items()}
+    polynomial_of: list[int] = []
+    heads: list[tuple] = []
+    polynomials: list[tuple] = []
     for comp, terms in harmonic.items():
         for key, (a, b) in terms.items():
             for part, poly in (("c", a), ("s", b)):
+                if not poly:
+                    continue
+                number = len(polynomials)
+                polynomials.append((comp, key, part))
+                local: dict[tuple, int] = {}
                 for monom, coeff in poly.items():
                     tail = monom[first:]
                     if sum(tail) != 1:
                         raise AssertionError("the model must be linear in the inertial parameters")
-                    i = first + tail.index(1)
-                    name = by_index.get(i)
-                    if name is None:
+                    column = by_index.get(tail.index(1))
+                    if column is None:
                         continue
-                    rest = list(monom)
-                    rest[i] = 0
-                    columns[name][(comp, key, part, tuple(rest))] = coeff
-    return columns
+                    head = monom[:first]
+                    row = local.get(head)
+                    if row is None:
+                        row = local[head] = len(heads)
+                        heads.append(head)
+                        polynomial_of.append(number)
+                    column[row] = coeff
+    return Regressor(columns, polynomial_of, heads, polynomials)
 
 
 def eliminate_dependencies(
@@ -209,11 +236,15 @@ def drop_generators(poly: PolyElement, indices: list[int]) -> PolyElement:
     return poly.new(kept) if kept else poly.ring.zero  # the coefficients are the ring's already
 
 
-def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) -> dict[str, Harmonic]:
+def zero_parameters(
+    harmonic: dict[str, Harmonic], table: SymbolTable, names, touched: set[tuple] | None = None
+) -> dict[str, Harmonic]:
     """The components with the given inertial parameters set to 0 (their monomials dropped).
 
     The model is linear in the inertial parameters, the last generators of the ring: each
-    monomial's tail holds exactly one 1, whose position names its parameter.
+    monomial's tail holds exactly one 1, whose position names its parameter. ``touched``, when
+    the caller knows it, holds the (component, harmonic key) pairs whose polynomials contain one
+    of them: the others are kept as they are, unread.
     """
     first = min(table.index(name) for name in table.inertial)
     removed = {table.index(n) - first for n in names}
@@ -230,6 +261,9 @@ def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) ->
     for comp, terms in harmonic.items():
         new = {}
         for key, (a, b) in terms.items():
+            if touched is not None and (comp, key) not in touched:
+                new[key] = (a, b)
+                continue
             a2, b2 = drop(a), drop(b)
             if a2 or b2:
                 new[key] = (a2, b2)
@@ -238,7 +272,7 @@ def zero_parameters(harmonic: dict[str, Harmonic], table: SymbolTable, names) ->
 
 
 def geometric_dependencies(
-    columns: dict[str, dict], order: list[str], table: SymbolTable
+    regressor: Regressor, order: list[str], table: SymbolTable
 ) -> tuple[list[str], dict[str, dict[str, sp.Expr]]]:
     """Stage 2b: dependencies whose coefficients depend on the geometry (β ∈ QQ(lengths, g)).
 
@@ -246,55 +280,62 @@ def geometric_dependencies(
     random lengths, incremental least squares in ``order``), then solved and verified exactly
     with sympy on the participating columns. Returns (independent, dependencies).
     """
-    rows = sorted({row[:3] for name in order for row in columns[name]})  # (component, k, part): comparable
-    row_index = {row: i for i, row in enumerate(rows)}
+    columns, heads = regressor.columns, regressor.heads
+    polynomial_of = np.asarray(regressor.polynomial_of, dtype=np.int64)
+    size = len(regressor.polynomials)
     symbols = [sp.Symbol(str(s)) for s in table.ring.symbols]
     constant_idx = [table.index(n) for n in (*table.geometry, *table.gravity)]
     rng = np.random.default_rng(20260101)
     point = {i: rng.uniform(0.5, 2.0) for i in constant_idx}
 
     monomial_values: dict[tuple, float] = {}
+
+    def value(head: tuple) -> float:
+        scale = monomial_values.get(head)
+        if scale is None:
+            scale = 1.0
+            for i, e in enumerate(head):
+                if e:
+                    scale *= point[i] ** e
+            monomial_values[head] = scale
+        return scale
+
+    row_values = np.fromiter((value(h) for h in heads), dtype=np.float64, count=len(heads))
     vectors: dict[str, np.ndarray] = {}
 
     def numeric(name: str) -> np.ndarray:
-        if name in vectors:
-            return vectors[name]
-        v = np.zeros(len(rows))
-        for (comp, key, part, rest), coeff in columns[name].items():
-            scale = monomial_values.get(rest)
-            if scale is None:
-                scale = 1.0
-                for i, e in enumerate(rest):
-                    if e:
-                        scale *= point[i] ** e
-                monomial_values[rest] = scale
-            v[row_index[(comp, key, part)]] += float(coeff) * scale
-        vectors[name] = v
-        return v
+        """The column at ``point``: one entry per polynomial, the sum of its rows' values."""
+        if name not in vectors:
+            column = columns[name]
+            rows = np.fromiter(column, dtype=np.int64, count=len(column))
+            coeffs = np.fromiter(map(float, column.values()), dtype=np.float64, count=len(column))
+            vectors[name] = np.bincount(polynomial_of[rows], weights=coeffs * row_values[rows], minlength=size)
+        return vectors[name]
 
-    def exact(name: str) -> dict[tuple, sp.Expr]:
-        out: dict[tuple, sp.Expr] = {}
-        for (comp, key, part, rest), coeff in columns[name].items():
+    def exact(name: str) -> dict[int, sp.Expr]:
+        """The column as {polynomial number: its coefficient, a polynomial in the geometry}."""
+        out: dict[int, sp.Expr] = {}
+        for r, coeff in columns[name].items():
             mono = sp.Rational(int(coeff.numerator), int(coeff.denominator))
-            for i, e in enumerate(rest):
+            for i, e in enumerate(heads[r]):
                 if e:
                     mono *= symbols[i] ** e
-            out[(comp, key, part)] = out.get((comp, key, part), 0) + mono
+            at = regressor.polynomial_of[r]
+            out[at] = out.get(at, 0) + mono
         return out
 
     independent: list[str] = []
-    orthonormal: list[np.ndarray] = []  # of the independent columns (Gram-Schmidt, twice)
+    orthonormal = np.zeros((0, size))  # rows: the independent columns made orthonormal (Gram-Schmidt, twice)
     dependencies: dict[str, dict[str, sp.Expr]] = {}
     for name in order:
         v = numeric(name)
         r = v.copy()
         for _ in range(2):
-            for u in orthonormal:
-                r -= (u @ r) * u
+            r -= orthonormal.T @ (orthonormal @ r)
         residual = float(np.linalg.norm(r))
         if residual > 1e-9 * max(float(np.linalg.norm(v)), 1e-300):
             independent.append(name)
-            orthonormal.append(r / residual)
+            orthonormal = np.vstack([orthonormal, r / residual])
             continue
         basis = np.column_stack([numeric(p) for p in independent])
         beta, *_ = np.linalg.lstsq(basis, v, rcond=None)
@@ -310,8 +351,8 @@ def geometric_dependencies(
                 chosen = trial
             if len(chosen) == len(used):
                 break
-        A = sp.Matrix([[cols[p].get(rows[i], 0) for p in used] for i in chosen])
-        b = sp.Matrix([target.get(rows[i], 0) for i in chosen])
+        A = sp.Matrix([[cols[p].get(int(i), 0) for p in used] for i in chosen])
+        b = sp.Matrix([target.get(int(i), 0) for i in chosen])
         solution = [sp.factor(sp.cancel(x)) for x in A.LUsolve(b)]
         for row in set(target) | {r for p in used for r in cols[p]}:
             check = target.get(row, 0) - sum(
@@ -340,17 +381,19 @@ def base_parameters(
     expressions = dict(expressions)
     stage1 = harmonic if eliminated_are_zero else zero_parameters(harmonic, table, sorted(eliminated))
     kept = [name for name in table.inertial if name not in eliminated]
-    columns = _columns(stage1, table, kept)
+    regressor = _columns(stage1, table, kept)
+    columns = regressor.columns
     order = [n for n in kept if not n.startswith("Ia")] + [n for n in kept if n.startswith("Ia")]
     independent, dependencies, zero = eliminate_dependencies(columns, order)
-    independent, geometric = geometric_dependencies(columns, independent, table)
+    independent, geometric = geometric_dependencies(regressor, independent, table)
     combos = {d: {p: sp.Rational(str(b)) for p, b in c.items()} for d, c in dependencies.items()}
     combos.update(geometric)
     for dep, combo in combos.items():
         for target, beta in combo.items():
             expressions[target] = sp.expand(expressions[target] + beta * expressions[dep])
     removed = sorted(set(combos) | set(zero))
-    final = zero_parameters(stage1, table, removed)
+    touched = {regressor.polynomials[regressor.polynomial_of[r]][:2] for name in removed for r in columns[name]}
+    final = zero_parameters(stage1, table, removed, touched)
     values = {sp.Symbol(k): v for k, v in table.values.items()}
     params = []
     for name in [n for n in table.inertial if n in independent]:
