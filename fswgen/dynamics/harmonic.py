@@ -198,7 +198,8 @@ def harmonic_forms(
     are added back together; exact arithmetic makes the result independent of the split. Uses
     fork, so the polynomials are inherited rather than pickled; small jobs stay in this process.
     ``steps(count, text)``, when given, is a context manager whose ``update(1)`` is called as each
-    chunk is done (a progress bar with an estimate of the time left).
+    chunk (or, in this process, each component) is done (a progress bar with an estimate of the
+    time left).
     """
     import multiprocessing
     import os
@@ -207,7 +208,14 @@ def harmonic_forms(
     size = sum(len(p) for p in polys.values())
     count = workers if workers is not None else (os.cpu_count() or 1)
     if count < 2 or size <= parallel_above or "fork" not in multiprocessing.get_all_start_methods():
-        return {name: harmonic_form(polys[name], table) for name in names}
+        if steps is None:
+            return {name: harmonic_form(polys[name], table) for name in names}
+        forms = {}
+        with steps(len(names), f"harmonic form: {len(names)} components of {size} terms") as shown:
+            for name in names:
+                forms[name] = harmonic_form(polys[name], table)
+                shown.update(1)
+        return forms
     ring = table.ring
     limit = max(500, size // (4 * count))
     jobs: list[str] = []

@@ -29,6 +29,12 @@ _HALF = QQ(1, 2)
 T = TypeVar("T")
 _ZERO = QQ(0)
 _ONE = QQ(1)
+_INTEGERS = {i: QQ(i) for i in range(-32, 33)}
+"""Small integers in QQ, made once: a derivative's factors are harmonic orders."""
+
+
+def _rational(i: int):
+    return _INTEGERS.get(i) or QQ(i)
 
 
 def _christoffel(i: int, n: int):
@@ -43,7 +49,7 @@ def _christoffel(i: int, n: int):
 
 
 def _scaled(poly: PolyElement, scale) -> PolyElement:
-    """scale · poly for a rational scale, without the ring's per-coefficient conversion."""
+    """scale · poly for a non-zero rational scale, without the ring's per-coefficient conversion."""
     if scale == 1 or not poly:
         return poly
     return poly.new({m: c * scale for m, c in poly.items()})
@@ -139,9 +145,9 @@ def velocity_terms_harmonic(
         for (k, qp, _), (ca, sb) in _lower(M, a, b).items():
             if revolute[m]:
                 if k[m]:  # (a, b) → (k_m b, −k_m a)
-                    out[(k, qp)] = (sb, QQ(k[m]), ca, QQ(-k[m]))
+                    out[(k, qp)] = (sb, _rational(k[m]), ca, _rational(-k[m]))
             elif qp[m]:
-                e = QQ(qp[m])
+                e = _rational(qp[m])
                 out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (ca, e, sb, e)
         cache[key] = out
         return out
@@ -160,41 +166,51 @@ def velocity_terms_harmonic(
             got = scaled[key] = _scaled(poly, factor)
         return got
 
-    def summed(parts: list[tuple[PolyElement, object]]) -> PolyElement:
-        """Σ factor · poly, copying each polynomial's terms once."""
-        if len(parts) == 1:
-            return scaled_copy(*parts[0])
-        acc: dict = {}
-        for poly, factor in parts:
-            for monom, c in poly.items():
-                acc[monom] = acc.get(monom, _ZERO) + c * factor
-        first = parts[0][0]
-        return first.new({monom: c for monom, c in acc.items() if c})
+    pairs: dict[tuple, dict] = {}
 
-    def combination(parts: list[tuple[dict, object]], qd: tuple[int, ...], out: Harmonic) -> None:
-        """Adds Σ scale · derivative, over two or three derivatives of M, to ``out`` as the
-        coefficient of the q̇ monomial ``qd``. Most keys occur in one derivative: those are scaled
-        copies (memoised); only the shared keys are summed."""
-        key_sets = [set(terms) for terms, _ in parts]
+    def scaled_derivative(a: int, b: int, m: int, scale) -> dict:
+        """scale · ∂M_ab/∂q_m as (k, q_p exponents) → (cos poly, sin poly), made once for each
+        scale (a derivative serves three Christoffel symbols, two with scale 1)."""
+        key = (max(a, b), min(a, b), m, scale)
+        got = pairs.get(key)
+        if got is None:
+            got = pairs[key] = {
+                k: (scaled_copy(ca, fa * scale), scaled_copy(sb, fb * scale))
+                for k, (ca, fa, sb, fb) in derivative(a, b, m).items()
+            }
+        return got
+
+    def summed(parts: list[PolyElement]) -> PolyElement:
+        """Σ parts, the first copied by a dict copy, the others' monomials added one by one."""
+        if len(parts) == 1:
+            return parts[0]
+        acc = parts[0].new(parts[0])
+        get = acc.get
+        for poly in parts[1:]:
+            for monom, c in poly.items():
+                acc[monom] = get(monom, _ZERO) + c
+        for monom in [m for m, c in acc.items() if not c]:
+            del acc[monom]
+        return acc
+
+    def combination(parts: list[dict], qd: tuple[int, ...], out: Harmonic) -> None:
+        """Adds the sum of two or three scaled derivatives of M to ``out`` as the coefficient of
+        the q̇ monomial ``qd``. Most keys occur in one derivative: their polynomials are taken as
+        they are; only the shared keys are summed."""
         shared: set = set()
-        for x in range(len(key_sets)):
-            for y in range(x + 1, len(key_sets)):
-                shared |= key_sets[x] & key_sets[y]
-        gathered: dict[tuple, tuple[list, list]] = {key: ([], []) for key in shared}
-        for terms, scale in parts:
-            for key, (a, fa, b, fb) in terms.items():
-                if key in shared:
-                    lists = gathered[key]
-                    if a:
-                        lists[0].append((a, fa * scale))
-                    if b:
-                        lists[1].append((b, fb * scale))
-                elif a or b:
-                    out[(*key, qd)] = (scaled_copy(a, fa * scale), scaled_copy(b, fb * scale))
-        for key, (cos_parts, sin_parts) in gathered.items():
+        for x in range(len(parts)):
+            for y in range(x + 1, len(parts)):
+                shared |= parts[x].keys() & parts[y].keys()
+        for terms in parts:
+            for key, pair in terms.items():
+                if key not in shared and (pair[0] or pair[1]):
+                    out[(*key, qd)] = pair
+        for key in shared:
+            cos_parts = [terms[key][0] for terms in parts if key in terms and terms[key][0]]
+            sin_parts = [terms[key][1] for terms in parts if key in terms and terms[key][1]]
             if not cos_parts and not sin_parts:
                 continue
-            ring = (cos_parts or sin_parts)[0][0].ring
+            ring = (cos_parts or sin_parts)[0].ring
             ca = summed(cos_parts) if cos_parts else ring.zero
             sb = summed(sin_parts) if sin_parts else ring.zero
             if ca or sb:
@@ -205,7 +221,7 @@ def velocity_terms_harmonic(
         terms: Harmonic = {}
         for j, k, parts in _christoffel(i, n):
             qd = tuple((x == j) + (x == k) for x in range(n))
-            combination([(derivative(a, b, m), scale) for a, b, m, scale in parts], qd, terms)
+            combination([scaled_derivative(a, b, m, scale) for a, b, m, scale in parts], qd, terms)
         out.append(terms)
         if done is not None:
             done()
