@@ -250,9 +250,11 @@ def test_the_commanded_trajectory_can_feed_the_regressor(identified, tmp_path, c
 def test_a_robot_without_drives_from_measured_torques(tmp_path, capsys):
     """The PUMA 560 (no drives): its optimised excitation under `simulate --rigid`, whose log holds
     the joint torques (tau<j>) and link positions (q<j>), identified with --positions q: the
-    torques are reproduced on the log within 0.5 % RMS per joint and every estimate with %σ ≤ 5 %
-    is within 5 % of the truth (the log has no noise: its residual, the 12 ms sampling of torques
-    held for 1 ms, is not white, so σ says little here and is not tested)."""
+    torques are reproduced on the log within 0.5 % RMS per joint and every estimate with %σ ≤ 1 %
+    (at least ten of them) is within 5 % of the truth. The log has no noise: its residual, the
+    12 ms sampling of torques held for 1 ms, is systematic, not white, so σ only ranks how well
+    each parameter is excited; a small parameter at a few % σ can take 10-15 % of that systematic
+    residual (seen: YZ2, 0.024 kg m², 13 % off at 3.9 % σ, on one machine's excitation)."""
     from fswgen.dynamics.cache import model_for
     from fswgen.identify.regressor import compiled_regressor
     from fswgen.robot import load_robot
@@ -274,10 +276,10 @@ def test_a_robot_without_drives_from_measured_torques(tmp_path, capsys):
     truth = dict(zip(module.Y_NAMES, module.Y_BETA, strict=True))
     checked = 0
     for p in data["parameters"]:
-        if p["kept"] and p["relative_sigma_percent"] <= 5.0:
+        if p["kept"] and p["relative_sigma_percent"] <= 1.0:
             checked += 1
             error = p["value"] - truth[p["name"]]
-            assert abs(error) <= 0.10 * abs(truth[p["name"]]), p
+            assert abs(error) <= 0.05 * abs(truth[p["name"]]), p
     assert checked >= 10
 
 

@@ -1,14 +1,16 @@
 """`make bench`: the symbolic core on 7–9 axes, as ratios against the KR500 derived in the same run.
 
 Each robot is derived, simplified (kt 5 %, kp 1 %, over its joint limits) and emitted in a fresh
-process, whose CPU time and peak resident memory are reported:
+process, whose CPU time and peak resident memory are reported (the derivation's time: the least of
+REPEATS fresh runs):
 
 - the Panda (7 axes), imported from example-robot-data's URDF by ``fswgen import urdf``;
 - the KR500 on a linear track (7 axes: a prismatic carriage along x0, then the KR500);
 - a 9-axis chain: the track, the KR500 and a 2-axis tilting head after its flange.
 
 The derivation's output, H's harmonic form, is printed beside each: the Panda's is 18x the KR500's,
-which bounds its time ratio (docs/method.md, "Cost").
+which bounds its time ratio (docs/method.md, "Cost"); so is the derivation's CPU time per monomial
+of its output's coefficients, which says how it scales with that size.
 
 The track and head robots are composed here with fswgen's chain builder from the KR500's joint
 axes and bodies at q = 0 (the carriage: 800 kg; the head: two 40 kg links, chosen).
@@ -28,6 +30,9 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[2]
 GOAL_TIME_RATIO, GOAL_RSS_MB = 3.0, 1024.0
 """Issue: a 7-axis arm derives in at most 3x the KR500's time and 1 GB peak memory."""
+REPEATS = 3
+"""Derivations of each robot, each in a fresh process; the least CPU time is the one reported (on a
+shared machine one run moves by up to a third)."""
 
 CHILD = r"""
 import json, resource, sys, time
@@ -63,6 +68,7 @@ out["stages"] = [(text, later - at) for (text, at), later in zip(marks, [m[1] fo
 out["output_s"] = output_floor(model)
 out["terms_H"] = sum(c.expanded for name, c in model.components.items() if name.startswith("H"))
 out["harmonic_H"] = sum(c.compressed for name, c in model.components.items() if name.startswith("H"))
+out["monomials"] = sum(len(t.cos) + len(t.sin) for c in model.components.values() for t in c.terms)
 if sys.argv[2] == "all":
     start = cpu()
     result = simplify(model, box_from_limits(robot), Settings())
@@ -83,6 +89,20 @@ def _measure(robot_file: Path, stages: str) -> dict:
     if result.returncode != 0:
         return {"error": (result.stderr.strip().splitlines() or ["killed"])[-1]}
     return json.loads(result.stdout.strip().splitlines()[-1])
+
+
+def _least_derivation(robot_file: Path, first: dict) -> dict:
+    """``first`` (a whole run) with the derivation's time and stages of the fastest of REPEATS runs."""
+    if "error" in first:
+        return first
+    runs = [first] + [_measure(robot_file, "derive") for _ in range(REPEATS - 1)]
+    best = min((r for r in runs if "error" not in r), key=lambda r: r["derive_s"])
+    return {**first, **{key: best[key] for key in ("derive_s", "derive_wall_s", "stages", "output_s")}}
+
+
+def _per_monomial(got: dict) -> str:
+    """The derivation's CPU time per monomial of its output's coefficients (its size)."""
+    return f"{got['monomials']} coefficient monomials, {1e6 * got['derive_s'] / got['monomials']:.1f} us each"
 
 
 def _composed(folder: Path) -> dict[str, Path]:
@@ -154,7 +174,8 @@ def _stages(got: dict, reference: dict) -> str:
 def bench_many_axes() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        reference = _measure(REPO / "robots" / "kr500_2mt.yaml", "all")
+        kr500 = REPO / "robots" / "kr500_2mt.yaml"
+        reference = _least_derivation(kr500, _measure(kr500, "all"))
         print(
             f"KR500 (6 axes), the reference: derive {reference['derive_s']:.1f} CPU-s "
             f"({reference['derive_wall_s']:.1f} s wall), simplify {reference['simplify_s']:.1f} s, emit "
@@ -164,11 +185,12 @@ def bench_many_axes() -> None:
         print(
             "  by stage, CPU-s: "
             + ", ".join(f"{STAGES.get(text.split()[0], text)} {t:.2f}" for text, t in reference["stages"])
-            + f"; building its output objects alone takes {reference['output_s']:.2f} s"
+            + f"; building its output objects alone takes {reference['output_s']:.2f} s; "
+            + _per_monomial(reference)
         )
         robots = {"panda": _panda(folder), **_composed(folder)}
         for name, path in robots.items():
-            got = _measure(path, "all")
+            got = _least_derivation(path, _measure(path, "all"))
             if "error" in got:
                 print(f"{name}: failed: {got['error']}")
                 continue
@@ -187,7 +209,8 @@ def bench_many_axes() -> None:
             print(
                 f"  {name}'s derivation by stage, CPU-s (ratio to the KR500's): {_stages(got, reference)}; "
                 f"building its output objects alone (copies of its polynomials, no arithmetic) takes "
-                f"{got['output_s']:.2f} s = {got['output_s'] / reference['derive_s']:.1f}x the KR500's whole derivation"
+                f"{got['output_s']:.2f} s = {got['output_s'] / reference['derive_s']:.1f}x the KR500's derivation; "
+                + _per_monomial(got)
             )
 
 
