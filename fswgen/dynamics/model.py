@@ -142,9 +142,7 @@ def derive_model(
     polys.update({f"G{i + 1}": G[i] for i in range(n)})
     total = sum(len(p) for p in polys.values())
     say(f"harmonic form of M and G: {len(polys)} components ({total} expanded terms)")
-    # In this process: a pool's workers save no time here, the parent's merge of their results
-    # costing what they computed (Panda and a 9-axis chain, measured: the same or more CPU and wall).
-    harmonic = harmonic_forms(polys, table, workers=1, steps=steps)
+    harmonic = harmonic_forms(polys, table, steps=steps)
     say("base parameters (exact elimination of the regressor's columns)")
     base, final = base_parameters(robot, table, harmonic, rules, eliminated_are_zero=True)
     removed_idx = [table.index(p) for p in base.eliminated if p not in rules[1]]
