@@ -198,7 +198,8 @@ def cheapest_costs(shared: dict[str, Function], direct: dict[str, Function]) -> 
     return {key: min(cost(f), cost(direct[key])) if key in direct else cost(f) for key, f in shared.items()}
 
 
-def harmonic_costs(simplified: SymbolicModel, kw_removed: dict) -> dict[str, int]:
-    """The cost of the cheaper harmonic shape of each of Ms, Hs, Ts (what step 4 must beat)."""
-    shared = harmonic_functions(simplified, "s", kw_removed, "simplified")
-    return cheapest_costs(shared, harmonic_functions(simplified, "s", None, "simplified", direct=True))
+def harmonic_costs(simplified: SymbolicModel, kw_removed: dict, key: str) -> int:
+    """The cost of the cheaper harmonic shape of Ms, Hs or Ts (``key`` M, H or T: what step 4 must beat)."""
+    shared = harmonic_functions(simplified, "s", kw_removed, "simplified", keys=(key,))
+    direct = harmonic_functions(simplified, "s", None, "simplified", direct=True, keys=(key,))
+    return cheapest_costs(shared, direct)[key]

@@ -43,6 +43,7 @@ from fswgen.dynamics.graph import (
     python_callable,
     with_constants,
 )
+from fswgen.dynamics.harmonic_graph import harmonic_costs, sum_exceeds
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.dynamics.recursive_graph import recursive_function
@@ -156,9 +157,11 @@ def pruning_states(result: Simplification) -> dict[str, np.ndarray]:
     return {"q": q, "qd": qd, "qdd": qdd}
 
 
-def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> dict[str, PrunedGraph]:
+def recursive_forms(result: Simplification) -> dict[str, PrunedGraph]:
     """Step 4 on M, H and T (T only with kw = 0): the pruned graphs that cost less than the
-    harmonic form's ``harmonic_costs`` by the emitter's cost model."""
+    cheaper harmonic shape of the simplified model by the emitter's cost model. That shape is
+    built only when a lower bound of its cost (:func:`fswgen.dynamics.harmonic_graph.sum_exceeds`)
+    does not already exceed the pruned graph's: the Panda's 10⁴-term sums are never built."""
     model = result.original
     states = pruning_states(result)
     harmonic = _harmonic_outputs(result, states)
@@ -174,7 +177,9 @@ def recursive_forms(result: Simplification, harmonic_costs: dict[str, int]) -> d
         budget = BUDGET_MARGIN * global_rms(exact, harmonic[key])
         fixed = prune_graph(exact_function, states, norms, result.settings.kt, budget)
         graph = PrunedGraph(key, len(exact_function.ops), tuple(sorted(fixed.items())))
-        if cost(pruned_function(model, graph, exact_function)) < harmonic_costs[key]:
+        pruned = cost(pruned_function(model, graph, exact_function))
+        over = sum_exceeds(result.simplified, key, pruned) is not None  # the bound decides, nothing built
+        if over or pruned < harmonic_costs(result.simplified, result.kw_removed, key):
             out[key] = graph
     return out
 

@@ -26,7 +26,6 @@ import numpy as np
 from sympy.polys.rings import PolyElement
 
 from fswgen.dynamics.base_parameters import drop_generators
-from fswgen.dynamics.harmonic_graph import harmonic_costs
 from fswgen.dynamics.model import Component, SymbolicModel, Term
 from fswgen.dynamics.numeric import coefficient_values, generator_values
 from fswgen.simplify import intervals as iv
@@ -337,7 +336,7 @@ def simplify(model: SymbolicModel, box: Box, settings: Settings) -> Simplificati
         return result
     from fswgen.simplify.recursive_form import recursive_forms  # it builds on this module
 
-    forms = recursive_forms(result, harmonic_costs(simplified, kw_removed))
+    forms = recursive_forms(result)
     return dataclasses.replace(result, recursive=forms)
 
 
