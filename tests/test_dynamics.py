@@ -23,6 +23,7 @@ from fswgen.dynamics.numeric import (
     NumericModel,
     christoffel_matrix,
     coefficient_value,
+    coefficient_values,
     external_wrench_torque,
     generator_values,
     term_arrays,
@@ -487,3 +488,23 @@ def test_oblique_angles_are_reduced_and_the_model_matches_pinocchio():
         np.testing.assert_allclose(H[k], Hp, rtol=0, atol=1e-9 * np.abs(Hp).max())
         Gp = pin.computeGeneralizedGravity(pmodel, data, Q[k])
         np.testing.assert_allclose(G[k], Gp, rtol=0, atol=1e-9 * max(np.abs(Gp).max(), 1.0))
+
+
+def test_coefficient_values_are_cached_per_polynomial_and_never_stale():
+    """coefficient_value caches each polynomial's value with its generator-value array: a second
+    call gives the same bits, and a polynomial made after another was freed (CPython reuses the
+    id) gets its own value, the closed form a·x² + b·y, not the freed one's."""
+    from sympy.polys.domains import QQ
+    from sympy.polys.rings import ring
+
+    R, x, y = ring("x,y", QQ)
+    values = np.array([0.5, 3.0])
+    for a, b in [(1, 2), (7, -3), (QQ(1, 3), 5), (-2, QQ(9, 4))] * 3:
+        poly = a * x**2 + b * y
+        expected = float(a) * 0.25 + float(b) * 3.0
+        assert coefficient_value(poly, values) == expected
+        assert coefficient_value(poly, values) == expected  # from the cache
+        assert coefficient_values([poly, R.zero, poly], values).tolist() == [expected, 0.0, expected]
+        del poly
+    other = np.array([2.0, -1.0])  # another array: its own cache
+    assert coefficient_value(x**2 + y, other) == 3.0

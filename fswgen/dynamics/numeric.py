@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import weakref
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import sympy as sp
@@ -68,20 +69,29 @@ class TermArrays:
         return out
 
 
-_FACTORS: dict[int, tuple[weakref.ref, dict[tuple, tuple]]] = {}
-"""Per generator-value array (by id, checked by a weak reference): each monomial's non-unit factors
-values[i] ** e, so that a 100-generator monomial is scanned once, not at every coefficient."""
+class _Cache(NamedTuple):
+    """What one generator-value array has evaluated: each monomial's non-unit factors
+    values[i] ** e (a 100-generator monomial is scanned once, not at every coefficient), and each
+    polynomial's value (by id, checked by a weak reference: simplification evaluates most
+    coefficients two or three times)."""
+
+    factors: dict[tuple, tuple]
+    polynomials: dict[int, tuple[weakref.ref, float]]
 
 
-def _factors_of(values: np.ndarray) -> dict[tuple, tuple]:
-    entry = _FACTORS.get(id(values))
+_CACHES: dict[int, tuple[weakref.ref, _Cache]] = {}
+"""Per generator-value array (by id, checked by a weak reference)."""
+
+
+def _cache_of(values: np.ndarray) -> _Cache:
+    entry = _CACHES.get(id(values))
     if entry is not None and entry[0]() is values:
         return entry[1]
-    for key in [key for key, (ref, _) in _FACTORS.items() if ref() is None]:
-        del _FACTORS[key]
-    factors: dict[tuple, tuple] = {}
-    _FACTORS[id(values)] = (weakref.ref(values), factors)
-    return factors
+    for key in [key for key, (ref, _) in _CACHES.items() if ref() is None]:
+        del _CACHES[key]
+    cache = _Cache({}, {})
+    _CACHES[id(values)] = (weakref.ref(values), cache)
+    return cache
 
 
 def coefficient_value(poly, values: np.ndarray) -> float:
@@ -89,17 +99,27 @@ def coefficient_value(poly, values: np.ndarray) -> float:
 
     Summed in sorted monomial order, so the value does not depend on how the polynomial was
     built (derived or read back from model.json): same input, same bits. ``values`` is read once
-    per monomial and cached with it: do not change it in place after a call.
+    per monomial and cached with it, and so is the value of ``poly``: change neither in place
+    after a call.
     """
     if not poly:
         return 0.0
-    return _value(poly, _factors_of(values), values)
+    return _cached_value(poly, _cache_of(values), values)
 
 
 def coefficient_values(polys, values: np.ndarray) -> np.ndarray:
     """:func:`coefficient_value` of each polynomial, as an array (the same bits, one cache lookup)."""
-    factors = _factors_of(values)
-    return np.array([_value(poly, factors, values) if poly else 0.0 for poly in polys], dtype=float)
+    cache = _cache_of(values)
+    return np.array([_cached_value(poly, cache, values) if poly else 0.0 for poly in polys], dtype=float)
+
+
+def _cached_value(poly, cache: _Cache, values: np.ndarray) -> float:
+    hit = cache.polynomials.get(id(poly))
+    if hit is not None and hit[0]() is poly:
+        return hit[1]
+    value = _value(poly, cache.factors, values)
+    cache.polynomials[id(poly)] = (weakref.ref(poly), value)
+    return value
 
 
 def _value(poly, factors: dict[tuple, tuple], values: np.ndarray) -> float:
