@@ -138,11 +138,14 @@ def prune_graph(
                 op = function.ops[j]
                 args = [trial.get(a.index, current[a.index]) if isinstance(a, Var) else a for a in op.args]
                 trial[j] = NUMPY_OPS[op.kind](args)  # an array: the builder folds ops on constants alone
+            hit = [(cols, trial[j]) for j, cols in columns.items() if j in trial]
+            # (a) on the outputs the trial changes (the others met it already), then (b) on all
+            if not all(np.all(np.max(np.abs(v[:, None] - exact[:, cols]), axis=0) <= limit[cols]) for cols, v in hit):
+                continue
             changed = outputs.copy()
-            for j, cols in columns.items():
-                if j in trial:
-                    changed[:, cols] = trial[j][:, None]
-            if np.all(np.max(np.abs(changed - exact), axis=0) <= limit) and global_rms(exact, changed) <= budget:
+            for cols, v in hit:
+                changed[:, cols] = v[:, None]
+            if global_rms(exact, changed) <= budget:
                 fixed[i] = constant
                 for j, value in trial.items():
                     current[j] = value
