@@ -140,11 +140,11 @@ def prune_graph(
                 trial[j] = NUMPY_OPS[op.kind](args)  # an array: the builder folds ops on constants alone
             hit = [(cols, trial[j]) for j, cols in columns.items() if j in trial]
             # (a) on the outputs the trial changes (the others met it already), then (b) on all
-            if not all(np.all(np.max(np.abs(v[:, None] - exact[:, cols]), axis=0) <= limit[cols]) for cols, v in hit):
+            if not all(np.all(np.max(np.abs(x[:, None] - exact[:, cols]), axis=0) <= limit[cols]) for cols, x in hit):
                 continue
             changed = outputs.copy()
-            for cols, v in hit:
-                changed[:, cols] = v[:, None]
+            for cols, x in hit:
+                changed[:, cols] = x[:, None]
             if global_rms(exact, changed) <= budget:
                 fixed[i] = constant
                 for j, value in trial.items():
