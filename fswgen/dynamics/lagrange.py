@@ -17,7 +17,7 @@ products that make H the largest part of the expanded model are never formed.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
@@ -33,7 +33,8 @@ _INTEGERS = {i: QQ(i) for i in range(-32, 33)}
 """Small integers in QQ, made once: a derivative's factors are harmonic orders."""
 
 
-def _rational(i: int):
+def _rational(i: int) -> Any:
+    """i in QQ (an element of the domain: gmpy2's mpq or sympy's PythonMPQ)."""
     return _INTEGERS.get(i) or QQ(i)
 
 
@@ -137,7 +138,7 @@ def velocity_terms_harmonic(
 
     def derivative(a: int, b: int, m: int) -> dict:
         """∂M_ab/∂q_m as (k, q_p exponents) → (cos poly, its factor, sin poly, its factor): the
-        polynomials of M itself, not copied; the factors are applied once, in ``combination``."""
+        polynomials of M itself, not copied; the factors are applied in ``scaled_derivative``."""
         key = (max(a, b), min(a, b), m)
         if key in cache:
             return cache[key]
