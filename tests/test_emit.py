@@ -527,3 +527,36 @@ def test_c_forward_dynamics_matches_pinocchio_aba(robots, models, emitted, name)
         back = _call(lib, name, "T", q, qd, qdd, size=robot.n) + numeric.extra_torques(q)
         np.testing.assert_allclose(back, tau, rtol=1e-9, atol=1e-9 * np.abs(tau).max())
         np.testing.assert_allclose(module.FD(q, qd, tau), qdd, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(qdd).max()))
+
+
+@pytest.mark.slow
+def test_a_7_axis_emission_skips_only_harmonic_sums_that_cost_more(tmp_path):
+    """The Panda (7 axes, from example-robot-data's URDF): where the emitted header says the
+    simplified model's harmonic sums were not built (the lower bound of their cost exceeds step 4's
+    pruned recursion), building them anyway confirms the recursion is the cheaper form (the bound
+    is a lower bound: tests/test_graph.py); at least one such function exists."""
+    import importlib.metadata
+
+    from fswgen.dynamics.graph import cost
+    from fswgen.dynamics.harmonic_graph import cheapest_costs, harmonic_functions
+    from fswgen.dynamics.model import derive_model
+    from fswgen.robot import load_robot
+    from fswgen.robot.robot_writer import robot_yaml
+    from fswgen.robot.urdf_import import import_urdf
+
+    root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
+    urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+    (tmp_path / "panda.yaml").write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
+    robot = load_robot(tmp_path / "panda.yaml")
+    model = derive_model(robot)
+    result = simplify(model, box_from_limits(robot), Settings())
+    emitted = emit_model(model, result)
+    skipped = [c for c in emitted.choices if c.endswith("(not built)") and "step 4" in c]
+    assert skipped
+    functions = {f.name: f for f, _, _ in emitted.functions}
+    for choice in skipped:
+        name = choice.split(":")[0]
+        key = name.removesuffix("s")
+        shared = harmonic_functions(result.simplified, "s", result.kw_removed, "simplified", keys=(key,))
+        direct = harmonic_functions(result.simplified, "s", None, "simplified", direct=True, keys=(key,))
+        assert cheapest_costs(shared, direct)[key] > cost(functions[name]), choice

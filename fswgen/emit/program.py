@@ -166,17 +166,28 @@ def emit_model(model: SymbolicModel, simplification: Simplification | None) -> E
         choices.append(f"Ys: a call of Y without the columns of {', '.join(simplification.negligible) or 'nothing'}")
         functions.append((Ys, PARAMS["Y"], n * len(reduced)))
     if simplification is not None:
-        simplified = harmonic_functions(simplification.simplified, "s", simplification.kw_removed, "simplified")
-        direct = harmonic_functions(simplification.simplified, "s", None, "simplified", direct=True)
-        harmonic = cheapest_costs(simplified, direct)
+        reduced_model = simplification.simplified
         for key in ("M", "H", "T"):
-            f = simplified[key]
             graph = simplification.recursive.get(key)
-            if graph is not None:
-                f = pruned_function(model, graph, recursive[key])
+            pruned = pruned_function(model, graph, recursive[key]) if graph is not None else None
+            if graph is not None and pruned is not None:
+                larger = sum_exceeds(reduced_model, key, cost(pruned))
+                if larger is not None:  # the bound decides: the harmonic sums are not built
+                    choices.append(
+                        f"{pruned.name}: the exact recursion with {len(graph.fixed)} nodes fixed by step 4, cost "
+                        f"{cost(pruned)}; the harmonic sums would cost more: their {larger} alone sums more than "
+                        f"{cost(pruned) + 1} terms (not built)"
+                    )
+                    functions.append((pruned, PARAMS[key], n * n if key == "M" else n))
+                    continue
+            simplified = harmonic_functions(reduced_model, "s", simplification.kw_removed, "simplified", keys=(key,))
+            direct = harmonic_functions(reduced_model, "s", None, "simplified", direct=True, keys=(key,))
+            f = simplified[key]
+            if graph is not None and pruned is not None:
+                f = pruned
                 choices.append(
                     f"{f.name}: the exact recursion with {len(graph.fixed)} nodes fixed by step 4, cost {cost(f)}; "
-                    f"the harmonic sums would cost {harmonic[key]}"
+                    f"the harmonic sums would cost {cheapest_costs(simplified, direct)[key]}"
                 )
             elif key in direct and cost(direct[key]) < cost(f):
                 f = direct[key]
