@@ -76,7 +76,15 @@ if sys.argv[2] == "all":
     start = cpu()
     emit_model(model, result)
     out["emit_s"] = cpu() - start
-out["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+def peak_mb():
+    # this program's own high-water mark: Linux carries ru_maxrss over exec, so it would include
+    # the memory of whatever process started this one (make bench's, after its other benchmarks)
+    try:
+        with open("/proc/self/status") as status:
+            return next(int(line.split()[1]) for line in status if line.startswith("VmHWM:")) / 1024
+    except (OSError, StopIteration):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+out["rss_mb"] = peak_mb()
 out["worker_rss_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
 print(json.dumps(out))
 """
