@@ -206,6 +206,26 @@ def test_harmonic_form_equals_expanded_form_exactly(robots, name, components):
         assert _reduce_pythagoras(poly - back, dyn.table) == 0, comp
 
 
+def test_harmonic_form_of_high_sine_powers_in_closed_form(models):
+    """harmonic_form rewrites sin² = 1 − cos² before expanding (fewer trigonometric monomials):
+    sin⁴ q1 = 3/8 − ½ cos 2q1 + ⅛ cos 4q1 exactly, and products with odd and even sine powers of
+    several joints come back to themselves modulo sin² + cos² = 1."""
+    from sympy.polys.domains import QQ
+
+    table = models["kr500_2mt"].table
+    s1, c2, s2, s3, c3 = (table.gen(x) for x in ("s1", "c2", "s2", "s3", "c3"))
+    form = harmonic_form(s1**4, table)
+    zero = (0,) * table.n
+    assert {k: (a, b) for (k, _, _), (a, b) in form.items()} == {
+        zero: (table.ring(QQ(3, 8)), table.ring(0)),
+        (2, 0, 0, 0, 0, 0): (table.ring(QQ(-1, 2)), table.ring(0)),
+        (4, 0, 0, 0, 0, 0): (table.ring(QQ(1, 8)), table.ring(0)),
+    }
+    for poly in (s1**4 * c2**2 * s3**3, s2**5 * c3 - 3 * s1**2 * s2**2, s1**6 * s2 * s3**2 * c3**3 + c2**4):
+        back = _harmonic_to_trig_polynomial(harmonic_form(poly, table), table)
+        assert _reduce_pythagoras(poly - back, table) == 0, poly
+
+
 @pytest.mark.parametrize("name", ["kr500_2mt", "puma560", "scara_rrpr"])
 def test_h_by_lagrange_equals_the_harmonic_form_of_newton_euler_exactly(robots, models, name):
     """The model's H comes from M by the Lagrange equations (eq. 2.51, 2.54); the harmonic form

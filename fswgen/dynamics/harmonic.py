@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from contextlib import nullcontext
 from functools import cache
+from math import comb
 from typing import Any
 
 from sympy.polys.domains import QQ
@@ -49,33 +50,64 @@ def power_series(a: int, b: int) -> tuple[tuple[int, tuple], ...]:
 _CONSTANT_SERIES = ((0, (QQ(1), _ZERO)),)
 
 
-def _canonical_products(series: list) -> list[tuple[tuple[int, ...], tuple]]:
-    """All (k, Π C) of the product of 1-D series with k canonical, sharing prefix products."""
-    # partial products: (k prefix, coefficient, whether a non-zero entry has been seen)
-    partial: list[tuple[tuple[int, ...], tuple, bool]] = [((), (QQ(1), _ZERO), False)]
-    for terms in series:
-        grown = []
-        for k, c, decided in partial:
-            for m, cm in terms:
-                if decided:
-                    grown.append(((*k, m), _gauss_mul(c, cm), True))
-                elif m >= 0:  # the first non-zero entry must be positive
-                    grown.append(((*k, m), _gauss_mul(c, cm), m > 0))
-        partial = grown
-    return [(k, c) for k, c, _ in partial]
+_EMPTY_PRODUCT = (((), (QQ(1), _ZERO), False),)
+
+
+@cache
+def _partial_products(trig: tuple, revolute_mask: tuple) -> tuple[tuple[tuple[int, ...], tuple, bool], ...]:
+    """(k prefix, Π C, whether a non-zero entry has been seen) of the product of the 1-D series of
+    the joints in ``trig``, k canonical so far (the first non-zero entry positive). Cached: the
+    monomials of a model share their first joints' exponents, so each prefix is made once."""
+    if not trig:
+        return _EMPTY_PRODUCT
+    out = []
+    terms = power_series(*trig[-1]) if revolute_mask[-1] else _CONSTANT_SERIES
+    for k, (cr, ci), decided in _partial_products(trig[:-1], revolute_mask[:-1]):
+        for m, (mr, mi) in terms:
+            if decided or m >= 0:
+                out.append(((*k, m), (cr * mr - ci * mi, cr * mi + ci * mr), decided or m > 0))
+    return tuple(out)
 
 
 @cache
 def _trig_expansion(trig: tuple, revolute_mask: tuple) -> tuple[tuple[tuple[int, ...], Any, Any], ...]:
-    """(k, cos scale, sin scale) of Π_j cos^a_j q_j sin^b_j q_j over canonical k (cached)."""
-    series = [power_series(a, b) if rev else _CONSTANT_SERIES for (a, b), rev in zip(trig, revolute_mask, strict=True)]
+    """(k, cos scale, sin scale) of Π_j cos^a_j q_j sin^b_j q_j over canonical k (cached): the last
+    joint's series times the cached product of the others'."""
     out = []
-    for k, c in _canonical_products(series):
-        if any(k):
-            out.append((k, 2 * c[0], -2 * c[1]))  # a = 2 Re C_k, b = −2 Im C_k
-        else:
-            out.append((k, c[0], _ZERO))
+    terms = power_series(*trig[-1]) if revolute_mask[-1] else _CONSTANT_SERIES
+    for k, (cr, ci), decided in _partial_products(trig[:-1], revolute_mask[:-1]):
+        for m, (mr, mi) in terms:
+            if not (decided or m >= 0):
+                continue
+            key = (*k, m)
+            re, im = cr * mr - ci * mi, cr * mi + ci * mr
+            if any(key):
+                out.append((key, 2 * re, -2 * im))  # a = 2 Re C_k, b = −2 Im C_k
+            else:
+                out.append((key, re, _ZERO))
     return tuple(out)
+
+
+@cache
+def _without_sine_squares(trig: tuple[tuple[int, int], ...]) -> tuple[tuple[tuple, Any], ...]:
+    """Π cos^a_j sin^b_j as Σ factor · Π cos^a'_j sin^b'_j with every b'_j ≤ 1: sin² = 1 − cos²,
+    so sin^b = sin^(b mod 2) Σ_t C(b//2, t) (−cos²)^t. An exact identity: the harmonic form, which
+    is unique, is unchanged; its input has fewer distinct trigonometric monomials, which cancel
+    less (a 9-axis chain's harmonic stage: half the time)."""
+    out: list[tuple[list[tuple[int, int]], Any]] = [([], QQ(1))]
+    for a, b in trig:
+        half = b // 2
+        grown = []
+        for prefix, factor in out:
+            for t in range(half + 1):
+                weight = factor * (comb(half, t) * (-1) ** t) if half else factor
+                grown.append(([*prefix, (a + 2 * t, b - 2 * half)], weight))
+        out = grown
+    merged: dict[tuple, Any] = {}
+    for prefix, factor in out:
+        key = tuple(prefix)
+        merged[key] = merged.get(key, _ZERO) + factor
+    return tuple((key, factor) for key, factor in merged.items() if factor)
 
 
 def canonical(k: tuple[int, ...]) -> bool:
@@ -122,15 +154,19 @@ def harmonic_form(poly: PolyElement, table: SymbolTable) -> dict[Key, tuple[Poly
         qd = tuple(state[i] for i in qd_pos)
         sid = state_ids.setdefault((qp, qd), len(state_ids))
         rid = rest_ids.setdefault(monom[width:], len(rest_ids))
-        bucket = groups.get(trig)
-        if bucket is None:
-            bucket = groups[trig] = {}
         sub = (sid << 32) | rid
-        bucket[sub] = bucket.get(sub, _ZERO) + coeff
+        for reduced, factor in _without_sine_squares(trig):
+            bucket = groups.get(reduced)
+            if bucket is None:
+                bucket = groups[reduced] = {}
+            bucket[sub] = bucket.get(sub, _ZERO) + (coeff if factor == 1 else coeff * factor)
     n_states = max(len(state_ids), 1)
     k_ids: dict[tuple, int] = {}
     acc: tuple[dict, dict] = ({}, {})  # flat keys: (kid * n_states + sid) << 32 | rid
-    for trig, entries in groups.items():
+    for trig, bucket in groups.items():
+        entries = {sub: value for sub, value in bucket.items() if value}  # the reduction cancels some
+        if not entries:
+            continue
         for k, scale_cos, scale_sin in _trig_expansion(trig, revolute_mask):
             kid = k_ids.setdefault(k, len(k_ids))
             base = kid * n_states
