@@ -105,22 +105,25 @@ def velocity_terms_expanded(M: dict[tuple[int, int], PolyElement], table: Symbol
         cache[key] = {m2: c for m2, c in out.items() if c}
         return cache[key]
 
-    def add(target: dict, terms: dict, scale, j: int, k: int) -> None:
-        for monom, coeff in terms.items():
-            new = list(monom)
-            new[qd[j]] += 1
-            new[qd[k]] += 1
-            t = tuple(new)
-            target[t] = target.get(t, _ZERO) + scale * coeff
-
     out = []
     for i in range(n):
         acc: dict = {}
         for j, k, parts in _christoffel(i, n):
+            # the Christoffel sum first, then its monomials times q̇_j q̇_k: M has no q̇, so the
+            # monomials of distinct (j, k) never meet and go in without a lookup
+            combined: dict = {}
+            get = combined.get
             for a, b, m, scale in parts:
-                add(acc, derivative(a, b, m), scale, j, k)
-        kept = {m: c for m, c in acc.items() if c}
-        out.append(polynomial(R, kept))
+                for monom, coeff in derivative(a, b, m).items():
+                    combined[monom] = get(monom, _ZERO) + (coeff if scale == 1 else scale * coeff)
+            qj, qk = qd[j], qd[k]
+            for monom, coeff in combined.items():
+                if coeff:
+                    new = list(monom)
+                    new[qj] += 1
+                    new[qk] += 1
+                    acc[tuple(new)] = coeff
+        out.append(polynomial(R, acc))
     return out
 
 
