@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -178,3 +180,23 @@ def test_a_derivation_counts_the_joints_of_h_as_steps(workdir, capsys):
     assert code == 0
     line = next(x for x in err.splitlines() if "Lagrange equations" in x)
     assert line.endswith("(6 steps)")
+
+
+@pytest.mark.slow  # derives in fresh processes
+@pytest.mark.parametrize("ground_types", ["gmpy", "python"])
+def test_model_json_does_not_depend_on_sympys_rational_arithmetic(tmp_path, ground_types):
+    """Same input, same bytes: the KR500's model.json derived in a fresh process with sympy's
+    rationals from gmpy2 or from pure Python (sympy picks python-flint by itself when a user has it
+    installed) equals the committed one byte for byte: no ordering or printing may follow the
+    number type's hash or repr."""
+    repo = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "SYMPY_GROUND_TYPES": ground_types, "FSWGEN_CACHE": str(tmp_path / "cache")}
+    probe = "from sympy.external.gmpy import GROUND_TYPES; print(GROUND_TYPES)"
+    used = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
+    assert used.stdout.strip() == ground_types
+    exe = Path(sys.executable).with_name("fswgen")
+    subprocess.run(
+        [str(exe), "derive", "--quiet", "--model-dir", str(tmp_path / "m")], env=env, check=True, capture_output=True
+    )
+    committed = repo / "generated" / "kr500_2mt" / "model.json"
+    assert (tmp_path / "m" / "model.json").read_bytes() == committed.read_bytes()
