@@ -140,6 +140,37 @@ def test_awkward_urdf_equals_pinocchio(tmp_path):
     assert robot.frames[-1].gamma_value or robot.frames[-1].b_value  # the tilted tool needs gamma, b
 
 
+def test_cad_exported_urdf_without_limits_needs_and_takes_the_stand_ins(tmp_path, capsys):
+    """example-robot-data's double pendulum was exported from CAD with lower = upper = 0 and
+    velocity 0 on both revolute joints: refused, naming the joint and the option; with --q-limit
+    and --qd-limit it imports, equals Pinocchio and says in the robot file what stood in."""
+    path = ROBOTS / "double_pendulum_description/urdf/double_pendulum.urdf"
+    out = tmp_path / "pendulum.yaml"
+    for extra, words in (
+        ([], "joint 'joint1': an empty range (lower = upper = 0): give --q-limit LOWER UPPER"),
+        (["--q-limit", "-2", "2"], "joint 'joint1': no <limit velocity> (or 0): give --qd-limit"),
+        (["--q-limit", "2", "-2", "--qd-limit", "5"], "--q-limit: LOWER 2 is not below UPPER -2"),
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main(["import", "urdf", str(path), *extra, "--out", str(out)])
+        err = capsys.readouterr().err
+        assert exc.value.code == 2 and err.count("\n") == 1 and words in err, err
+        assert not out.exists()
+    with pytest.raises(SystemExit) as exc:
+        main(["import", "urdf", str(path), "--q-limit", "-2", "2", "--qd-limit", "5", "--out", str(out)])
+    assert exc.value.code == 0
+    assert capsys.readouterr().err.count("--q-limit [-2, 2] used") == 2
+    robot = load_robot(out)
+    assert list(robot.limits.q) == [(-2.0, 2.0), (-2.0, 2.0)] and list(robot.limits.qd) == [(-5.0, 5.0)] * 2
+    text = out.read_text(encoding="utf-8")
+    assert "joint 'joint2' has no velocity limit: --qd-limit 5 used" in text
+    imported = import_urdf(path, q_limit=(-2.0, 2.0), qd_limit=5.0)
+    _, worst = _compare(path, imported)
+    assert max(worst.values()) < 1e-9, worst
+    continuous = import_urdf(path.with_name("double_pendulum_continuous.urdf"), qd_limit=5.0)
+    assert [row.limits for row in continuous.chain.joints] == [(-np.pi, np.pi)] * 2  # full turns
+
+
 def test_imported_model_through_the_symbolic_pipeline_equals_pinocchio(tmp_path, capsys, monkeypatch):
     """End to end on the UR5: fswgen import urdf, then the derived model (fswgen's own
     Newton-Euler, base parameters, harmonic form) against Pinocchio on the URDF, 1000 states."""

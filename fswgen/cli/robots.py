@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import POSITIVE, load_robot_with_warnings, robot_option
+from fswgen.cli.options import POSITIVE, Finite, load_robot_with_warnings, robot_option
 from fswgen.io.files import atomic_write_text
 
 
@@ -34,15 +34,32 @@ def import_group() -> None:
     show_default=True,
     help="Acceleration limit of every joint (rad/s^2, m/s^2): URDF has none.",
 )
+@click.option(
+    "--q-limit",
+    type=(Finite(), Finite()),
+    default=None,
+    metavar="LOWER UPPER",
+    help="Position range (rad, m) of the joints whose <limit> gives none or an empty one (lower = upper).",
+)
+@click.option(
+    "--qd-limit",
+    type=POSITIVE,
+    default=None,
+    help="Velocity limit (rad/s, m/s) of the joints whose <limit velocity> is missing or 0.",
+)
 @click.option("--name", default=None, help="Robot name (an identifier; default: the URDF's).")
 @robot_file_out
-def import_urdf_command(urdf_path, base_link, tip_link, tool_link, qdd_limit, name, out_path) -> None:
+def import_urdf_command(
+    urdf_path, base_link, tip_link, tool_link, qdd_limit, q_limit, qd_limit, name, out_path
+) -> None:
     """A URDF's serial chain as a robot file: MDH frames, SYMORO parameters, limits, friction."""
     from fswgen.robot import parse_robot
     from fswgen.robot.robot_writer import robot_yaml
     from fswgen.robot.urdf_import import import_urdf
 
-    imported = import_urdf(urdf_path, base_link, tip_link, tool_link, qdd_limit, name)
+    if q_limit is not None and not q_limit[0] < q_limit[1]:
+        raise click.BadParameter(f"LOWER {q_limit[0]:g} is not below UPPER {q_limit[1]:g}", param_hint="--q-limit")
+    imported = import_urdf(urdf_path, base_link, tip_link, tool_link, qdd_limit, name, q_limit, qd_limit)
     imported.chain.command = f"fswgen import urdf {urdf_path.name}"
     text = robot_yaml(imported.chain)
     robot = parse_robot(text, str(out_path))  # what is written must load

@@ -12,7 +12,10 @@ link to the tip link:
   SYMORO standard parameters about O_j in frame j (the parallel-axis theorem on each inertial);
 - the tool frame (``--tool-frame``, default the tip link) becomes a fixed frame (sigma 2);
 - limits from ``<limit>`` (continuous joints: ±π), accelerations from ``qdd_limit``;
-  ``<dynamics damping friction>`` become Fv and Fc.
+  ``<dynamics damping friction>`` become Fv and Fc. A joint whose ``<limit>`` gives no range
+  (missing, or lower = upper: CAD exporters write ``lower="0" upper="0" velocity="0"``) or no
+  velocity is refused unless ``q_limit`` or ``qd_limit`` is given, which then stands in for it,
+  with a warning and a note in the robot file.
 
 Refused, with the joint or link named: mimic, floating and planar joints on the chain, a tree whose
 chain is ambiguous without ``--tip``, a moving body without inertial or mass (on its link or a link
@@ -86,9 +89,13 @@ def import_urdf(
     tool_frame: str | None = None,
     qdd_limit: float = DEFAULT_QDD_LIMIT,
     name: str | None = None,
+    q_limit: tuple[float, float] | None = None,
+    qd_limit: float | None = None,
 ) -> UrdfImport:
     """Read the URDF at ``path`` and convert the chain from ``base`` (default: the root link) to
-    ``tip`` (default: the end of the only chain of moving joints) into a robot description."""
+    ``tip`` (default: the end of the only chain of moving joints) into a robot description;
+    ``q_limit`` and ``qd_limit`` stand in for the position ranges and velocity limits the URDF
+    leaves empty."""
     path = Path(path)
     urdf = _load(path)
     links = {link.name: link for link in urdf.links}
@@ -136,13 +143,13 @@ def import_urdf(
             pose[j.child] = pose[link] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
             order.append(j.child)
 
-    specs = []
+    specs, warnings = [], []
     for j in moving:
         frame = pose[j.parent] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
         axis = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], float)
         if np.linalg.norm(axis) < 1e-12:
             raise UrdfImportError(f"{path}: joint '{j.name}': axis is zero")
-        lower, upper, velocity = _limits(path, j)
+        lower, upper, velocity = _limits(path, j, q_limit, qd_limit, warnings)
         friction = (
             _number(getattr(j.dynamics, "friction", None)) if j.dynamics else 0.0,
             _number(getattr(j.dynamics, "damping", None)) if j.dynamics else 0.0,
@@ -162,7 +169,6 @@ def import_urdf(
     tool = tool_frame or tip
     if tool not in pose:
         raise UrdfImportError(f"{path}: --tool-frame: link '{tool}' does not descend from '{base}'")
-    warnings = []
 
     # which moving body carries each link: the last chain joint above it (side branches locked)
     chain_index = {j.name: k for k, j in enumerate(moving, start=1)}
@@ -203,18 +209,36 @@ def import_urdf(
     return result
 
 
-def _limits(path: Path, joint) -> tuple[float, float, float]:
+def _limits(
+    path: Path, joint, q_limit: tuple[float, float] | None, qd_limit: float | None, warnings: list[str]
+) -> tuple[float, float, float]:
+    """The joint's position range and velocity limit: ``<limit>``'s, a full turn for a continuous
+    joint, ``q_limit`` or ``qd_limit`` where the URDF leaves them empty (a warning says so)."""
+    limit = joint.limit
     if joint.type == "continuous":
         lower, upper = -math.pi, math.pi
-    elif joint.limit is None or joint.limit.lower is None or joint.limit.upper is None:
-        raise UrdfImportError(f"{path}: joint '{joint.name}': <limit lower upper> missing")
+    elif limit is None or limit.lower is None or limit.upper is None or float(limit.lower) == float(limit.upper):
+        given = (
+            "no <limit lower upper>"
+            if limit is None or limit.lower is None or limit.upper is None
+            else (f"an empty range (lower = upper = {float(limit.lower):g})")
+        )
+        if q_limit is None:
+            raise UrdfImportError(f"{path}: joint '{joint.name}': {given}: give --q-limit LOWER UPPER")
+        lower, upper = q_limit
+        warnings.append(f"{path.name}: joint '{joint.name}' has {given}: --q-limit [{lower:g}, {upper:g}] used")
     else:
-        lower, upper = float(joint.limit.lower), float(joint.limit.upper)
+        lower, upper = float(limit.lower), float(limit.upper)
         if not lower < upper:
             raise UrdfImportError(f"{path}: joint '{joint.name}': limit lower {lower:g} is not below upper {upper:g}")
-    velocity = _number(joint.limit.velocity if joint.limit is not None else None)
-    if not velocity > 0:
-        raise UrdfImportError(f"{path}: joint '{joint.name}': <limit velocity> must be positive")
+    velocity = _number(limit.velocity if limit is not None else None)
+    if velocity < 0 or not math.isfinite(velocity):
+        raise UrdfImportError(f"{path}: joint '{joint.name}': <limit velocity> must be positive, got {velocity:g}")
+    if velocity == 0:
+        if qd_limit is None:
+            raise UrdfImportError(f"{path}: joint '{joint.name}': no <limit velocity> (or 0): give --qd-limit")
+        velocity = qd_limit
+        warnings.append(f"{path.name}: joint '{joint.name}' has no velocity limit: --qd-limit {velocity:g} used")
     return lower, upper, velocity
 
 
