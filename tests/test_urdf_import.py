@@ -298,3 +298,40 @@ def test_base_option_takes_the_chain_from_an_inner_link():
             seen = (shoulder.inverse() * data.oMf[reference.getFrameId(link, pin.FrameType.BODY)]).homogeneous
             np.testing.assert_allclose(T[j] @ offset, seen, atol=1e-10)
     assert sum(b.M for b in robot.inertia) == pytest.approx(8.393 + 2.275 + 1.219 + 1.219 + 0.1879)
+
+
+def test_inner_base_takes_gravity_from_the_urdfs_root(tmp_path):
+    """--base l2 in the awkward URDF: l2 hangs rolled by 0.3 rad below j2 (taken at 0), so gravity,
+    -z in the root link as Pinocchio takes it, is tilted in l2's frame. Pinocchio's model with j1
+    and j2 locked at 0: poses seen from l2, M, T and G at random states equal to 1e-9."""
+    path = tmp_path / "awkward.urdf"
+    path.write_text(AWKWARD, encoding="utf-8")
+    imported = import_urdf(path, base="l2", tool_frame="tcp")
+    assert "awkward.urdf: gravity's direction in 'l2' is taken with joint(s) 'j2' above it at 0" in imported.warnings
+    robot = parse_robot(robot_yaml(imported.chain), "from_l2.yaml")
+    assert robot.n == 3
+    full = pin.buildModelFromUrdf(str(path))
+    reference = pin.buildReducedModel(full, [full.getJointId("j1"), full.getJointId("j2")], pin.neutral(full))
+    ours, _ = pinocchio_model(robot, with_armature=False)
+    rd, od = reference.createData(), ours.createData()
+    rng = np.random.default_rng(11)
+    lo, hi = np.array(robot.limits.q).T
+    for _ in range(200):
+        q, qd, qdd = rng.uniform(lo, hi), rng.uniform(-2, 2, 3), rng.uniform(-5, 5, 3)
+        qp = _pinocchio_q(reference, q)
+        np.testing.assert_allclose(
+            pin.crba(ours, od, q),
+            np.triu(pin.crba(reference, rd, qp)) + np.triu(pin.crba(reference, rd, qp), 1).T,
+            atol=1e-9,
+        )
+        np.testing.assert_allclose(pin.rnea(ours, od, q, qd, qdd), pin.rnea(reference, rd, qp, qd, qdd), atol=1e-9)
+        np.testing.assert_allclose(
+            pin.computeGeneralizedGravity(ours, od, q), pin.computeGeneralizedGravity(reference, rd, qp), atol=1e-9
+        )
+        pin.framesForwardKinematics(reference, rd, qp)
+        l2 = rd.oMf[reference.getFrameId("l2", pin.FrameType.BODY)]
+        T = frame_transforms(robot, q)
+        for link in ("l3", "l5", "tcp"):
+            j, offset = imported.offsets[link]
+            seen = (l2.inverse() * rd.oMf[reference.getFrameId(link, pin.FrameType.BODY)]).homogeneous
+            np.testing.assert_allclose(T[j] @ offset, seen, atol=1e-10)

@@ -6,7 +6,9 @@ link to the tip link:
 - the moving joints (revolute, continuous, prismatic) become MDH joint frames by
   :func:`fswgen.robot.mdh_frames.frame_poses` on their axes at q = 0, z_j along the URDF axis, so
   the imported q_j is the URDF joint value; frame 0 coincides with frame 1 at q = 0 and its pose in
-  the base link is the robot file's ``base`` (gravity stays [0, 0, −9.81] in the base link);
+  the base link is the robot file's ``base``; gravity is [0, 0, −9.81] in the URDF's root link
+  (as Pinocchio and ROS take it), written in the base link's frame: for a ``--base`` inside the
+  tree, with the joints above it at 0 (a warning names the moving ones);
 - fixed joints are merged: every link rigidly carried by moving body j (fixed joints, and
   side branches whose moving joints are locked at 0, with a warning) is lumped into body j's
   SYMORO standard parameters about O_j in frame j (the parallel-axis theorem on each inertial);
@@ -201,12 +203,36 @@ def import_urdf(
     base_mass = sum(_number(links[link].inertial.mass) for link in order if carrier[link] == 0 and links[link].inertial)
     if base_mass:
         warnings.append(f"{path.name}: {base_mass:g} kg fixed to the base link does not move: left out")
+    if base != roots[0]:
+        chain.gravity = _gravity_in(base, parent_joint, warnings, path)
     chain.notes = list(warnings)
     result = UrdfImport(chain=chain, warnings=warnings)
     for link in order:
         k = carrier[link]
         result.offsets[link] = (k, np.linalg.inv(F[max(k, 1) - 1]) @ pose[link])
     return result
+
+
+def _gravity_in(base: str, parent_joint: dict, warnings: list[str], path: Path) -> tuple[float, float, float]:
+    """Gravity, [0, 0, −9.81] in the URDF's root link, in the frame of the inner link ``base``,
+    the joints from the root to it at 0; a warning names those on which it depends (revolute
+    joints whose axis is not vertical; floating and planar joints)."""
+    above, link = [], base
+    while link in parent_joint:
+        above.append(parent_joint[link])
+        link = parent_joint[link].parent
+    rotation, depends = np.eye(3), []
+    for joint in reversed(above):  # root to base
+        rotation = rotation @ np.asarray(joint.origin if joint.origin is not None else np.eye(4), float)[:3, :3]
+        axis = rotation @ np.asarray(joint.axis if joint.axis is not None else [1.0, 0.0, 0.0], float)
+        tilted = np.linalg.norm(np.cross(axis, [0.0, 0.0, 1.0])) > 1e-12 * np.linalg.norm(axis)
+        if joint.type in ("floating", "planar") or (joint.type in ("revolute", "continuous") and tilted):
+            depends.append(joint.name)
+    if depends:
+        names = ", ".join(f"'{name}'" for name in depends)
+        warnings.append(f"{path.name}: gravity's direction in '{base}' is taken with joint(s) {names} above it at 0")
+    g = rotation.T @ np.array([0.0, 0.0, -9.81])
+    return (float(g[0]), float(g[1]), float(g[2]))
 
 
 def _limits(
