@@ -335,3 +335,35 @@ def test_inner_base_takes_gravity_from_the_urdfs_root(tmp_path):
             j, offset = imported.offsets[link]
             seen = (l2.inverse() * rd.oMf[reference.getFrameId(link, pin.FrameType.BODY)]).homogeneous
             np.testing.assert_allclose(T[j] @ offset, seen, atol=1e-10)
+
+
+@pytest.mark.parametrize("mount", ["tilted", "ceiling"])
+def test_export_writes_a_tilted_gravity_as_an_upright_root_link(tmp_path, capsys, mount):
+    """A robot file whose gravity is not -z (imported from the awkward URDF's l2, or hung from the
+    ceiling: +z) exported to URDF: Pinocchio, which takes gravity along -z of the root link, reads
+    the same G, M and T, and so does fswgen's import of the exported file."""
+    path = tmp_path / "awkward.urdf"
+    path.write_text(AWKWARD, encoding="utf-8")
+    chain = import_urdf(path, base="l2", tool_frame="tcp").chain
+    if mount == "ceiling":
+        chain.gravity = (0.0, 0.0, 9.81)
+    source = tmp_path / "robot.yaml"
+    source.write_text(robot_yaml(chain), encoding="utf-8")
+    robot = load_robot(source)
+    urdf = tmp_path / "exported.urdf"
+    with pytest.raises(SystemExit) as exc:
+        main(["export", "urdf", "-r", str(source), "--out", str(urdf)])
+    assert exc.value.code == 0 and "gravity" not in capsys.readouterr().err
+    back = parse_robot(robot_yaml(import_urdf(urdf, tool_frame=f"frame{robot.tool_frame}").chain), "back.yaml")
+    models = [pinocchio_model(robot, with_armature=False)[0], pin.buildModelFromUrdf(str(urdf))]
+    models.append(pinocchio_model(back, with_armature=False)[0])
+    datas = [m.createData() for m in models]
+    rng = np.random.default_rng(12)
+    lo, hi = np.array(robot.limits.q).T
+    for _ in range(100):
+        q, qd, qdd = rng.uniform(lo, hi), rng.uniform(-2, 2, robot.n), rng.uniform(-5, 5, robot.n)
+        G = [pin.computeGeneralizedGravity(m, d, q) for m, d in zip(models, datas, strict=True)]
+        T = [pin.rnea(m, d, q, qd, qdd) for m, d in zip(models, datas, strict=True)]
+        for k in (1, 2):
+            np.testing.assert_allclose(G[k], G[0], atol=1e-12 * max(1.0, np.abs(G[0]).max()))
+            np.testing.assert_allclose(T[k], T[0], atol=1e-12 * max(1.0, np.abs(T[0]).max()))

@@ -7,7 +7,9 @@ slope), revolute or prismatic with the limits and friction of the robot file, fi
 Each body's inertial is at its centre of mass with the inertia about it (the SYMORO parameters
 about O_j moved by the parallel-axis theorem). What URDF has no field for is left out, with a
 warning and a comment in the file: rotor inertias Ia, drives, extra joint torques, acceleration
-limits, and a gravity other than 9.81 m/s² along −z of the world.
+limits, and a gravity whose magnitude is not 9.81 m/s². URDF readers take gravity along −z of the
+root link: a robot file whose gravity points elsewhere (a wall or ceiling mount, a tilted base)
+gets a root link ``upright`` above, rotated by the least rotation that takes its gravity onto −z.
 """
 
 from __future__ import annotations
@@ -42,6 +44,16 @@ def _origin(parent: ET.Element, T: np.ndarray) -> None:
     )
 
 
+def _onto_minus_z(direction: np.ndarray) -> np.ndarray:
+    """The least rotation R with R · direction = −z (Rodrigues' formula; a half turn about x for +z)."""
+    target = np.array([0.0, 0.0, -1.0])
+    v, c = np.cross(direction, target), float(direction @ target)
+    if c < -1.0 + 1e-12:
+        return np.diag([1.0, -1.0, -1.0])
+    skew = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    return np.eye(3) + skew + skew @ skew / (1.0 + c)
+
+
 def urdf_text(robot: Robot) -> tuple[str, list[str]]:
     """(URDF text, warnings about what URDF cannot hold)."""
     warnings = []
@@ -51,12 +63,25 @@ def urdf_text(robot: Robot) -> tuple[str, list[str]]:
         warnings.append("drives (gears, joint stiffness, motors) have no URDF field: left out")
     if robot.joint_torques:
         warnings.append("extra joint torques (joint_torques) have no URDF field: left out")
-    if not np.allclose(robot.world_gravity, [0.0, 0.0, -9.81], atol=1e-12):
-        warnings.append(f"gravity {list(robot.world_gravity)} is not URDF's 9.81 m/s^2 along -z: not written")
+    gravity = np.asarray(robot.world_gravity, float)
+    upright = None
+    if not np.isclose(np.linalg.norm(gravity), 9.81, rtol=1e-12, atol=0.0):
+        warnings.append(f"gravity {list(robot.world_gravity)} is not URDF's 9.81 m/s^2: not written")
+    elif not np.allclose(gravity, [0.0, 0.0, -9.81], atol=1e-12):
+        upright = np.eye(4)
+        upright[:3, :3] = _onto_minus_z(gravity / 9.81)
     root = ET.Element("robot", name=robot.name)
     root.append(ET.Comment(f" exported by fswgen from {robot.source}; acceleration limits are not a URDF field "))
     for warning in warnings:
         root.append(ET.Comment(f" {warning} "))
+    top = "world" if robot.has_base else "frame0"
+    if upright is not None:
+        root.append(ET.Comment(f" gravity {list(robot.world_gravity)} of the robot file is -z of link 'upright' "))
+        ET.SubElement(root, "link", name="upright")
+        joint = ET.SubElement(root, "joint", name="gravity", type="fixed")
+        ET.SubElement(joint, "parent", link="upright")
+        ET.SubElement(joint, "child", link=top)
+        _origin(joint, upright)
     if robot.has_base:
         ET.SubElement(root, "link", name="world")
         joint = ET.SubElement(root, "joint", name="base", type="fixed")
