@@ -242,6 +242,11 @@ def test_ambiguous_tree_and_broken_files(tmp_path, capsys):
         import_urdf(ROBOTS / "panda_description/urdf/panda.urdf")
     with pytest.raises(UrdfImportError, match="not a readable URDF"):
         import_urdf(_bad(tmp_path, "this is not XML <<<"))
+    xacro = AWKWARD.replace('<mass value="4"/>', '<mass value="${m2}"/>').replace(
+        '<link name="base"/>', '<xacro:property name="m2" value="4"/><link name="base"/>'
+    )
+    with pytest.raises(UrdfImportError, match=r"a xacro file, not a URDF: expand it first \(xacro bad.urdf"):
+        import_urdf(_bad(tmp_path, xacro))
     for args in (["import", "urdf", "missing.urdf", "--out", "x.yaml"], ["import", "urdf", str(tmp_path)]):
         with pytest.raises(SystemExit) as exc:
             main(args)

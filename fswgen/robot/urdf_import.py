@@ -63,6 +63,8 @@ def _load(path: Path):
 
     if not path.is_file():
         raise UrdfImportError(f"{path}: no such file")
+    if "<xacro:" in path.read_text(encoding="utf-8", errors="replace"):
+        raise UrdfImportError(f"{path}: a xacro file, not a URDF: expand it first (xacro {path.name} > robot.urdf)")
     log = logging.getLogger("yourdfpy")
     level, log.level = log.level, logging.CRITICAL  # its own messages would break the one-line error
     try:
