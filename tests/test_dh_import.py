@@ -1,6 +1,7 @@
 # ruff: noqa: E501  (the DH tables read best one joint a line)
-"""``fswgen import dh``: the PUMA 560 in both conventions against Pinocchio models built here from
-the DH formulas themselves, against the Robotics Toolbox's published gravity torques, and against
+"""``fswgen import dh``: the PUMA 560 in both conventions, the Stanford arm (a prismatic joint) and
+a modified table with offsets on every row against Pinocchio models built here from the DH
+formulas themselves, against the Robotics Toolbox's published gravity torques, and against
 the bundled PUMA (converted from the same toolbox data by another route)."""
 
 from __future__ import annotations
@@ -48,6 +49,31 @@ joints:
 tool: {d: 0.056}
 """
 
+# rtb.models.DH.Stanford (Robotics Toolbox for Python; Paul 1981, Tables 6.5, 6.6): standard DH,
+# joint 3 prismatic (d = q, theta fixed at -pi/2), r and I in the link frames as the toolbox gives
+# them (I4's Izz = 0 included: the comparison needs no physical consistency).
+STANFORD = """name: stanford_dh
+convention: standard
+joints:
+  - {a: 0, alpha: -pi/2, d: 0.412, q: [-2.9671, 2.9671], m: 9.29, com: [0, 0.0175, -0.1105], inertia: [0.276, 0.255, 0.071, 0, 0, 0]}
+  - {a: 0, alpha: pi/2, d: 0.154, q: [-2.9671, 2.9671], m: 5.01, com: [0, -1.054, 0], inertia: [0.108, 0.018, 0.100, 0, 0, 0]}
+  - {type: prismatic, a: 0.0203, alpha: 0, theta: -pi/2, q: [0.3048, 1.27], m: 4.25, com: [0, 0, -6.447], inertia: [2.51, 2.51, 0.006, 0, 0, 0]}
+  - {a: 0, alpha: -pi/2, d: 0, q: [-2.9671, 2.9671], m: 1.08, com: [0, 0.092, -0.054], inertia: [0.002, 0.001, 0.001, 0, 0, 0]}
+  - {a: 0, alpha: pi/2, d: 0, q: [-1.5708, 1.5708], m: 0.63, com: [0, 0.566, 0.003], inertia: [0.003, 0.0004, 0, 0, 0, 0]}
+  - {a: 0, alpha: 0, d: 0, q: [-2.9671, 2.9671], m: 0.51, com: [0, 0, 1.554], inertia: [0.013, 0.013, 0.0003, 0, 0, 0]}
+"""
+
+# A modified table with offsets on every kind of row (chosen values): a prismatic joint with a d
+# offset and a theta, revolute joints with theta offsets, products of inertia.
+MODIFIED_OFFSETS = """name: offsets_mdh
+convention: modified
+joints:
+  - {a: 0, alpha: 0, d: 0.3, theta: pi/6, q: [-2.5, 2.5], m: 8, com: [0.02, 0.05, -0.1], inertia: [0.3, 0.2, 0.35, 0.01, 0.02, 0]}
+  - {type: prismatic, a: 0.1, alpha: -pi/2, d: 0.2, theta: pi/2, q: [0, 0.6], m: 6, com: [0, 0.03, -0.2], inertia: [0.2, 0.2, 0.02, 0, 0.01, 0]}
+  - {a: 0.05, alpha: pi/2, d: 0.1, theta: -pi/4, q: [-2, 2], m: 3, com: [0.1, 0, 0.02], inertia: [0.01, 0.05, 0.05, 0.002, 0, 0.001]}
+  - {a: 0.3, alpha: 0, d: 0, q: [-2, 2], m: 1.5, com: [0.1, 0.01, 0], inertia: [0.004, 0.02, 0.02, 0, 0, 0]}
+"""
+
 
 def _reference(table: list[dict], convention: str) -> pin.Model:
     """A Pinocchio model built straight from the DH formulas (not through fswgen's frames): joint
@@ -56,13 +82,16 @@ def _reference(table: list[dict], convention: str) -> pin.Model:
     model.gravity = pin.Motion(np.array([0.0, 0.0, -9.81]), np.zeros(3))
     parent, previous_link = 0, pin.SE3.Identity()  # previous link frame in its joint's frame
     for i, row in enumerate(table):
+        # q adds to theta (revolute) or d (prismatic): Rz(q) and Tz(q) commute with Rz(theta) Tz(d)
+        fixed = link_transform(convention, row["a"], row["alpha"], row["d"], row["theta"])
         if convention == "standard":
             placement = previous_link  # joint i sits at frame i-1
-            to_link = pin.SE3(link_transform("standard", row["a"], row["alpha"], row["d"], 0.0))
+            to_link = pin.SE3(fixed)
         else:
-            placement = previous_link * pin.SE3(link_transform("modified", row["a"], row["alpha"], row["d"], 0.0))
+            placement = previous_link * pin.SE3(fixed)
             to_link = pin.SE3.Identity()
-        joint = model.addJoint(parent, pin.JointModelRZ(), placement, f"j{i + 1}")
+        kind = pin.JointModelPZ() if row["type"] == "prismatic" else pin.JointModelRZ()
+        joint = model.addJoint(parent, kind, placement, f"j{i + 1}")
         Ixx, Iyy, Izz, Ixy, Iyz, Ixz = row["inertia"]
         inertia = pin.Inertia(
             row["m"], np.asarray(row["com"], float), np.array([[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]])
@@ -77,32 +106,41 @@ def _rows(text: str) -> list[dict]:
     import yaml
 
     rows = yaml.safe_load(text)["joints"]
+    angles = {"pi/2": math.pi / 2, "-pi/2": -math.pi / 2, "pi/6": math.pi / 6, "-pi/4": -math.pi / 4, 0: 0.0}
     for row in rows:
-        row["alpha"] = {"pi/2": math.pi / 2, "-pi/2": -math.pi / 2, 0: 0.0}[row["alpha"]]
+        row["alpha"] = angles[row["alpha"]]
+        row["theta"] = angles[row.get("theta", 0)]
+        row.setdefault("d", 0.0)
+        row.setdefault("type", "revolute")
         row.setdefault("com", [0, 0, 0])
     return rows
 
 
-@pytest.mark.parametrize(("text", "convention"), [(STANDARD, "standard"), (MODIFIED, "modified")])
-def test_puma_dh_tables_equal_pinocchio_built_from_the_formulas(tmp_path, text, convention):
-    path = tmp_path / "puma.yaml"
+@pytest.mark.parametrize(
+    ("text", "convention"),
+    [(STANDARD, "standard"), (MODIFIED, "modified"), (STANFORD, "standard"), (MODIFIED_OFFSETS, "modified")],
+    ids=["puma-standard", "puma-craig", "stanford-standard", "offsets-modified"],
+)
+def test_dh_tables_equal_pinocchio_built_from_the_formulas(tmp_path, text, convention):
+    path = tmp_path / "table.yaml"
     path.write_text(text, encoding="utf-8")
     chain, links = import_dh(path)
-    robot = parse_robot(robot_yaml(chain), "puma.yaml")
+    robot = parse_robot(robot_yaml(chain), "table.yaml")
+    n = robot.n
     reference = _reference(_rows(text), convention)
     ours, _ = pinocchio_model(robot, with_armature=False)
     rd, od = reference.createData(), ours.createData()
     rng = np.random.default_rng(3)
     lo, hi = np.array(robot.limits.q).T
     for _ in range(1000):
-        q, qd, qdd = rng.uniform(lo, hi), rng.uniform(-3, 3, 6), rng.uniform(-10, 10, 6)
+        q, qd, qdd = rng.uniform(lo, hi), rng.uniform(-3, 3, n), rng.uniform(-10, 10, n)
         np.testing.assert_allclose(np.triu(pin.crba(ours, od, q)), np.triu(pin.crba(reference, rd, q)), atol=1e-12)
         np.testing.assert_allclose(pin.rnea(ours, od, q, qd, qdd), pin.rnea(reference, rd, q, qd, qdd), atol=1e-10)
     q = rng.uniform(lo, hi)
     pin.framesForwardKinematics(reference, rd, q)
     T = frame_transforms(robot, q)
-    for i in range(6):  # the link frames: MDH frame i times the constant offset at q = 0
-        offset = np.linalg.inv(frame_transforms(robot, np.zeros(6))[i + 1]) @ links[i]
+    for i in range(n):  # the link frames: MDH frame i times the constant offset at q = 0
+        offset = np.linalg.inv(frame_transforms(robot, np.zeros(n))[i + 1]) @ links[i]
         np.testing.assert_allclose(
             T[i + 1] @ offset, rd.oMf[reference.getFrameId(f"link{i + 1}")].homogeneous, atol=1e-12
         )
