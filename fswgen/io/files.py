@@ -6,12 +6,12 @@ whole or absent.
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 from pathlib import Path
 
 from fswgen.errors import FswgenError
+from fswgen.io.json_text import sorted_json_text
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -40,8 +40,9 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 
 
 def dump_json(data: dict) -> str:
-    """Deterministic JSON text (sorted keys, fixed indentation, trailing newline)."""
-    return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
+    """Deterministic JSON text (sorted keys, fixed indentation, trailing newline): the bytes of
+    ``json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False)``, built faster."""
+    return sorted_json_text(data, indent=1) + "\n"
 
 
 def read_text(path: str | Path, what: str, encoding: str = "utf-8") -> str:
