@@ -8,13 +8,14 @@ coefficients are printed by :func:`format_polynomial` and read back exactly by
 from __future__ import annotations
 
 import re
-from fractions import Fraction
+from itertools import compress
 
 import sympy as sp
 from sympy.polys.domains import QQ
 from sympy.polys.rings import PolyElement
 
 from fswgen import __version__
+from fswgen.dynamics.allocation import fewer_collections
 from fswgen.dynamics.base_parameters import (
     BaseParameter,
     BaseParameters,
@@ -28,6 +29,8 @@ from fswgen.robot.description import Robot
 # --------------------------------------------------------------------------------------------
 
 FORMAT = "fswgen-model/1"
+_RANGE = range(1 << 16)
+"""Positions of a monomial's exponents (compress() stops at the shorter: the monomial)."""
 
 
 def coefficient_symbols(model: SymbolicModel) -> list[str]:
@@ -36,30 +39,37 @@ def coefficient_symbols(model: SymbolicModel) -> list[str]:
     return [rename.get(str(s), str(s)) for s in model.table.ring.symbols]
 
 
-def format_polynomial(poly: PolyElement, names: list[str]) -> str:
-    """A deterministic, sympy-parsable string: '-L5*MX6/2 - XZ6/2'."""
+def format_polynomial(poly: PolyElement, names: list[str], bodies: dict[tuple, str] | None = None) -> str:
+    """A deterministic, sympy-parsable string: '-L5*MX6/2 - XZ6/2'. Terms in the order of their
+    monomials' text (factors sorted by name), the constant last; ``bodies`` caches each monomial's
+    text across calls with the same ``names`` (a model repeats its monomials many times)."""
     if not poly:
         return "0"
+    if bodies is None:
+        bodies = {}
     pieces = []
     for monom, coeff in poly.items():
-        factors = [names[i] if e == 1 else f"{names[i]}**{e}" for i, e in enumerate(monom) if e]
-        c = Fraction(int(coeff.numerator), int(coeff.denominator))
-        body = "*".join(sorted(factors))
-        pieces.append((body, c))
-    pieces.sort(key=lambda p: (p[0] == "", p[0]))
+        body = bodies.get(monom)
+        if body is None:
+            factors = [names[i] if monom[i] == 1 else f"{names[i]}**{monom[i]}" for i in compress(_RANGE, monom)]
+            body = bodies[monom] = "*".join(sorted(factors))
+        pieces.append((body, coeff))
+    pieces.sort()  # a polynomial's bodies differ: the coefficients are never compared
+    if not pieces[0][0]:  # the constant goes last
+        pieces.append(pieces.pop(0))
     out = []
-    for body, c in pieces:
-        sign = "-" if c < 0 else "+"
-        num, den = abs(c.numerator), c.denominator
-        text = (body if num == 1 else f"{num}*{body}") if body else str(num)
+    for body, coeff in pieces:
+        # QQ's elements (gmpy2's mpq, sympy's PythonMPQ, flint's fmpq) are in lowest terms with a
+        # positive denominator; their integers print as Python's do
+        num, den = coeff.numerator, coeff.denominator
+        text = (body if num in (1, -1) else f"{abs(num)}*{body}") if body else str(abs(num))
         if den != 1:
             text += f"/{den}"
-        out.append((sign, text))
-    first_sign, first = out[0]
-    result = ("-" if first_sign == "-" else "") + first
-    for sign, text in out[1:]:
-        result += f" {sign} {text}"
-    return result
+        if out:
+            out.append((" - " if num < 0 else " + ") + text)
+        else:
+            out.append(("-" if num < 0 else "") + text)
+    return "".join(out)
 
 
 _TERM = re.compile(r"\s*([+-])\s*")
@@ -105,9 +115,11 @@ def _split_factors(body: str) -> list[str]:
 # --------------------------------------------------------------------------------------------
 
 
+@fewer_collections()
 def model_to_json(model: SymbolicModel) -> dict:
     """The ``fswgen-model/1`` document (README, "model.json"); sorted and deterministic."""
     names = coefficient_symbols(model)
+    bodies: dict[tuple, str] = {}
     robot = model.robot
     has_prismatic = bool(model.table.prismatic)
     components = {}
@@ -117,12 +129,12 @@ def model_to_json(model: SymbolicModel) -> dict:
             entry: dict[str, list[int] | str] = {"k": list(t.k), "qd": list(t.qd)}
             if has_prismatic:
                 entry["q"] = list(t.qp)
-            entry["cos"] = format_polynomial(t.cos, names)
-            entry["sin"] = format_polynomial(t.sin, names)
+            entry["cos"] = format_polynomial(t.cos, names, bodies)
+            entry["sin"] = format_polynomial(t.sin, names, bodies)
             terms.append(entry)
         components[name] = {"counts": {"expanded": comp.expanded, "compressed": comp.compressed}, "terms": terms}
         if comp.expanded_form is not None:
-            components[name]["expanded"] = format_polynomial(comp.expanded_form, names)
+            components[name]["expanded"] = format_polynomial(comp.expanded_form, names, bodies)
     geometry = {k: model.table.values[k] for k in model.table.geometry}
     return {
         "format": FORMAT,
