@@ -366,6 +366,31 @@ def test_inertial_parameter_names_include_nonzero_rotor_inertias(robots):
     assert "Ia1" in inertial_parameter_names(robots["puma560"])
 
 
+def test_parsed_coefficients_equal_sympys_reading_of_the_text_and_are_separate_objects(models):
+    """model.json's reader (it caches what it parsed) against sympy parsing the same texts, on the
+    KR500's M and H; terms whose texts are equal are parsed into separate polynomials."""
+    model = models["kr500_2mt"]
+    doc = model_to_json(model)
+    again = model_from_json(doc, model.robot)
+    names = [sp.Symbol(n) for n in coefficient_symbols(model)]
+    seen: dict[str, object] = {}
+    checked = 0
+    for name in ("M11", "M32", "H2", "H5"):
+        for entry, term in zip(doc["components"][name]["terms"], again.components[name].terms, strict=True):
+            for text, poly in ((entry["cos"], term.cos), (entry["sin"], term.sin)):
+                expr = sp.Add(*(c * sp.Mul(*(s**e for s, e in zip(names, m, strict=True))) for m, c in poly.items()))
+                assert sp.expand(expr - sp.sympify(text)) == 0, text
+                checked += 1
+                if text in seen and poly:
+                    twins = (seen[text], poly)
+                    assert twins[0] is not poly and twins[0] == poly
+                seen[text] = poly
+    assert checked > 1000 and len(seen) < checked  # repeated texts were met
+    before = twins[1].copy()
+    twins[0][next(iter(twins[0]))] *= 2  # changing one parsed polynomial changes not its twin
+    assert twins[1] == before and twins[0] != before
+
+
 @pytest.mark.parametrize("name", ROBOTS)
 def test_model_json_round_trip_is_exact_and_deterministic(models, numeric, name):
     doc = model_to_json(models[name])

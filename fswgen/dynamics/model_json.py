@@ -75,35 +75,65 @@ def format_polynomial(poly: PolyElement, names: list[str], bodies: dict[tuple, s
 _TERM = re.compile(r"\s*([+-])\s*")
 
 
-def parse_polynomial(text: str, ring, index: dict[str, int]) -> PolyElement:
-    """Inverse of :func:`format_polynomial` (its output only; no general expressions)."""
+class ParseCache:
+    """What :func:`parse_polynomial` learns from one model's texts, for the next: each text's terms
+    (the Panda's 231,000 coefficient texts are 4,800 distinct ones) and each signed term's
+    monomial and coefficient."""
+
+    def __init__(self) -> None:
+        self.texts: dict[str, dict[tuple, object]] = {}
+        self.pieces: dict[str, tuple[tuple, object]] = {}
+
+
+def parse_polynomial(text: str, ring, index: dict[str, int], cache: ParseCache | None = None) -> PolyElement:
+    """Inverse of :func:`format_polynomial` (its output only; no general expressions); ``cache``
+    is shared by calls with the same ring and ``index``. Each call returns a new polynomial."""
+    if cache is None:
+        cache = ParseCache()
+    terms = cache.texts.get(text)
+    if terms is None:
+        terms = cache.texts[text] = _parse_terms(text, len(ring.symbols), index, cache.pieces)
+    return ring.dtype(terms)  # a copy of the terms; the coefficients are the ring's domain's already
+
+
+def _parse_terms(text: str, width: int, index: dict[str, int], pieces: dict) -> dict[tuple, object]:
     text = text.strip()
     if text == "0":
-        return ring(0)
+        return {}
     if not text.startswith("-"):
         text = "+" + text
-    parts = _TERM.split(text)[1:]
+    parts = _TERM.split(text)
     terms: dict[tuple, object] = {}
-    width = len(ring.symbols)
-    for sign, body in zip(parts[0::2], parts[1::2], strict=True):
-        den = 1
-        if "/" in body:
-            body, den_text = body.rsplit("/", 1)
-            den = int(den_text)
-        num = 1
-        exps = [0] * width
-        for factor in body.split("*") if "**" not in body else _split_factors(body):
-            if not factor:
-                continue
-            name, _, power = factor.partition("^")
-            if name.isdigit():
-                num *= int(name)
-            else:
-                exps[index[name]] += int(power) if power else 1
-        value = QQ(num, den) * (-1 if sign == "-" else 1)
-        key = tuple(exps)
-        terms[key] = terms.get(key, QQ(0)) + value
-    return ring.from_dict({k: v for k, v in terms.items() if v})
+    merged = False
+    for i in range(1, len(parts), 2):
+        piece = parts[i] + parts[i + 1]
+        known = pieces.get(piece)
+        if known is None:
+            known = pieces[piece] = _parse_piece(parts[i], parts[i + 1], width, index)
+        key, value = known
+        if key in terms:  # format_polynomial writes each monomial once; a hand-edited text may not
+            value, merged = terms[key] + value, True
+        terms[key] = value
+    return {k: v for k, v in terms.items() if v} if merged else terms
+
+
+def _parse_piece(sign: str, body: str, width: int, index: dict[str, int]) -> tuple[tuple, object]:
+    """(monomial, coefficient in QQ) of one signed term ``3*L5*MX6**2/2``."""
+    den = 1
+    if "/" in body:
+        body, den_text = body.rsplit("/", 1)
+        den = int(den_text)
+    num = 1
+    exps = [0] * width
+    for factor in body.split("*") if "**" not in body else _split_factors(body):
+        if not factor:
+            continue
+        name, _, power = factor.partition("^")
+        if name.isdigit():
+            num *= int(name)
+        else:
+            exps[index[name]] += int(power) if power else 1
+    return tuple(exps), QQ(-num if sign == "-" else num, den)
 
 
 def _split_factors(body: str) -> list[str]:
@@ -153,6 +183,7 @@ def model_to_json(model: SymbolicModel) -> dict:
     }
 
 
+@fewer_collections()
 def model_from_json(data: dict, robot: Robot) -> SymbolicModel:
     """Rebuild the IR from ``model_to_json`` output for the same robot (the derivation cache)."""
     table, _ = build_symbol_table(robot)
@@ -169,6 +200,7 @@ def model_from_json(data: dict, robot: Robot) -> SymbolicModel:
     for printed, symbol in rename_back.items():
         index[printed] = index[symbol]
     n = robot.n
+    cache = ParseCache()
     components = {}
     for name, entry in data["components"].items():
         terms = []
@@ -179,12 +211,12 @@ def model_from_json(data: dict, robot: Robot) -> SymbolicModel:
                     tuple(t["k"]),
                     qp,
                     tuple(t["qd"]),
-                    parse_polynomial(t["cos"], table.ring, index),
-                    parse_polynomial(t["sin"], table.ring, index),
+                    parse_polynomial(t["cos"], table.ring, index, cache),
+                    parse_polynomial(t["sin"], table.ring, index, cache),
                 )
             )
         counts = entry["counts"]
-        form = parse_polynomial(entry["expanded"], table.ring, index) if "expanded" in entry else None
+        form = parse_polynomial(entry["expanded"], table.ring, index, cache) if "expanded" in entry else None
         components[name] = Component(
             name, tuple(terms), counts.get("expanded", 0), counts.get("compressed", len(terms)), form
         )
