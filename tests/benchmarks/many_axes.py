@@ -8,7 +8,9 @@ REPEATS fresh runs):
 - the KR500 on a linear track (7 axes: a prismatic carriage along x0, then the KR500);
 - a 9-axis chain: the track, the KR500 and a 2-axis tilting head after its flange.
 
-The derivation's output, H's harmonic form, is printed beside each: the Panda's is 18x the KR500's,
+Beside the derivation: model.json's writing (what ``fswgen derive`` adds to it) and reading (what
+every later command pays instead of deriving again). The derivation's output, H's harmonic form,
+is printed beside each: the Panda's is 18x the KR500's,
 which bounds its time ratio (docs/method.md, "Cost"); so is the derivation's CPU time per monomial
 of its output's coefficients, which says how it scales with that size.
 
@@ -86,6 +88,19 @@ def peak_mb():
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 out["rss_mb"] = peak_mb()
 out["worker_rss_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+if sys.argv[2] == "all":  # after the peak: the text and a second model are not the pipeline's
+    # what `fswgen derive` adds to the derivation (model.json written) and what every later command
+    # pays instead of it (model.json read back from the cache)
+    from fswgen.dynamics.model_json import model_from_json, model_to_json
+    from fswgen.io.files import dump_json
+    start = cpu()
+    text = dump_json(model_to_json(model))
+    out["write_s"] = cpu() - start
+    out["model_json_mb"] = len(text.encode("utf-8")) / 1e6
+    start = cpu()
+    model_from_json(json.loads(text), robot)
+    out["read_s"] = cpu() - start
+    del text
 print(json.dumps(out))
 """
 
@@ -111,6 +126,18 @@ def _least_derivation(robot_file: Path, first: dict) -> dict:
 def _per_monomial(got: dict) -> str:
     """The derivation's CPU time per monomial of its output's coefficients (its size)."""
     return f"{got['monomials']} coefficient monomials, {1e6 * got['derive_s'] / got['monomials']:.1f} us each"
+
+
+def _model_json(got: dict, reference: dict | None = None) -> str:
+    """model.json's size and the CPU time to write it and to read it back (the model cache)."""
+    text = (
+        f"model.json {got['model_json_mb']:.1f} MB: written in {got['write_s']:.2f} CPU-s, read back in "
+        f"{got['read_s']:.2f} CPU-s"
+    )
+    if reference is None:
+        return text
+    derive_and_write = (got["derive_s"] + got["write_s"]) / (reference["derive_s"] + reference["write_s"])
+    return f"{text} ({got['read_s'] / reference['read_s']:.1f}x the KR500's); derive + write {derive_and_write:.1f}x"
 
 
 def _composed(folder: Path) -> dict[str, Path]:
@@ -196,6 +223,7 @@ def bench_many_axes() -> None:
             + f"; building its output objects alone takes {reference['output_s']:.2f} s; "
             + _per_monomial(reference)
         )
+        print(f"  {_model_json(reference)}")
         robots = {"panda": _panda(folder), **_composed(folder)}
         for name, path in robots.items():
             got = _least_derivation(path, _measure(path, "all"))
@@ -220,6 +248,7 @@ def bench_many_axes() -> None:
                 f"{got['output_s']:.2f} s = {got['output_s'] / reference['derive_s']:.1f}x the KR500's derivation; "
                 + _per_monomial(got)
             )
+            print(f"  {_model_json(got, reference)}")
 
 
 if __name__ == "__main__":
