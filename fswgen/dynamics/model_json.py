@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from itertools import compress
+from typing import Any
 
 import sympy as sp
 from sympy.polys.domains import QQ
@@ -57,7 +58,7 @@ def format_polynomial(poly: PolyElement, names: list[str], bodies: dict[tuple, s
     pieces.sort()  # a polynomial's bodies differ: the coefficients are never compared
     if not pieces[0][0]:  # the constant goes last
         pieces.append(pieces.pop(0))
-    out = []
+    out: list[str] = []
     for body, coeff in pieces:
         # QQ's elements (gmpy2's mpq, sympy's PythonMPQ, flint's fmpq) are in lowest terms with a
         # positive denominator; their integers print as Python's do
@@ -81,8 +82,8 @@ class ParseCache:
     monomial and coefficient."""
 
     def __init__(self) -> None:
-        self.texts: dict[str, dict[tuple, object]] = {}
-        self.pieces: dict[str, tuple[tuple, object]] = {}
+        self.texts: dict[str, dict[tuple, Any]] = {}
+        self.pieces: dict[str, tuple[tuple, Any]] = {}
 
 
 def parse_polynomial(text: str, ring, index: dict[str, int], cache: ParseCache | None = None) -> PolyElement:
@@ -96,14 +97,14 @@ def parse_polynomial(text: str, ring, index: dict[str, int], cache: ParseCache |
     return ring.dtype(terms)  # a copy of the terms; the coefficients are the ring's domain's already
 
 
-def _parse_terms(text: str, width: int, index: dict[str, int], pieces: dict) -> dict[tuple, object]:
+def _parse_terms(text: str, width: int, index: dict[str, int], pieces: dict) -> dict[tuple, Any]:
     text = text.strip()
     if text == "0":
         return {}
     if not text.startswith("-"):
         text = "+" + text
     parts = _TERM.split(text)
-    terms: dict[tuple, object] = {}
+    terms: dict[tuple, Any] = {}
     merged = False
     for i in range(1, len(parts), 2):
         piece = parts[i] + parts[i + 1]
@@ -117,7 +118,7 @@ def _parse_terms(text: str, width: int, index: dict[str, int], pieces: dict) -> 
     return {k: v for k, v in terms.items() if v} if merged else terms
 
 
-def _parse_piece(sign: str, body: str, width: int, index: dict[str, int]) -> tuple[tuple, object]:
+def _parse_piece(sign: str, body: str, width: int, index: dict[str, int]) -> tuple[tuple, Any]:
     """(monomial, coefficient in QQ) of one signed term ``3*L5*MX6**2/2``."""
     den = 1
     if "/" in body:
