@@ -77,6 +77,32 @@ def test_M_H_G_T_match_pinocchio(robots, numeric, name):
         np.testing.assert_allclose(T[k], Tp + extra, rtol=0, atol=1e-9 * np.abs(Tp + extra).max())
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_exact_recursion_evaluated_on_many_states_matches_pinocchio(robots, models, name):
+    """The error analysis' exact model (the recursion, vectorised over states) against Pinocchio,
+    and against the harmonic sums it replaces there, at 1,000 random states at once."""
+    from fswgen.dynamics.recursive_numeric import RecursiveNumeric
+
+    robot = robots[name]
+    exact = RecursiveNumeric(models[name])
+    model, _ = pinocchio_model(robot)
+    data = model.createData()
+    Q, QD, _ = _pinocchio_states(robot, seed=3)
+    M, H = exact.inertia_matrix(Q), exact.bias(Q, QD)
+    assert M.shape == (STATES, robot.n, robot.n) and H.shape == (STATES, robot.n)
+    for k in range(STATES):
+        Mp = pin.crba(model, data, Q[k])
+        Mp = np.triu(Mp) + np.triu(Mp, 1).T
+        Hp = pin.rnea(model, data, Q[k], QD[k], np.zeros(robot.n))
+        np.testing.assert_allclose(M[k], Mp, rtol=0, atol=1e-9 * np.abs(Mp).max())
+        np.testing.assert_allclose(H[k], Hp, rtol=0, atol=1e-9 * np.abs(Hp).max())
+    np.testing.assert_allclose(exact.inertia_matrix(Q[0]), M[0], rtol=0, atol=0)  # one state: (n, n)
+    harmonic = NumericModel(models[name])
+    np.testing.assert_allclose(M, harmonic.inertia_matrix(Q), rtol=0, atol=1e-12 * np.abs(M).max())
+    np.testing.assert_allclose(H, harmonic.bias(Q, QD), rtol=0, atol=1e-12 * np.abs(H).max())
+    np.testing.assert_array_equal(exact.friction(QD), harmonic.friction(QD))
+
+
 def test_published_gravity_torques(numeric, bare_kr500_model):
     """The source's gravity torques of the KR500 arm alone (its spindle: tests/test_payload.py)."""
     kr = NumericModel(bare_kr500_model)

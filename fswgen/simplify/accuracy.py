@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fswgen.dynamics.numeric import NumericModel
+from fswgen.dynamics.recursive_numeric import RecursiveNumeric
 from fswgen.simplify.error_measures import global_ratio, ratio, rms
 from fswgen.simplify.recursive_form import simplified_numeric
 from fswgen.simplify.steps import Simplification
@@ -31,11 +31,12 @@ class ErrorReport:
 
 
 class ModelPair:
-    """The full (numerically non-zero compressed) and the simplified model, ready to evaluate."""
+    """The exact model (evaluated by its recursion: the harmonic sums' values to rounding, at a
+    fraction of their cost on a 7-axis arm) and the simplified model as it is emitted."""
 
     def __init__(self, result: Simplification) -> None:
         self.result = result
-        self.full = NumericModel(result.original)
+        self.full = RecursiveNumeric(result.original)
         self.simplified = simplified_numeric(result)  # the form that is emitted (step 4)
         n = result.original.n
         self.kw_mask = np.ones((n, n))
