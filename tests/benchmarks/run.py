@@ -105,6 +105,7 @@ def bench_evaluation() -> None:
     """Full and simplified M and H on 1e5 states vs Pinocchio crba + nonLinearEffects per state."""
     from fswgen.dynamics.model import derive_model
     from fswgen.dynamics.numeric import NumericModel
+    from fswgen.dynamics.recursive_numeric import RecursiveNumeric
     from fswgen.simplify.box import box_from_limits
     from fswgen.simplify.steps import Settings, simplify
 
@@ -119,6 +120,8 @@ def bench_evaluation() -> None:
         m.bias(Q[:1000], QD[:1000])
     t_full = best_of(lambda: (full.inertia_matrix(Q), full.bias(Q, QD)))
     t_simp = best_of(lambda: (simp.inertia_matrix(Q), simp.bias(Q, QD)))
+    exact = RecursiveNumeric(model)  # what the error analysis evaluates the exact model by
+    t_recursion = best_of(lambda: (exact.inertia_matrix(Q), exact.bias(Q, QD)))
     pmodel, _ = pinocchio_model(robot)
     data = pmodel.createData()
     sample = 5000
@@ -130,7 +133,8 @@ def bench_evaluation() -> None:
 
     t_pin = best_of(pin_loop) / sample * len(Q)
     print(
-        f"M and H on {len(Q)} states: full {t_full:.3f} s, simplified {t_simp:.3f} s; Pinocchio crba + "
+        f"M and H on {len(Q)} states: full {t_full:.3f} s (by its recursion {t_recursion:.3f} s), simplified "
+        f"{t_simp:.3f} s; Pinocchio crba + "
         f"nonLinearEffects from Python {t_pin:.3f} s; ratios full/pinocchio {t_full / t_pin:.2f}, "
         f"simplified/pinocchio {t_simp / t_pin:.2f}"
     )
