@@ -135,6 +135,14 @@ def _value(poly, factors: dict[tuple, tuple], values: np.ndarray) -> float:
     return total
 
 
+def joint_friction(robot: Robot, qd: np.ndarray) -> np.ndarray:
+    """Ffr = Fc sign(q̇) + Fv q̇ (eq. 3.45), for (n,) or (P, n) joint rates."""
+    Fc = np.array([f.Fc for f in robot.friction])
+    Fv = np.array([f.Fv for f in robot.friction])
+    qd = np.asarray(qd, dtype=float)
+    return Fc * np.sign(qd) + Fv * qd
+
+
 def generator_values(model: SymbolicModel) -> np.ndarray:
     """Value of each ring generator (state generators 0); base symbols take base values."""
     table = model.table
@@ -244,10 +252,7 @@ class NumericModel:
 
     def friction(self, qd: np.ndarray) -> np.ndarray:
         """Ffr = Fc sign(q̇) + Fv q̇ (eq. 3.45)."""
-        Fc = np.array([f.Fc for f in self.robot.friction])
-        Fv = np.array([f.Fv for f in self.robot.friction])
-        qd = np.asarray(qd, dtype=float)
-        return Fc * np.sign(qd) + Fv * qd
+        return joint_friction(self.robot, qd)
 
     def extra_torques(self, q: np.ndarray) -> np.ndarray:
         """The robot file's ``joint_torques`` (e.g. the axis-2 gravity compensator)."""

@@ -14,6 +14,7 @@ import numpy as np
 
 from fswgen.dynamics.graph import python_callable
 from fswgen.dynamics.model import SymbolicModel
+from fswgen.dynamics.numeric import joint_friction
 from fswgen.dynamics.recursive_graph import recursive_function
 
 CHUNK = 8192
@@ -57,7 +58,4 @@ class RecursiveNumeric:
 
     def friction(self, qd: np.ndarray) -> np.ndarray:
         """Ffr = Fc sign(q̇) + Fv q̇ (eq. 3.45)."""
-        Fc = np.array([f.Fc for f in self.robot.friction])
-        Fv = np.array([f.Fv for f in self.robot.friction])
-        qd = np.asarray(qd, dtype=float)
-        return Fc * np.sign(qd) + Fv * qd
+        return joint_friction(self.robot, qd)
