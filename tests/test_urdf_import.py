@@ -27,6 +27,10 @@ ARMS = {
     "xarm7": ("xarm_description/urdf/xarm7.urdf", {}),
     "z1": ("z1_description/urdf/z1.urdf", {}),
     "kinova": ("kinova_description/robots/kinova.urdf", {}),
+    "ur10": ("ur_description/urdf/ur10_robot.urdf", {}),
+    "so101": ("so_arm_description/urdf/so101.urdf", {}),  # a hobby arm exported from CAD
+    "talos_left_arm": ("talos_data/robots/talos_left_arm.urdf", {}),  # xacro output: macros left in comments
+    "tiago": ("tiago_description/robots/tiago_no_hand.urdf", {}),  # a prismatic torso, then 7 axes
 }
 
 AWKWARD = """<?xml version="1.0"?>
@@ -119,7 +123,8 @@ def test_example_robot_data_arms_equal_pinocchio(name):
     path = ROBOTS / relative
     imported = import_urdf(path, **options)
     robot, worst = _compare(path, imported)
-    assert robot.n == {"ur5": 6, "panda": 7, "xarm7": 7, "z1": 7, "kinova": 6}[name]  # z1: six axes and the gripper
+    axes = {"ur5": 6, "panda": 7, "xarm7": 7, "z1": 7, "kinova": 6, "ur10": 6, "so101": 6, "talos_left_arm": 7}
+    assert robot.n == {**axes, "tiago": 8}[name]  # z1: six axes and the gripper
     assert max(worst.values()) < 1e-9, worst
 
 

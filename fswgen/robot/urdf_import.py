@@ -28,6 +28,7 @@ nothing.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -56,6 +57,12 @@ class UrdfImport:
     warnings: list[str] = field(default_factory=list)
 
 
+_COMMENT = re.compile(r"<!--.*?-->", re.DOTALL)
+_XACRO = re.compile(r"<xacro:")
+"""A xacro element outside comments (xacro's own output keeps the namespace and commented-out
+macros, which are a URDF)."""
+
+
 def _load(path: Path):
     import logging
 
@@ -63,7 +70,7 @@ def _load(path: Path):
 
     if not path.is_file():
         raise UrdfImportError(f"{path}: no such file")
-    if "<xacro:" in path.read_text(encoding="utf-8", errors="replace"):
+    if _XACRO.search(_COMMENT.sub("", path.read_text(encoding="utf-8", errors="replace"))):
         raise UrdfImportError(f"{path}: a xacro file, not a URDF: expand it first (xacro {path.name} > robot.urdf)")
     log = logging.getLogger("yourdfpy")
     level, log.level = log.level, logging.CRITICAL  # its own messages would break the one-line error
