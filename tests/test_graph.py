@@ -97,3 +97,19 @@ def test_harmonic_sum_bound_is_a_lower_bound_of_the_built_cost(models, key):
         assert (named is not None) == (leaves - 1 > limit), limit
         if named is not None:
             assert built > limit
+
+
+def test_python_callable_runs_many_states_in_chunks_with_the_same_values(models):
+    """More states than one chunk: the same values as the graph evaluated op by op over all of them
+    at once (:func:`evaluate`), and a single state as a vector."""
+    from fswgen.dynamics.graph import CALLABLE_CHUNK, python_callable
+
+    function = recursive_function(models["kr500_2mt"], "H")
+    rng = np.random.default_rng(4)
+    points = 2 * CALLABLE_CHUNK + 17
+    arrays = {"q": rng.uniform(-2, 2, (points, 6)), "qd": rng.uniform(-1, 1, (points, 6))}
+    compiled = python_callable(function)
+    out = compiled(arrays)
+    assert out.shape == (points, 6)
+    np.testing.assert_array_equal(out, evaluate(function, arrays))
+    np.testing.assert_array_equal(compiled({k: v[5] for k, v in arrays.items()}), out[5])

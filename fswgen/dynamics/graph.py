@@ -270,10 +270,37 @@ _PYTHON_OPS = {
 }
 
 
+CALLABLE_CHUNK = 8192
+"""States per run of a :func:`python_callable`: each intermediate is an array over the states and
+lives until the run returns, so one run over 10⁵ states held 0.8 MB per operation (the Panda's
+exact H: 1.1 GB at its peak)."""
+
+
 def python_callable(function: Function):
     """``function`` as straight-line Python over numpy: ``f(arrays)`` with ``arrays`` as for
     :func:`node_values` ((P, n) or (n,) each) gives the outputs, (P, outputs) or (outputs,). One
-    call costs its ops on numpy scalars or arrays, without :func:`node_values`' per-op dispatch."""
+    call costs its ops on numpy scalars or arrays, without :func:`node_values`' per-op dispatch;
+    more than :data:`CALLABLE_CHUNK` states run in chunks of that many (the same values)."""
+    compiled = _straight_line(function)
+
+    def chunked(arrays: dict[str, np.ndarray]) -> np.ndarray:
+        arrays = {key: np.asarray(value, dtype=float) for key, value in arrays.items()}
+        points = next(iter(arrays.values()), None)
+        if points is None or points.ndim == 1 or points.shape[0] <= CALLABLE_CHUNK:
+            return compiled(arrays)
+        return np.concatenate(
+            [
+                compiled({key: value[start : start + CALLABLE_CHUNK] for key, value in arrays.items()})
+                for start in range(0, points.shape[0], CALLABLE_CHUNK)
+            ],
+            axis=0,
+        )
+
+    return chunked
+
+
+def _straight_line(function: Function):
+    """The generated straight-line function of :func:`python_callable`, unchunked."""
 
     def name(a) -> str:
         return f"v{a.index}" if isinstance(a, Var) else repr(float(a))
