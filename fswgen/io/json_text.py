@@ -56,13 +56,13 @@ def _encode(value, level: int, indent: int, out: list[str]) -> None:
         separator = pad
         for key in keys:
             item = value[key]
-            kind = type(item)
+            item_kind = type(item)
             head = separator + encode_basestring(key) + ": "
             separator = "," + pad
-            if kind is str:
+            if item_kind is str:
                 out.append(head + encode_basestring(item))
                 continue
-            if (kind is list or kind is tuple) and item:
+            if (item_kind is list or item_kind is tuple) and item:
                 text = _int_list(item, level + 1, indent)
                 if text is not None:
                     out.append(head + text)
