@@ -58,9 +58,8 @@ class UrdfImport:
 
 
 _COMMENT = re.compile(r"<!--.*?-->", re.DOTALL)
-_XACRO = re.compile(r"<xacro:")
-"""A xacro element outside comments (xacro's own output keeps the namespace and commented-out
-macros, which are a URDF)."""
+"""XML comments: a xacro file is one with ``<xacro:`` elements outside them (xacro's own output
+keeps the namespace and commented-out macros, and is a URDF)."""
 
 
 def _load(path: Path):
@@ -70,7 +69,7 @@ def _load(path: Path):
 
     if not path.is_file():
         raise UrdfImportError(f"{path}: no such file")
-    if _XACRO.search(_COMMENT.sub("", path.read_text(encoding="utf-8", errors="replace"))):
+    if "<xacro:" in _COMMENT.sub("", path.read_text(encoding="utf-8", errors="replace")):
         raise UrdfImportError(f"{path}: a xacro file, not a URDF: expand it first (xacro {path.name} > robot.urdf)")
     log = logging.getLogger("yourdfpy")
     level, log.level = log.level, logging.CRITICAL  # its own messages would break the one-line error
@@ -250,14 +249,11 @@ def _limits(
     """The joint's position range and velocity limit: ``<limit>``'s, a full turn for a continuous
     joint, ``q_limit`` or ``qd_limit`` where the URDF leaves them empty (a warning says so)."""
     limit = joint.limit
+    missing = limit is None or limit.lower is None or limit.upper is None
     if joint.type == "continuous":
         lower, upper = -math.pi, math.pi
-    elif limit is None or limit.lower is None or limit.upper is None or float(limit.lower) == float(limit.upper):
-        given = (
-            "no <limit lower upper>"
-            if limit is None or limit.lower is None or limit.upper is None
-            else (f"an empty range (lower = upper = {float(limit.lower):g})")
-        )
+    elif missing or float(limit.lower) == float(limit.upper):
+        given = "no <limit lower upper>" if missing else f"an empty range (lower = upper = {float(limit.lower):g})"
         if q_limit is None:
             raise UrdfImportError(f"{path}: joint '{joint.name}': {given}: give --q-limit LOWER UPPER")
         lower, upper = q_limit
