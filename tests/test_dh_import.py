@@ -90,7 +90,12 @@ def _reference(table: list[dict], convention: str) -> pin.Model:
         else:
             placement = previous_link * pin.SE3(fixed)
             to_link = pin.SE3.Identity()
-        kind = pin.JointModelPZ() if row["type"] == "prismatic" else pin.JointModelRZ()
+        axis = np.array([0.0, 0.0, row.get("sign", 1)])  # sign -1: about -z, q subtracted from the offset
+        kind = (
+            pin.JointModelPrismaticUnaligned(axis)
+            if row["type"] == "prismatic"
+            else pin.JointModelRevoluteUnaligned(axis)
+        )
         joint = model.addJoint(parent, kind, placement, f"j{i + 1}")
         Ixx, Iyy, Izz, Ixy, Iyz, Ixz = row["inertia"]
         inertia = pin.Inertia(
@@ -116,18 +121,72 @@ def _rows(text: str) -> list[dict]:
     return rows
 
 
+def _datasheet(text: str, signs: dict[int, int]) -> str:
+    """The table in datasheet units (mm, deg, g, kg*mm^2), with ``signs`` {row index: -1}: what a
+    vendor's sheet looks like, converted here by hand (x1000, x180/pi) from the SI table."""
+    import yaml
+
+    data = yaml.safe_load(text)
+    rows = _rows(text)
+    for i, (raw, row) in enumerate(zip(data["joints"], rows, strict=True)):
+        motion = 180 / math.pi if row["type"] == "revolute" else 1000.0
+        raw.update(
+            {
+                "a": 1000 * row["a"],
+                "d": 1000 * row["d"],
+                "alpha": math.degrees(row["alpha"]),
+                "theta": math.degrees(row["theta"]),
+                "q": [motion * v for v in raw["q"]],
+                "m": 1000 * raw.get("m", 0),
+                "com": [1000 * v for v in row["com"]],
+                "inertia": [1e6 * v for v in raw.get("inertia", [0] * 6)],
+            }
+        )
+        if i in signs:
+            raw["sign"] = signs[i]
+    data["units"] = {"length": "mm", "angle": "deg", "mass": "g", "inertia": "kg*mm^2"}
+    if "tool" in data:
+        data["tool"] = {k: 1000 * v for k, v in data["tool"].items()}  # lengths only in these tables
+    return yaml.safe_dump(data)
+
+
 @pytest.mark.parametrize(
-    ("text", "convention"),
-    [(STANDARD, "standard"), (MODIFIED, "modified"), (STANFORD, "standard"), (MODIFIED_OFFSETS, "modified")],
-    ids=["puma-standard", "puma-craig", "stanford-standard", "offsets-modified"],
+    ("text", "convention", "signs"),
+    [
+        (STANDARD, "standard", {}),
+        (MODIFIED, "modified", {}),
+        (STANFORD, "standard", {}),
+        (MODIFIED_OFFSETS, "modified", {}),
+        (STANDARD, "standard", {1: -1, 3: -1}),
+        (STANFORD, "standard", {0: -1, 2: -1}),
+        (MODIFIED_OFFSETS, "modified", {1: -1, 2: -1}),
+        (MODIFIED, "modified", {0: -1, 4: -1}),
+    ],
+    ids=[
+        "puma-standard",
+        "puma-craig",
+        "stanford-standard",
+        "offsets-modified",
+        "puma-standard-datasheet-signs",
+        "stanford-datasheet-signs",
+        "offsets-modified-datasheet-signs",
+        "puma-craig-datasheet-signs",
+    ],
 )
-def test_dh_tables_equal_pinocchio_built_from_the_formulas(tmp_path, text, convention):
+def test_dh_tables_equal_pinocchio_built_from_the_formulas(tmp_path, text, convention, signs):
+    """In SI as the textbooks print them, and in a datasheet's units with joints whose positive
+    direction is about -z (Pinocchio's joint axis -z: theta = offset - q, the toolbox's flip)."""
     path = tmp_path / "table.yaml"
+    rows = _rows(text)
+    if signs:
+        text = _datasheet(text, signs)
+        for i, sign in signs.items():
+            rows[i]["sign"] = sign
     path.write_text(text, encoding="utf-8")
     chain, links = import_dh(path)
     robot = parse_robot(robot_yaml(chain), "table.yaml")
     n = robot.n
-    reference = _reference(_rows(text), convention)
+    reference = _reference(rows, convention)
     ours, _ = pinocchio_model(robot, with_armature=False)
     rd, od = reference.createData(), ours.createData()
     rng = np.random.default_rng(3)
@@ -178,6 +237,30 @@ def test_csv_table_and_bad_tables(tmp_path):
     numeric = NumericModel(__import__("fswgen.dynamics.model", fromlist=["derive_model"]).derive_model(robot))
     # joint 1 carries a 2 kg mass 0.25 m out and the 1 kg quill at 0.5 m: M11 = 2*0.25^2 + 1*0.5^2
     assert numeric.inertia_matrix(np.array([0.3, 0.1]))[0, 0] == pytest.approx(2 * 0.25**2 + 0.5**2, rel=1e-12)
+    # the same arm as a datasheet gives it (mm, deg, g), the units on the command line; joint 1
+    # turning about -z, joint 2's limits in mm: M11 is unchanged, the limits and the FK follow
+    sheet = tmp_path / "sheet.csv"
+    sheet.write_text(
+        "sigma,sign,a,alpha,d,theta,qmin,qmax,qd,m,cx\n0,-1,500,0,0,0,-90,120,180,2000,-250\n1,1,0,0,100,0,0,300,,1000,0\n",
+        encoding="utf-8",
+    )
+    out = tmp_path / "sheet.yaml"
+    units = ["--length-unit", "mm", "--angle-unit", "deg", "--mass-unit", "g"]
+    with pytest.raises(SystemExit) as exc:
+        main(["import", "dh", str(sheet), "--convention", "standard", *units, "--out", str(out)])
+    assert exc.value.code == 0
+    assert "--length-unit mm --angle-unit deg --mass-unit g" in out.read_text(encoding="utf-8")
+    sheet_robot = load_robot(out)
+    np.testing.assert_allclose(sheet_robot.limits.q, [[-math.pi / 2, 2 * math.pi / 3], [0.0, 0.3]], rtol=1e-12)
+    np.testing.assert_allclose(sheet_robot.limits.qd, [[-math.pi, math.pi], [-3.0, 3.0]], rtol=1e-12)  # default 3 m/s
+    sheet_model = NumericModel(__import__("fswgen.dynamics.model", fromlist=["derive_model"]).derive_model(sheet_robot))
+    assert sheet_model.inertia_matrix(np.array([0.3, 0.1]))[0, 0] == pytest.approx(2 * 0.25**2 + 0.5**2, rel=1e-12)
+    q = np.array([0.3, 0.1])
+    tip = frame_transforms(sheet_robot, q)[sheet_robot.tool_frame][:3, 3]  # joint 1 about -z: at -0.3 rad
+    np.testing.assert_allclose(tip, [0.5 * math.cos(-0.3), 0.5 * math.sin(-0.3), 0.2], atol=1e-12)
+    (tmp_path / "typo.csv").write_text("sigma,a,alpha,d,theta,qmin,qmax,mass\n0,1,0,0,0,-1,1,2\n", encoding="utf-8")
+    with pytest.raises(DhImportError, match="line 1: unknown column mass"):
+        import_dh(tmp_path / "typo.csv", "standard")
     for text, words in [
         ("joints: []", "non-empty list 'joints'"),
         ("convention: standard\njoints: [{a: 1, q: [0, 1], m: -1}]", "joints[0].m: a mass must not be negative"),
@@ -185,8 +268,63 @@ def test_csv_table_and_bad_tables(tmp_path):
         ("joints: [{a: 1, q: [0, 1], m: 1}]", "give --convention standard or modified"),
         ("convention: standard\njoints: [{a: x, q: [0, 1], m: 1}]", "joints[0].a"),
         ("convention: standard\njoints: [{a: 1, q: [0, 1], mass: 1}]", "unknown key 'mass'"),
+        ("convention: standard\nunit: {length: mm}\njoints: [{a: 1, q: [0, 1], m: 1}]", "unit: unknown key"),
+        (
+            "convention: standard\nunits: {length: in}\njoints: [{a: 1, q: [0, 1], m: 1}]",
+            "units.length: unknown unit 'in'",
+        ),
+        (
+            "convention: standard\nunits: {speed: mm}\njoints: [{a: 1, q: [0, 1], m: 1}]",
+            "units.speed: unknown quantity",
+        ),
+        (
+            "convention: standard\nunits: {angle: deg}\njoints: [{a: 1, alpha: pi/2, q: [0, 1], m: 1}]",
+            "joints[0].alpha: 'pi/2': angles are in deg",
+        ),
+        ("convention: standard\njoints: [{a: 1, q: [0, 1], m: 1, sign: 2}]", "joints[0].sign: 1 or -1"),
+        ("convention: standard\njoints: [{a: 1, q: [0, 1], m: 1, qd: 0}]", "joints[0].qd: a limit must be positive"),
+        ("convention: standard\njoints: [{a: 1, q: [0, 1], m: 1}]\ntool: {r: 1}", "tool: expected a mapping"),
     ]:
         bad = tmp_path / "bad.yaml"
         bad.write_text(text, encoding="utf-8")
         with pytest.raises(DhImportError, match=words.replace("[", r"\[").replace("]", r"\]")):
             import_dh(bad)
+
+
+# Universal Robots' CB3 manual, Table B.4 "UR5 serie 3" (standard DH; the vendor's page
+# "DH Parameters for calculations of kinematics and dynamics" gives the masses and centres of
+# mass), typed as a datasheet user would: mm, degrees, grams.
+UR5_SHEET = """sigma,a,alpha,d,theta,qmin,qmax,qd,m,cx,cy,cz
+0,0,90,89.159,0,-360,360,180,3700,0,-25.61,1.93
+0,-425,0,0,0,-360,360,180,8393,212.5,0,113.36
+0,-392.25,0,0,0,-360,360,180,2330,150,0,26.5
+0,0,90,109.15,0,-360,360,180,1219,0,-1.8,16.34
+0,0,-90,94.65,0,-360,360,180,1219,0,1.8,16.34
+0,0,0,82.3,0,-360,360,180,187.9,0,0,-1.159
+"""
+
+
+def test_a_vendors_datasheet_table_equals_its_urdf(tmp_path, capsys):
+    """The UR5's published DH table, in mm and degrees, gives the flange pose of the vendor's URDF
+    (example-robot-data's ur5_robot.urdf, its `base` to `tool0`, the controller's frames), read by
+    Pinocchio, at 500 random states; the limits come out in rad."""
+    from importlib import metadata
+    from pathlib import Path
+
+    (tmp_path / "ur5.csv").write_text(UR5_SHEET, encoding="utf-8")
+    out = tmp_path / "ur5.yaml"
+    with pytest.raises(SystemExit) as exc:
+        main(["import", "dh", str(tmp_path / "ur5.csv"), "--convention", "standard", "--length-unit", "mm",
+              "--angle-unit", "deg", "--mass-unit", "g", "--out", str(out)])  # fmt: skip
+    assert exc.value.code == 0, capsys.readouterr().err
+    robot = load_robot(out)
+    np.testing.assert_allclose(robot.limits.q, [[-2 * math.pi, 2 * math.pi]] * 6, rtol=1e-12)
+    np.testing.assert_allclose(robot.limits.qd, [[-math.pi, math.pi]] * 6, rtol=1e-12)
+    root = Path(str(metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
+    urdf = pin.buildModelFromUrdf(str(root / "share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
+    data = urdf.createData()
+    base, flange = urdf.getFrameId("base"), urdf.getFrameId("tool0")
+    for q in np.random.default_rng(5).uniform(-2 * math.pi, 2 * math.pi, (500, 6)):
+        pin.framesForwardKinematics(urdf, data, q)
+        expected = (data.oMf[base].inverse() * data.oMf[flange]).homogeneous
+        np.testing.assert_allclose(frame_transforms(robot, q)[robot.tool_frame], expected, atol=1e-12)

@@ -79,15 +79,45 @@ def import_urdf_command(
     "default: the table's `convention`.",
 )
 @click.option("--name", default=None, help="Robot name (default: the table's `name`, else the file name).")
+@click.option(
+    "--length-unit",
+    type=click.Choice(["m", "mm"]),
+    default=None,
+    help="The table's lengths (default: its `units`, else m).",
+)
+@click.option(
+    "--angle-unit",
+    type=click.Choice(["rad", "deg"]),
+    default=None,
+    help="The table's angles (default: its `units`, else rad).",
+)
+@click.option(
+    "--mass-unit",
+    type=click.Choice(["kg", "g"]),
+    default=None,
+    help="The table's masses (default: its `units`, else kg).",
+)
+@click.option(
+    "--inertia-unit",
+    type=click.Choice(["kg*m^2", "kg*mm^2", "g*mm^2"]),
+    default=None,
+    help="The table's inertia tensors (default: its `units`, else kg*m^2).",
+)
 @robot_file_out
-def import_dh_command(table_path, convention, name, out_path) -> None:
-    """A DH table (YAML or CSV, standard or modified) as a robot file, link inertia carried over exactly."""
+def import_dh_command(table_path, convention, name, length_unit, angle_unit, mass_unit, inertia_unit, out_path) -> None:
+    """A DH table (YAML or CSV, standard or modified, SI or datasheet units) as a robot file, link
+    inertia carried over exactly."""
     from fswgen.robot import parse_robot
     from fswgen.robot.dh_import import import_dh
     from fswgen.robot.robot_writer import robot_yaml
 
-    chain, _ = import_dh(table_path, convention, name)
-    chain.command = f"fswgen import dh {table_path.name}" + (f" --convention {convention}" if convention else "")
+    given = {"length": length_unit, "angle": angle_unit, "mass": mass_unit, "inertia": inertia_unit}
+    units = {kind: unit for kind, unit in given.items() if unit is not None}
+    chain, _ = import_dh(table_path, convention, name, units)
+    options = (f" --convention {convention}" if convention else "") + "".join(
+        f" --{kind}-unit {unit}" for kind, unit in units.items()
+    )
+    chain.command = f"fswgen import dh {table_path.name}{options}"
     text = robot_yaml(chain)
     robot = parse_robot(text, str(out_path))
     atomic_write_text(out_path, text)

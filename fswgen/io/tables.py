@@ -15,11 +15,14 @@ from fswgen.errors import FswgenError
 from fswgen.io.files import read_text
 
 
-def read_table(path: str | Path, finite: Iterable[str] | None = None) -> tuple[list[str], np.ndarray]:
+def read_table(
+    path: str | Path, finite: Iterable[str] | None = None, blank: Iterable[str] = ()
+) -> tuple[list[str], np.ndarray]:
     """(header, rows) of a numeric CSV; one-line errors naming the file, the line and the column.
 
     Every value must be finite, or only those of the ``finite`` columns (the others may hold NaN
-    or inf, e.g. columns the reader ignores)."""
+    or inf, e.g. columns the reader ignores). An empty cell of a ``blank`` column reads as NaN
+    (a value not given)."""
     path = Path(path)
     text = read_text(path, "CSV table", "utf-8-sig")  # -sig: a BOM as Excel writes
     rows = list(csv.reader(io.StringIO(text, newline="")))
@@ -28,7 +31,8 @@ def read_table(path: str | Path, finite: Iterable[str] | None = None) -> tuple[l
     header = [h.strip() for h in rows[0]]
     if len(set(header)) != len(header):
         raise FswgenError(f"{path}: line 1: duplicate column names")
-    checked = set(header) if finite is None else set(finite)
+    blanks = set(blank)
+    checked = (set(header) if finite is None else set(finite)) - blanks
     data = []
     for i, row in enumerate(rows[1:], start=2):
         if not row:
@@ -37,6 +41,9 @@ def read_table(path: str | Path, finite: Iterable[str] | None = None) -> tuple[l
             raise FswgenError(f"{path}: line {i}: expected {len(header)} values, got {len(row)}")
         values = []
         for name, cell in zip(header, row, strict=True):
+            if name in blanks and not cell.strip():
+                values.append(math.nan)
+                continue
             try:
                 value = float(cell)
             except ValueError:
