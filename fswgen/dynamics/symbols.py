@@ -130,10 +130,13 @@ def _matmul(A, B):
 
 
 def build_symbol_table(robot: Robot) -> tuple[SymbolTable, dict[int, FrameGeometry]]:
-    """Create the ring and every frame's rotation and position in it."""
+    """Create the ring and every joint frame's rotation and position in it. The fixed frames
+    (sigma 2: the tool and other frames on the last body) carry no mass, so no auxiliary constant
+    of theirs (cos, sin of an angle that is not a multiple of π/2) becomes a generator; the
+    kinematics takes them numerically."""
     consts = _Constants(robot)
     sym_frames = []
-    for f in robot.frames:
+    for f in robot.joint_frames:  # fixed frames (the tool) take no part in the dynamics: no generators
         ca, sa = consts.trig(f.alpha, f"alpha{f.j}")
         cg, sg = consts.trig(f.gamma, f"gamma{f.j}")
         q = sp.Symbol(f"q{f.j}", real=True)
