@@ -114,6 +114,11 @@ def _compare(urdf_path: Path, imported, states: int = 1000):
         for link, (j, offset) in imported.offsets.items():
             frame = reference.getFrameId(link, pin.FrameType.BODY)
             worst["pose"] = max(worst["pose"], np.abs(T[j] @ offset - rd.oMf[frame].homogeneous).max())
+        for link, j in imported.frames.items():  # the robot file's fixed frames themselves
+            frame = reference.getFrameId(link, pin.FrameType.BODY)
+            worst["pose"] = max(worst["pose"], np.abs(T[j] - rd.oMf[frame].homogeneous).max())
+    fixed = [f for f in robot.frames if f.sigma == 2]
+    assert [f.j for f in fixed] == sorted(imported.frames.values()) and fixed[-1].j == robot.tool_frame
     return robot, worst
 
 
@@ -187,7 +192,10 @@ def test_imported_model_through_the_symbolic_pipeline_equals_pinocchio(tmp_path,
     with pytest.raises(SystemExit) as exc:
         main(["import", "urdf", str(urdf), "--tool-frame", "tool0", "--out", "ur5.yaml"])
     assert exc.value.code == 0
-    assert "ur5: 6 joints, tool frame 7 -> ur5.yaml" in capsys.readouterr().out
+    # frames 7, 8: the links fixed to wrist 3 (wrist_3_link itself, ee_link), tool0 last
+    assert "ur5: 6 joints, tool frame 9 -> ur5.yaml" in capsys.readouterr().out
+    written = (tmp_path / "ur5.yaml").read_text(encoding="utf-8")
+    assert "# fixed frame: link 'wrist_3_link'" in written and "# fixed frame: link 'ee_link'" in written
     robot = load_robot(tmp_path / "ur5.yaml")
     numeric = NumericModel(derive_model(robot))
     reference = pin.buildModelFromUrdf(str(urdf))

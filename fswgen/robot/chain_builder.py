@@ -8,6 +8,7 @@ into SYMORO standard parameters about O_j in frame j.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,10 +46,18 @@ class Part:
 
 
 def build_chain(
-    name: str, source: str, joints: list[JointSpec], parts: list[Part], tool_pose: np.ndarray, tool_origin: str
+    name: str,
+    source: str,
+    joints: list[JointSpec],
+    parts: list[Part],
+    tool_pose: np.ndarray,
+    tool_origin: str,
+    fixed: Sequence[tuple[np.ndarray, str]] = (),
 ) -> tuple[ChainDescription, list[np.ndarray]]:
     """(description, F): the robot description and the MDH joint frames' poses F_1 … F_n at q = 0
-    in the source's base frame (frame 0 = F_1 at q = 0 is the description's ``base``)."""
+    in the source's base frame (frame 0 = F_1 at q = 0 is the description's ``base``); ``fixed``:
+    (pose at q = 0, origin) of other frames carried by the last body, written as fixed frames
+    (sigma 2) before the tool frame."""
     F = frame_poses([j.point for j in joints], [j.direction for j in joints], tool_pose[:3, 3])
     chain = ChainDescription(name=name, source=source, base=F[0])
     for k, joint in enumerate(joints):
@@ -66,6 +75,7 @@ def build_chain(
         )
     chain.tool = decompose(np.linalg.inv(F[-1]) @ tool_pose)
     chain.tool_origin = tool_origin
+    chain.fixed = [(decompose(np.linalg.inv(F[-1]) @ pose), origin) for pose, origin in fixed]
     for k in range(1, len(joints) + 1):
         body = Body(origin=", ".join(p.origin for p in parts if p.body == k))
         for part in (p for p in parts if p.body == k):

@@ -62,6 +62,7 @@ class ChainDescription:
     joints: list[JointRow] = field(default_factory=list)
     tool: MdhRow | None = None
     tool_origin: str = ""
+    fixed: list[tuple[MdhRow, str]] = field(default_factory=list)  # other frames on body n, before the tool
     bodies: list[Body] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
@@ -92,6 +93,12 @@ def angle_text(value: float) -> tuple[str, bool]:
 def _length(value: float) -> float:
     rounded = round(float(value), 12)
     return 0.0 if rounded == 0 else rounded
+
+
+def _plain_length(value: float) -> str:
+    """A length as a number in the frames table, rounded as geometry names are (0 for zero)."""
+    v = _length(value)
+    return "0" if v == 0 else repr(v)
 
 
 def _number(value: float) -> str:
@@ -159,13 +166,25 @@ def robot_yaml(chain: ChainDescription) -> str:
             f"  - {{j: {j}, ant: {j - 1}, sigma: {sigma}, mu: 1, alpha: {_quote(alpha)}, d: {d}, "
             f"theta: {_quote(theta)}, r: {_quote(r)}{extra}}}   # {joint.origin}"
         )
-    if chain.tool is not None:
-        t, j = chain.tool, n + 1
-        gamma, b = angle(f"frames[{n}].gamma", t.gamma), length(f"B{j}", t.b)
+    for k, (t, origin) in enumerate(chain.fixed):
+        # lengths as numbers: geometry names become generators of the derivation's ring, and only
+        # the tool frame enters a model
+        j, at = n + 1 + k, f"frames[{n + k}]"
+        gamma, b = angle(f"{at}.gamma", t.gamma), _plain_length(t.b)
         extra = "" if gamma == "0" and b == "0" else f", gamma: {_quote(gamma)}, b: {b}"
         frames.append(
-            f"  - {{j: {j}, ant: {n}, sigma: 2, mu: 0, alpha: {_quote(angle(f'frames[{n}].alpha', t.alpha))}, "
-            f"d: {length(f'D{j}', t.d)}, theta: {_quote(angle(f'frames[{n}].theta', t.theta))}, "
+            f"  - {{j: {j}, ant: {n}, sigma: 2, mu: 0, alpha: {_quote(angle(f'{at}.alpha', t.alpha))}, "
+            f"d: {_plain_length(t.d)}, theta: {_quote(angle(f'{at}.theta', t.theta))}, "
+            f"r: {_plain_length(t.r)}{extra}}}   # fixed frame: {origin}"
+        )
+    if chain.tool is not None:
+        t, j = chain.tool, n + 1 + len(chain.fixed)
+        at = f"frames[{j - 1}]"
+        gamma, b = angle(f"{at}.gamma", t.gamma), length(f"B{j}", t.b)
+        extra = "" if gamma == "0" and b == "0" else f", gamma: {_quote(gamma)}, b: {b}"
+        frames.append(
+            f"  - {{j: {j}, ant: {n}, sigma: 2, mu: 0, alpha: {_quote(angle(f'{at}.alpha', t.alpha))}, "
+            f"d: {length(f'D{j}', t.d)}, theta: {_quote(angle(f'{at}.theta', t.theta))}, "
             f"r: {length(f'R{j}', t.r)}{extra}}}   # tool frame: {chain.tool_origin}"
         )
     base = np.asarray(chain.base, float)

@@ -12,7 +12,9 @@ link to the tip link:
 - fixed joints are merged: every link rigidly carried by moving body j (fixed joints, and
   side branches whose moving joints are locked at 0, with a warning) is lumped into body j's
   SYMORO standard parameters about O_j in frame j (the parallel-axis theorem on each inertial);
-- the tool frame (``--tool-frame``, default the tip link) becomes a fixed frame (sigma 2);
+- the tool frame (``--tool-frame``, default the tip link) becomes a fixed frame (sigma 2), the
+  last; so does every other link fixed to the last moving body (the tip's fixed frames: ``tool0``,
+  a flange, a sensor), before it, each named in a comment, for ``fk --frame`` and payloads;
 - limits from ``<limit>`` (continuous joints: ±π), accelerations from ``qdd_limit``;
   ``<dynamics damping friction>`` become Fv and Fc. A joint whose ``<limit>`` gives no range
   (missing, or lower = upper: CAD exporters write ``lower="0" upper="0" velocity="0"``) or no
@@ -55,6 +57,7 @@ class UrdfImport:
     chain: ChainDescription
     offsets: dict[str, tuple[int, np.ndarray]] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
+    frames: dict[str, int] = field(default_factory=dict)  # link → its fixed frame (sigma 2) in the robot file
 
 
 _COMMENT = re.compile(r"<!--.*?-->", re.DOTALL)
@@ -201,7 +204,22 @@ def import_urdf(
             raise UrdfImportError(f"{path}: link '{link}': inertial mass must not be negative, got {mass:g}")
         origin = np.asarray(inertial.origin if inertial.origin is not None else np.eye(4), float)
         parts.append(Part(carrier[link], mass, pose[link] @ origin, np.asarray(inertial.inertia, float), f"'{link}'"))
-    chain, F = build_chain(identifier(name or urdf.name), path.name, specs, parts, pose[tool], f"link '{tool}'")
+    # the tip's fixed frames: every link fixed to the last moving body (tool0, flange, sensors, the
+    # tip itself), in the URDF's order, before the tool frame
+    rigid = {moving[-1].child}
+    for link in order:
+        if link in parent_joint and parent_joint[link].type == "fixed" and parent_joint[link].parent in rigid:
+            rigid.add(link)
+    fixed = [link for link in order if link in rigid and link != tool]
+    chain, F = build_chain(
+        identifier(name or urdf.name),
+        path.name,
+        specs,
+        parts,
+        pose[tool],
+        f"link '{tool}'",
+        [(pose[link], f"link '{link}'") for link in fixed],
+    )
     for k, body in enumerate(chain.bodies, start=1):
         if not body.mass > 0 and not np.any(body.tensor):
             raise UrdfImportError(
@@ -214,7 +232,9 @@ def import_urdf(
     if base != roots[0]:
         chain.gravity = _gravity_in(base, parent_joint, warnings, path)
     chain.notes = list(warnings)
-    result = UrdfImport(chain=chain, warnings=warnings)
+    n = len(moving)
+    result = UrdfImport(chain=chain, warnings=warnings, frames={link: n + 1 + k for k, link in enumerate(fixed)})
+    result.frames[tool] = n + 1 + len(fixed)
     for link in order:
         k = carrier[link]
         result.offsets[link] = (k, np.linalg.inv(F[max(k, 1) - 1]) @ pose[link])
