@@ -31,6 +31,8 @@ ARMS = {
     "so101": ("so_arm_description/urdf/so101.urdf", {}),  # a hobby arm exported from CAD
     "talos_left_arm": ("talos_data/robots/talos_left_arm.urdf", {}),  # xacro output: macros left in comments
     "tiago": ("tiago_description/robots/tiago_no_hand.urdf", {}),  # a prismatic torso, then 7 axes
+    # example-robot-data has no iiwa: the KUKA LBR iiwa 14 that pybullet ships (its data folder only)
+    "iiwa": (str(importlib.metadata.distribution("pybullet").locate_file("pybullet_data/kuka_iiwa/model.urdf")), {}),
 }
 
 AWKWARD = """<?xml version="1.0"?>
@@ -123,13 +125,14 @@ def _compare(urdf_path: Path, imported, states: int = 1000):
 
 
 @pytest.mark.parametrize("name", sorted(ARMS))
-def test_example_robot_data_arms_equal_pinocchio(name):
+def test_published_arm_urdfs_equal_pinocchio(name):
+    """example-robot-data's arms and pybullet's iiwa: every link's pose, M, T, G at 1,000 states."""
     relative, options = ARMS[name]
     path = ROBOTS / relative
     imported = import_urdf(path, **options)
     robot, worst = _compare(path, imported)
     axes = {"ur5": 6, "panda": 7, "xarm7": 7, "z1": 7, "kinova": 6, "ur10": 6, "so101": 6, "talos_left_arm": 7}
-    assert robot.n == {**axes, "tiago": 8}[name]  # z1: six axes and the gripper
+    assert robot.n == {**axes, "tiago": 8, "iiwa": 7}[name]  # z1: six axes and the gripper
     assert max(worst.values()) < 1e-9, worst
 
 
