@@ -401,3 +401,62 @@ def static_identification_figures(results: dict) -> dict[str, bytes]:
         fig.tight_layout()
         out[f"static_{name}.png"] = png_bytes(fig)
     return out
+
+
+def frames_figure(robot) -> bytes:
+    """The robot's modified-DH frames at q = 0, in 3-D, for checking a robot file or an import.
+
+    Each frame j is drawn from its antecedent's origin along the path of its row
+    (:func:`fswgen.kinematics.transforms.row_paths`: b along z_ant, d along the common normal, r
+    along z_j); then its axes (x red, y green, z blue)
+    and number, each joint's axis z_j as a dashed line through O_j and each body's centre of mass
+    as a dot whose area goes with its mass. Everything is in the world frame (the robot file's
+    ``base`` applied)."""
+    from fswgen.kinematics.transforms import frame_transforms, row_paths
+
+    T = frame_transforms(robot, np.zeros(robot.n))
+    paths = row_paths(robot, np.zeros(robot.n))
+    origins = T[:, :3, 3]
+    span = float(np.ptp(origins, axis=0).max())
+    size = max(span, 0.1)
+    axis_length = 0.1 * size
+    fig = plt.figure(figsize=(7.0, 6.6))
+    ax = fig.add_subplot(projection="3d")
+    for f in robot.frames:
+        ax.plot(*paths[f.j].T, color="0.25" if f.is_joint else "0.55", linewidth=2.0 if f.is_joint else 1.2)
+        if f.is_joint:
+            o, z = T[f.j, :3, 3], T[f.j, :3, 2]
+            line = np.array([o - 1.5 * axis_length * z, o + 1.5 * axis_length * z])
+            ax.plot(*line.T, color="tab:blue", linestyle="--", linewidth=0.8)
+    labels: list[tuple[np.ndarray, list[str]]] = []  # frames at one origin share a label
+    for j in range(len(robot.frames) + 1):
+        o = origins[j]
+        for k, color in enumerate(("tab:red", "tab:green", "tab:blue")):
+            tip = o + axis_length * T[j, :3, k]
+            ax.plot([o[0], tip[0]], [o[1], tip[1]], [o[2], tip[2]], color=color, linewidth=1.0)
+        name = f"{j} (tool)" if j == robot.tool_frame else str(j)
+        same = next((names for at, names in labels if np.linalg.norm(at - o) <= 1e-9 * size), None)
+        if same is None:
+            labels.append((o, [name]))
+        else:
+            same.append(name)
+    for o, names in labels:
+        ax.text(*(o + 0.03 * size), ", ".join(names), fontsize=8)
+    masses = [(b.j, b.M, b.center_of_mass()) for b in robot.inertia if b.M > 0]
+    if masses:
+        heaviest = max(m for _, m, _ in masses)
+        points = np.array([T[j, :3, :3] @ c + T[j, :3, 3] for j, _, c in masses])
+        areas = [12.0 + 120.0 * m / heaviest for _, m, _ in masses]
+        ax.scatter(*points.T, s=areas, color="tab:orange", alpha=0.7, depthshade=False, label="centre of mass")
+        ax.legend(loc="upper left", fontsize=8)
+    middle = 0.5 * (origins.min(axis=0) + origins.max(axis=0))
+    half = 0.55 * size
+    ax.set_xlim(middle[0] - half, middle[0] + half)
+    ax.set_ylim(middle[1] - half, middle[1] + half)
+    ax.set_zlim(middle[2] - half, middle[2] + half)
+    ax.set_box_aspect((1.0, 1.0, 1.0))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.set_title(f"{robot.name}: modified-DH frames at q = 0 (x red, y green, z blue)", fontsize=10)
+    return png_bytes(fig)

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from fswgen.cli.options import (
+    FRAMES_FIGURE,
     Progress,
     json_option,
     json_to_stdout,
@@ -18,10 +19,12 @@ from fswgen.cli.options import (
     model_dir_from,
     model_dir_option,
     old_out_option,
+    plots_option,
     quiet_option,
     robot_option,
     table,
     text_output,
+    write_frames_figure,
     write_json,
 )
 from fswgen.io.files import dump_json
@@ -42,6 +45,7 @@ if TYPE_CHECKING:
 )
 @model_dir_option
 @old_out_option
+@plots_option(FRAMES_FIGURE)
 @quiet_option
 def info(
     robot_path: Path | None,
@@ -49,9 +53,11 @@ def info(
     with_base: bool,
     model_dir: Path | None,
     old_out: Path | None,
+    plots_dir: Path | None,
     quiet: bool,
 ) -> None:
-    """Frames table, parameters, mass and CoM per body, limits, drives and warnings."""
+    """Frames table, parameters, mass and CoM per body, limits, drives and warnings; --plots: a
+    figure of the frames."""
     from fswgen.dynamics.cache import model_for
     from fswgen.robot.summary import robot_summary
 
@@ -64,6 +70,7 @@ def info(
             {"name": p.name, "expression": str(p.expression), "value": p.value} for p in model.base.parameters
         ]
     write_json(json_target, json.dumps(data, indent=2, sort_keys=True) + "\n", "summary")
+    write_frames_figure(robot, plots_dir)
     if json_to_stdout(json_target):
         return
     click.echo(_format_info(robot, data))

@@ -205,6 +205,19 @@ def write_figures(folder: Path, figures: dict[str, bytes]) -> None:
         atomic_write_bytes(Path(folder) / name, data)
 
 
+FRAMES_FIGURE = "frames.png, the modified-DH frames at q = 0 (to check the robot file)"
+
+
+def write_frames_figure(robot: Robot, plots_dir: Path | None) -> None:
+    """frames.png into ``plots_dir`` (nothing without one), and say so."""
+    if plots_dir is None:
+        return
+    from fswgen.plots import frames_figure
+
+    write_figures(plots_dir, {"frames.png": frames_figure(robot)})
+    click.echo(f"frames: {Path(plots_dir) / 'frames.png'}", err=True)
+
+
 def simplification_options(function):
     """--kt --kp --kw --norm --form --trajectory --margin --points --seed --quiet (simplify, check)."""
     for option in reversed(

@@ -6,7 +6,15 @@ from pathlib import Path
 
 import click
 
-from fswgen.cli.options import POSITIVE, Finite, load_robot_with_warnings, robot_option
+from fswgen.cli.options import (
+    FRAMES_FIGURE,
+    POSITIVE,
+    Finite,
+    load_robot_with_warnings,
+    plots_option,
+    robot_option,
+    write_frames_figure,
+)
 from fswgen.io.files import atomic_write_text
 
 
@@ -49,8 +57,9 @@ def import_group() -> None:
 )
 @click.option("--name", default=None, help="Robot name (an identifier; default: the URDF's).")
 @robot_file_out
+@plots_option(FRAMES_FIGURE)
 def import_urdf_command(
-    urdf_path, base_link, tip_link, tool_link, qdd_limit, q_limit, qd_limit, name, out_path
+    urdf_path, base_link, tip_link, tool_link, qdd_limit, q_limit, qd_limit, name, out_path, plots_dir
 ) -> None:
     """A URDF's serial chain as a robot file: MDH frames, SYMORO parameters, limits, friction."""
     from fswgen.robot import parse_robot
@@ -66,6 +75,7 @@ def import_urdf_command(
     atomic_write_text(out_path, text)
     for warning in imported.warnings:
         click.echo(f"warning: {warning}", err=True)
+    write_frames_figure(robot, plots_dir)
     click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
 
 
@@ -104,7 +114,10 @@ def import_urdf_command(
     help="The table's inertia tensors (default: its `units`, else kg*m^2).",
 )
 @robot_file_out
-def import_dh_command(table_path, convention, name, length_unit, angle_unit, mass_unit, inertia_unit, out_path) -> None:
+@plots_option(FRAMES_FIGURE)
+def import_dh_command(
+    table_path, convention, name, length_unit, angle_unit, mass_unit, inertia_unit, out_path, plots_dir
+) -> None:
     """A DH table (YAML or CSV, standard or modified, SI or datasheet units) as a robot file, link
     inertia carried over exactly."""
     from fswgen.robot import parse_robot
@@ -121,6 +134,7 @@ def import_dh_command(table_path, convention, name, length_unit, angle_unit, mas
     text = robot_yaml(chain)
     robot = parse_robot(text, str(out_path))
     atomic_write_text(out_path, text)
+    write_frames_figure(robot, plots_dir)
     click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
 
 

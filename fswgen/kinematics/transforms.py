@@ -120,6 +120,22 @@ def check_frame(robot: Robot, frame: int) -> int:
     return frame
 
 
+def row_paths(robot: Robot, q: np.ndarray) -> dict[int, np.ndarray]:
+    """{j: 4 × 3 points}: the path from O_ant to O_j that frame j's row takes, ``ant T j =
+    Rot(z, γ) Trans(z, b) Rot(x, α) Trans(x, d) Rot(z, θ) Trans(z, r)`` (thesis Table 2.1):
+    O_ant, then b along z_ant, d along the common normal x_j' = Rot(z, γ) x_ant (perpendicular to
+    z_ant and z_j), r along z_j to O_j; in the world frame (for drawing a robot's frames)."""
+    T = frame_transforms(robot, np.asarray(q, float))
+    out = {}
+    for f in robot.frames:
+        start, end = T[f.ant], T[f.j]
+        along_b = start[:3, 3] + f.b_value * start[:3, 2]
+        z = end[:3, 2]
+        corner = end[:3, 3] - float(np.dot(end[:3, 3] - along_b, z)) * z  # where Trans(x, d) ends
+        out[f.j] = np.array([start[:3, 3], along_b, corner, end[:3, 3]])
+    return out
+
+
 def chain(robot: Robot, frame: int) -> list[Frame]:
     """The frames from the base to ``frame``, base side first."""
     frames: list[Frame] = []
