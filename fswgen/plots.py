@@ -417,6 +417,8 @@ def frames_figure(robot) -> bytes:
     T = frame_transforms(robot, np.zeros(robot.n))
     paths = row_paths(robot, np.zeros(robot.n))
     origins = T[:, :3, 3]
+    if robot.has_base:  # the world's origin is drawn too
+        origins = np.vstack([origins, np.zeros(3)])
     span = float(np.ptp(origins, axis=0).max())
     size = max(span, 0.1)
     axis_length = 0.1 * size
@@ -429,8 +431,14 @@ def frames_figure(robot) -> bytes:
             line = np.array([o - 1.5 * axis_length * z, o + 1.5 * axis_length * z])
             ax.plot(*line.T, color="tab:blue", linestyle="--", linewidth=0.8)
     labels: list[tuple[np.ndarray, list[str]]] = []  # frames at one origin share a label
+    if robot.has_base:  # the world (the source's base frame), where the robot file's base puts frame 0
+        for k, color in enumerate(("tab:red", "tab:green", "tab:blue")):
+            tip = axis_length * np.eye(3)[k]
+            ax.plot([0.0, tip[0]], [0.0, tip[1]], [0.0, tip[2]], color=color, linewidth=0.8, alpha=0.5)
+        ax.plot(*np.array([np.zeros(3), T[0, :3, 3]]).T, color="0.55", linestyle=":", linewidth=1.0)
+        labels.append((np.zeros(3), ["world"]))
     for j in range(len(robot.frames) + 1):
-        o = origins[j]
+        o = T[j, :3, 3]
         for k, color in enumerate(("tab:red", "tab:green", "tab:blue")):
             tip = o + axis_length * T[j, :3, k]
             ax.plot([o[0], tip[0]], [o[1], tip[1]], [o[2], tip[2]], color=color, linewidth=1.0)
