@@ -328,3 +328,12 @@ def test_a_vendors_datasheet_table_equals_its_urdf(tmp_path, capsys):
         pin.framesForwardKinematics(urdf, data, q)
         expected = (data.oMf[base].inverse() * data.oMf[flange]).homogeneous
         np.testing.assert_allclose(frame_transforms(robot, q)[robot.tool_frame], expected, atol=1e-12)
+
+
+def test_the_command_offers_the_units_the_importer_reads():
+    """`import dh --<quantity>-unit` lists exactly dh_import.UNITS, SI first (the default)."""
+    from fswgen.cli.robots import TABLE_UNITS
+    from fswgen.robot.dh_import import UNITS
+
+    assert {kind: units for kind, (_, units) in TABLE_UNITS.items()} == {k: tuple(v) for k, v in UNITS.items()}
+    assert all(UNITS[kind][units[0]] == 1.0 for kind, (_, units) in TABLE_UNITS.items())

@@ -25,6 +25,28 @@ def robot_file_out(function):
     )(function)
 
 
+TABLE_UNITS = {
+    "length": ("lengths", ("m", "mm")),
+    "angle": ("angles", ("rad", "deg")),
+    "mass": ("masses", ("kg", "g")),
+    "inertia": ("inertia tensors", ("kg*m^2", "kg*mm^2", "g*mm^2")),
+}
+"""``--<quantity>-unit`` of ``import dh``: the units of fswgen.robot.dh_import.UNITS, SI first."""
+
+
+def table_units_options(function):
+    """``--length-unit``, ``--angle-unit``, ``--mass-unit``, ``--inertia-unit`` (a DH table's units)."""
+    for kind, (what, units) in reversed(TABLE_UNITS.items()):
+        function = click.option(
+            f"--{kind}-unit",
+            f"{kind}_unit",
+            type=click.Choice(units),
+            default=None,
+            help=f"The table's {what} (default: its `units`, else {units[0]}).",
+        )(function)
+    return function
+
+
 @click.group(name="import")
 def import_group() -> None:
     """Bring robots and logs in: a robot file from a URDF or a DH table, a robot log from KUKA RSI."""
@@ -89,30 +111,7 @@ def import_urdf_command(
     "default: the table's `convention`.",
 )
 @click.option("--name", default=None, help="Robot name (default: the table's `name`, else the file name).")
-@click.option(
-    "--length-unit",
-    type=click.Choice(["m", "mm"]),
-    default=None,
-    help="The table's lengths (default: its `units`, else m).",
-)
-@click.option(
-    "--angle-unit",
-    type=click.Choice(["rad", "deg"]),
-    default=None,
-    help="The table's angles (default: its `units`, else rad).",
-)
-@click.option(
-    "--mass-unit",
-    type=click.Choice(["kg", "g"]),
-    default=None,
-    help="The table's masses (default: its `units`, else kg).",
-)
-@click.option(
-    "--inertia-unit",
-    type=click.Choice(["kg*m^2", "kg*mm^2", "g*mm^2"]),
-    default=None,
-    help="The table's inertia tensors (default: its `units`, else kg*m^2).",
-)
+@table_units_options
 @robot_file_out
 @plots_option(FRAMES_FIGURE)
 def import_dh_command(
