@@ -282,6 +282,7 @@ def test_csv_table_and_bad_tables(tmp_path):
             "joints[0].alpha: 'pi/2': angles are in deg",
         ),
         ("convention: standard\njoints: [{a: 1, q: [0, 1], m: 1, sign: 2}]", "joints[0].sign: 1 or -1"),
+        ("convention: standard\nunits: {angle: deg}\njoints: [{a: 1, q: [-pi, 90], m: 1}]", "joints[0].q[0]: '-pi'"),
         ("convention: standard\njoints: [{a: 1, q: [0, 1], m: 1, qd: 0}]", "joints[0].qd: a limit must be positive"),
         ("convention: standard\njoints: [{a: 1, q: [0, 1], m: 1}]\ntool: {r: 1}", "tool: expected a mapping"),
     ]:

@@ -147,6 +147,8 @@ def _yaml_rows(path: Path, rows: _Rows, overrides: dict[str, str] | None) -> tup
         if "q" not in raw:
             raise rows.fail(f"{where}.q", "the joint's limits [lower, upper] are needed")
         row["q"] = rows.vector(raw["q"], f"{where}.q", 2)
+        if kind == "revolute":  # an angle: `pi` only where angles are in rad
+            row["q"] = [_angle(v, f"{where}.q[{k}]", rows, units) for k, v in enumerate(raw["q"])]
         for key in ("qd", "qdd"):
             row[key] = rows.number(raw[key], f"{where}.{key}") if key in raw else None
         row["m"] = rows.number(raw.get("m", 0.0), f"{where}.m")
