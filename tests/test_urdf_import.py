@@ -120,7 +120,8 @@ def _compare(urdf_path: Path, imported, states: int = 1000):
             frame = reference.getFrameId(link, pin.FrameType.BODY)
             worst["pose"] = max(worst["pose"], np.abs(T[j] - rd.oMf[frame].homogeneous).max())
     fixed = [f for f in robot.frames if f.sigma == 2]
-    assert [f.j for f in fixed] == sorted(imported.frames.values()) and fixed[-1].j == robot.tool_frame
+    assert [f.j for f in fixed] == sorted(j for j in imported.frames.values() if j > robot.n)
+    assert fixed[-1].j == robot.tool_frame
     return robot, worst
 
 
@@ -388,3 +389,23 @@ def test_export_writes_a_tilted_gravity_as_an_upright_root_link(tmp_path, capsys
         for k in (1, 2):
             np.testing.assert_allclose(G[k], G[0], atol=1e-12 * max(1.0, np.abs(G[0]).max()))
             np.testing.assert_allclose(T[k], T[0], atol=1e-12 * max(1.0, np.abs(T[0]).max()))
+
+
+def test_an_imported_arm_exported_and_read_back_keeps_its_fixed_frames(tmp_path, capsys):
+    """The UR5 with its fixed frames (wrist_3_link, ee_link, then tool0 as the tool): exported,
+    then imported again, it has the same frames, and each fixed frame the same pose at random
+    states; the exported link of frame 6 coincides with frame 6 and adds no frame."""
+    text = robot_yaml(import_urdf(ROBOTS / ARMS["ur5"][0], tool_frame="tool0").chain)
+    original = parse_robot(text, "ur5.yaml")
+    (tmp_path / "ur5.yaml").write_text(text, encoding="utf-8")
+    with pytest.raises(SystemExit) as exc:
+        main(["export", "urdf", "-r", str(tmp_path / "ur5.yaml"), "--out", str(tmp_path / "ur5.urdf")])
+    assert exc.value.code == 0
+    back_import = import_urdf(tmp_path / "ur5.urdf", tool_frame=f"frame{original.tool_frame}")
+    back = parse_robot(robot_yaml(back_import.chain), "back.yaml")
+    assert back_import.frames["frame6"] == 6
+    assert [(f.j, f.sigma) for f in back.frames] == [(f.j, f.sigma) for f in original.frames]
+    for q in np.random.default_rng(12).uniform(-3, 3, (50, 6)):
+        ours, theirs = frame_transforms(original, q), frame_transforms(back, q)
+        for f in original.frames[6:]:
+            np.testing.assert_allclose(theirs[f.j], ours[f.j], atol=1e-12)

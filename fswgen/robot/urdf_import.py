@@ -14,7 +14,8 @@ link to the tip link:
   SYMORO standard parameters about O_j in frame j (the parallel-axis theorem on each inertial);
 - the tool frame (``--tool-frame``, default the tip link) becomes a fixed frame (sigma 2), the
   last; so does every other link fixed to the last moving body (the tip's fixed frames: ``tool0``,
-  a flange, a sensor), before it, each named in a comment, for ``fk --frame`` and payloads;
+  a flange, a sensor), before it, each named in a comment, for ``fk --frame`` and payloads (a link
+  whose frame is the last joint frame itself needs none);
 - limits from ``<limit>`` (continuous joints: ±π), accelerations from ``qdd_limit``;
   ``<dynamics damping friction>`` become Fv and Fc. A joint whose ``<limit>`` gives no range
   (missing, or lower = upper: CAD exporters write ``lower="0" upper="0" velocity="0"``) or no
@@ -233,8 +234,17 @@ def import_urdf(
         chain.gravity = _gravity_in(base, parent_joint, warnings, path)
     chain.notes = list(warnings)
     n = len(moving)
-    result = UrdfImport(chain=chain, warnings=warnings, frames={link: n + 1 + k for k, link in enumerate(fixed)})
-    result.frames[tool] = n + 1 + len(fixed)
+    frames: dict[str, int] = {}
+    kept = []
+    for (row, origin), link in zip(chain.fixed, fixed, strict=True):
+        if np.allclose(row.transform(), np.eye(4), rtol=0.0, atol=1e-12):
+            frames[link] = n  # the link's frame is frame n itself (the tip link of an exported URDF)
+        else:
+            frames[link] = n + 1 + len(kept)
+            kept.append((row, origin))
+    chain.fixed = kept
+    frames[tool] = n + 1 + len(kept)
+    result = UrdfImport(chain=chain, warnings=warnings, frames=frames)
     for link in order:
         k = carrier[link]
         result.offsets[link] = (k, np.linalg.inv(F[max(k, 1) - 1]) @ pose[link])
