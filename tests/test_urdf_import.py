@@ -13,6 +13,7 @@ import pytest
 from pinocchio_reference import pinocchio_model
 
 from fswgen.cli import main
+from fswgen.errors import FswgenError
 from fswgen.kinematics.transforms import frame_transforms
 from fswgen.robot import load_robot, parse_robot
 from fswgen.robot.robot_writer import robot_yaml
@@ -262,8 +263,13 @@ def test_ambiguous_tree_and_broken_files(tmp_path, capsys):
     xacro = AWKWARD.replace('<mass value="4"/>', '<mass value="${m2}"/>').replace(
         '<link name="base"/>', '<xacro:property name="m2" value="4"/><link name="base"/>'
     )
-    with pytest.raises(UrdfImportError, match=r"a xacro file, not a URDF: expand it first \(xacro bad.urdf"):
+    with pytest.raises(FswgenError, match=r"bad.urdf: xacro: unbound prefix"):  # no xmlns:xacro
         import_urdf(_bad(tmp_path, xacro))
+    declared = xacro.replace(
+        '<robot name="awkward">', '<robot name="awkward" xmlns:xacro="http://www.ros.org/wiki/xacro">'
+    )
+    expanded = import_urdf(_bad(tmp_path, declared), tool_frame="tcp")  # expanded by xacro, then as the URDF
+    assert robot_yaml(expanded.chain) == robot_yaml(import_urdf(_bad(tmp_path, AWKWARD), tool_frame="tcp").chain)
     for args in (["import", "urdf", "missing.urdf", "--out", "x.yaml"], ["import", "urdf", str(tmp_path)]):
         with pytest.raises(SystemExit) as exc:
             main(args)

@@ -78,20 +78,53 @@ def import_group() -> None:
     help="Velocity limit (rad/s, m/s) of the joints whose <limit velocity> is missing or 0.",
 )
 @click.option("--name", default=None, help="Robot name (an identifier; default: the URDF's).")
+@click.option(
+    "--xacro-arg",
+    "xacro_arg_texts",
+    multiple=True,
+    metavar="NAME:=VALUE",
+    help="A xacro file's argument, as on xacro's command line (repeatable).",
+)
+@click.option(
+    "--package-dir",
+    "package_dirs",
+    multiple=True,
+    type=click.Path(file_okay=False, exists=True, path_type=Path),
+    help="A folder holding the ROS packages a xacro file's $(find PKG) names (repeatable; the "
+    "file's own package and those beside it are found without it).",
+)
 @robot_file_out
 @plots_option(FRAMES_FIGURE)
 def import_urdf_command(
-    urdf_path, base_link, tip_link, tool_link, qdd_limit, q_limit, qd_limit, name, out_path, plots_dir
+    urdf_path,
+    base_link,
+    tip_link,
+    tool_link,
+    qdd_limit,
+    q_limit,
+    qd_limit,
+    name,
+    xacro_arg_texts,
+    package_dirs,
+    out_path,
+    plots_dir,
 ) -> None:
-    """A URDF's serial chain as a robot file: MDH frames, SYMORO parameters, limits, friction."""
+    """A URDF's (or a xacro file's) serial chain as a robot file: MDH frames, SYMORO parameters,
+    limits, friction."""
     from fswgen.robot import parse_robot
     from fswgen.robot.robot_writer import robot_yaml
     from fswgen.robot.urdf_import import import_urdf
+    from fswgen.robot.xacro_files import xacro_arguments
 
     if q_limit is not None and not q_limit[0] < q_limit[1]:
         raise click.BadParameter(f"LOWER {q_limit[0]:g} is not below UPPER {q_limit[1]:g}", param_hint="--q-limit")
-    imported = import_urdf(urdf_path, base_link, tip_link, tool_link, qdd_limit, name, q_limit, qd_limit)
-    imported.chain.command = f"fswgen import urdf {urdf_path.name}"
+    arguments = xacro_arguments(xacro_arg_texts)
+    imported = import_urdf(
+        urdf_path, base_link, tip_link, tool_link, qdd_limit, name, q_limit, qd_limit, arguments, package_dirs
+    )
+    imported.chain.command = f"fswgen import urdf {urdf_path.name}" + "".join(
+        f" --xacro-arg {key}:={value}" for key, value in arguments.items()
+    )
     text = robot_yaml(imported.chain)
     robot = parse_robot(text, str(out_path))  # what is written must load
     atomic_write_text(out_path, text)

@@ -1,7 +1,8 @@
 """``fswgen import urdf``: a URDF's serial chain as a robot file (MDH frames, SYMORO parameters).
 
-The URDF is read by yourdfpy (a maintained parser on PyPI; meshes are not loaded). From the base
-link to the tip link:
+The URDF is read by yourdfpy (a maintained parser on PyPI; meshes are not loaded); a xacro file
+is expanded first by ROS's xacro (:mod:`fswgen.robot.xacro_files`: ``xacro_args``, packages found
+without ROS). From the base link to the tip link:
 
 - the moving joints (revolute, continuous, prismatic) become MDH joint frames by
   :func:`fswgen.robot.mdh_frames.frame_poses` on their axes at q = 0, z_j along the URDF axis, so
@@ -30,8 +31,9 @@ nothing.
 
 from __future__ import annotations
 
+import io
 import math
-import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,25 +63,30 @@ class UrdfImport:
     frames: dict[str, int] = field(default_factory=dict)  # link → its fixed frame (sigma 2) in the robot file
 
 
-_COMMENT = re.compile(r"<!--.*?-->", re.DOTALL)
-"""XML comments: a xacro file is one with ``<xacro:`` elements outside them (xacro's own output
-keeps the namespace and commented-out macros, and is a URDF)."""
-
-
-def _load(path: Path):
+def _load(path: Path, xacro_args: dict[str, str] | None, package_dirs: Sequence[Path], warnings: list[str]):
+    """The URDF at ``path`` read by yourdfpy; a xacro file is expanded first (xacro_files)."""
     import logging
 
     import yourdfpy
 
+    from fswgen.robot.xacro_files import expand_xacro, is_xacro
+
     if not path.is_file():
         raise UrdfImportError(f"{path}: no such file")
-    if "<xacro:" in _COMMENT.sub("", path.read_text(encoding="utf-8", errors="replace")):
-        raise UrdfImportError(f"{path}: a xacro file, not a URDF: expand it first (xacro {path.name} > robot.urdf)")
+    text = path.read_text(encoding="utf-8", errors="replace")
+    source: Path | io.StringIO = path
+    if is_xacro(text):
+        expanded, messages = expand_xacro(path, xacro_args or {}, package_dirs)
+        warnings.extend(messages)
+        source = io.StringIO(expanded)
+    elif xacro_args or package_dirs:
+        option = "--xacro-arg" if xacro_args else "--package-dir"
+        raise UrdfImportError(f"{path}: {option}: not a xacro file (a URDF takes no xacro arguments or packages)")
     log = logging.getLogger("yourdfpy")
     level, log.level = log.level, logging.CRITICAL  # its own messages would break the one-line error
     try:
         return yourdfpy.URDF.load(
-            str(path),
+            str(source) if isinstance(source, Path) else source,
             build_scene_graph=False,
             load_meshes=False,
             build_collision_scene_graph=False,
@@ -105,13 +112,16 @@ def import_urdf(
     name: str | None = None,
     q_limit: tuple[float, float] | None = None,
     qd_limit: float | None = None,
+    xacro_args: dict[str, str] | None = None,
+    package_dirs: Sequence[Path] = (),
 ) -> UrdfImport:
     """Read the URDF at ``path`` and convert the chain from ``base`` (default: the root link) to
     ``tip`` (default: the end of the only chain of moving joints) into a robot description;
     ``q_limit`` and ``qd_limit`` stand in for the position ranges and velocity limits the URDF
     leaves empty."""
     path = Path(path)
-    urdf = _load(path)
+    warnings: list[str] = []
+    urdf = _load(path, xacro_args, package_dirs, warnings)
     links = {link.name: link for link in urdf.links}
     parent_joint = {j.child: j for j in urdf.joints}
     children: dict[str, list] = {}
@@ -157,7 +167,7 @@ def import_urdf(
             pose[j.child] = pose[link] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
             order.append(j.child)
 
-    specs, warnings = [], []
+    specs = []
     for j in moving:
         frame = pose[j.parent] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
         axis = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], float)
