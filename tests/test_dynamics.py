@@ -538,7 +538,9 @@ def test_oblique_angles_are_reduced_and_the_model_matches_pinocchio():
     robot = load_robot(OBLIQUE)
     model = derive_model(robot)
     rules = identities(model.table)
-    assert len(rules) == 4
+    # alpha 1 rad, pi/3 (sin named) and the pi/4 offset; the fixed frame's gamma of 0.3 rad makes
+    # no generator (no mass hangs on a fixed frame), so no rule
+    assert len(rules) == 3 and not any(name.endswith("gamma5") for name in model.table.geometry)
     values = generator_values(model)
     for comp in model.components.values():
         polys = [p for t in comp.terms for p in (t.cos, t.sin)] + [comp.expanded_form]

@@ -1,7 +1,8 @@
 # An INVENTED 4-axis arm whose constant angles are not multiples of pi/2, for the tests of the
 # cos^2 + sin^2 = 1 reduction (fswgen/dynamics/constant_angles.py): a twist of 1 rad (cos and sin
 # both named constants), one of pi/3 (cos = 1/2 exact, sin named), a joint offset of pi/4 and a
-# fixed-frame gamma of 0.3 rad. All values are CHOSEN; none are published data.
+# fixed-frame gamma of 0.3 rad (which makes no generator: fixed frames carry no mass). All values
+# are CHOSEN; none are published data.
 name: oblique_arm
 gravity: [0.0, 0.0, -9.81]
 frames:
