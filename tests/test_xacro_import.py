@@ -4,15 +4,19 @@ result against Pinocchio loading the same robot written out by hand as a plain U
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
+from pinocchio_reference import pinocchio_model
 from test_urdf_import import _compare
 
 from fswgen.cli import main
 from fswgen.errors import FswgenError
 from fswgen.kinematics.transforms import frame_transforms
 from fswgen.robot import parse_robot
+from fswgen.robot.robot_writer import robot_yaml
 from fswgen.robot.urdf_import import import_urdf
 
 # A vendor-style description: macros, a property, math in ${...}, an argument with a default, and
@@ -165,3 +169,32 @@ def test_xacro_through_the_command_and_its_errors(tmp_path, capsys):
     with pytest.raises(FswgenError, match="--xacro-arg: not a xacro file"):
         import_urdf(plain, xacro_args={"tool_length": "1"})
     assert not (tmp_path / "x.yaml").exists()
+
+
+KUKA = Path(__file__).parent / "data" / "kuka_experimental" / "kuka_kr210_support" / "urdf"
+
+
+def test_a_vendors_xacro_equals_its_committed_urdf():
+    """ROS-Industrial's KUKA KR 210 L150 (kuka_experimental, Apache-2.0, tests/data/README.md): its
+    xacro, with $(find kuka_kr210_support) found as the file's own package, against Pinocchio on
+    the plain URDF the vendor's maintainers committed beside it: M, torques and G at 300 states,
+    the links both files have at the same poses."""
+    imported = import_urdf(KUKA / "kr210l150.xacro", tool_frame="tool0")
+    robot = parse_robot(robot_yaml(imported.chain), "kr210.yaml")
+    assert robot.n == 6 and sum(b.M for b in robot.inertia) == pytest.approx(3306.3654)
+    reference = pin.buildModelFromUrdf(str(KUKA / "kr210l150.urdf"))
+    ours, _ = pinocchio_model(robot, with_armature=False)
+    rd, od = reference.createData(), ours.createData()
+    lo, hi = np.array(robot.limits.q).T
+    for q in np.random.default_rng(13).uniform(lo, hi, (300, 6)):
+        qd = np.sin(3 * q)
+        Mr = pin.crba(reference, rd, q)
+        np.testing.assert_allclose(np.triu(pin.crba(ours, od, q)), np.triu(Mr), atol=1e-12 * np.abs(Mr).max())
+        Tr = pin.rnea(reference, rd, q, qd, np.cos(q))
+        np.testing.assert_allclose(pin.rnea(ours, od, q, qd, np.cos(q)), Tr, atol=1e-12 * np.abs(Tr).max())
+        pin.framesForwardKinematics(reference, rd, q)
+        T = frame_transforms(robot, q)
+        for link in ("link_1", "link_3", "link_6"):  # the committed URDF has no flange link
+            j, offset = imported.offsets[link]
+            seen = rd.oMf[reference.getFrameId(link, pin.FrameType.BODY)].homogeneous
+            np.testing.assert_allclose(T[j] @ offset, seen, atol=1e-12)
