@@ -198,7 +198,9 @@ def test_imported_model_through_the_symbolic_pipeline_equals_pinocchio(tmp_path,
         main(["import", "urdf", str(urdf), "--tool-frame", "tool0", "--out", "ur5.yaml"])
     assert exc.value.code == 0
     # frames 7, 8: the links fixed to wrist 3 (wrist_3_link itself, ee_link), tool0 last
-    assert "ur5: 6 joints, tool frame 9 -> ur5.yaml" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "ur5: 6 joints, tool frame 9 -> ur5.yaml" in out
+    assert "fixed frames: 7 'wrist_3_link', 8 'ee_link', 9 'tool0' (the last is the tool frame)" in out
     written = (tmp_path / "ur5.yaml").read_text(encoding="utf-8")
     assert "# fixed frame: link 'wrist_3_link'" in written and "# fixed frame: link 'ee_link'" in written
     robot = load_robot(tmp_path / "ur5.yaml")

@@ -132,6 +132,8 @@ def import_urdf_command(
         click.echo(f"warning: {warning}", err=True)
     write_frames_figure(robot, plots_dir)
     click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
+    named = sorted((j, link) for link, j in imported.frames.items() if j > robot.n)
+    click.echo("fixed frames: " + ", ".join(f"{j} '{link}'" for j, link in named) + " (the last is the tool frame)")
 
 
 @import_group.command(name="dh")
