@@ -261,6 +261,11 @@ def test_csv_table_and_bad_tables(tmp_path):
     (tmp_path / "typo.csv").write_text("sigma,a,alpha,d,theta,qmin,qmax,mass\n0,1,0,0,0,-1,1,2\n", encoding="utf-8")
     with pytest.raises(DhImportError, match="line 1: unknown column mass"):
         import_dh(tmp_path / "typo.csv", "standard")
+    (tmp_path / "massless.csv").write_text(
+        "sigma,a,alpha,d,theta,qmin,qmax,m\n0,1,0,0,0,-1,1,2\n0,1,0,0,0,-1,1,0\n", encoding="utf-8"
+    )
+    with pytest.raises(DhImportError, match=r"massless.csv: line 3.m: every moving link needs a mass or an inertia"):
+        import_dh(tmp_path / "massless.csv", "standard")
     for text, words in [
         ("joints: []", "non-empty list 'joints'"),
         ("convention: standard\njoints: [{a: 1, q: [0, 1], m: -1}]", "joints[0].m: a mass must not be negative"),

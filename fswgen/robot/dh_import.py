@@ -248,8 +248,9 @@ def import_dh(
         raise rows.fail("convention", f"give --convention standard or modified (got {convention!r})")
     joints, parts, links = [], [], []
     T = np.eye(4)
+    places = [f"line {i + 2}" if path.suffix.lower() == ".csv" else f"joints[{i}]" for i in range(len(table))]
     for i, given in enumerate(table):
-        where = f"line {i + 2}" if path.suffix.lower() == ".csv" else f"joints[{i}]"
+        where = places[i]
         lower, upper = given["q"]
         if not lower < upper:
             raise rows.fail(f"{where}.q", f"lower {lower:g} is not below upper {upper:g}")
@@ -300,5 +301,5 @@ def import_dh(
         chain.gravity = tuple(rows.vector(data["gravity"], "gravity", 3))
     for k, body in enumerate(chain.bodies, start=1):
         if not body.mass > 0 and not np.any(body.tensor):
-            raise rows.fail(f"joints[{k - 1}].m", "every moving link needs a mass or an inertia")
+            raise rows.fail(f"{places[k - 1]}.m", "every moving link needs a mass or an inertia")
     return chain, links
