@@ -60,7 +60,7 @@ class UrdfImport:
     chain: ChainDescription
     offsets: dict[str, tuple[int, np.ndarray]] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
-    frames: dict[str, int] = field(default_factory=dict)  # link → its fixed frame (sigma 2) in the robot file
+    frames: dict[str, int] = field(default_factory=dict)  # link fixed to body n → the frame that is its frame
 
 
 def _load(path: Path, xacro_args: dict[str, str] | None, package_dirs: Sequence[Path], warnings: list[str]):
@@ -118,7 +118,8 @@ def import_urdf(
     """Read the URDF at ``path`` and convert the chain from ``base`` (default: the root link) to
     ``tip`` (default: the end of the only chain of moving joints) into a robot description;
     ``q_limit`` and ``qd_limit`` stand in for the position ranges and velocity limits the URDF
-    leaves empty."""
+    leaves empty; ``xacro_args`` and ``package_dirs`` serve a xacro file's ``<xacro:arg>`` and
+    ``$(find PKG)``."""
     path = Path(path)
     warnings: list[str] = []
     urdf = _load(path, xacro_args, package_dirs, warnings)
