@@ -4,7 +4,8 @@ Vendors' robot descriptions (ROS-Industrial's, Universal Robots') are xacro macr
 each other by ``$(find PACKAGE)``. Without ROS, a package is found as a folder whose
 ``package.xml`` gives that name: the file's own package and the packages beside it (its
 workspace), then each ``--package-dir`` folder and the folders below it (three levels, in sorted
-order). ``<xacro:arg>`` values come from ``--xacro-arg NAME:=VALUE``, as on xacro's command line.
+order); then ROS's own package index, where ROS is installed. ``<xacro:arg>`` values come from
+``--xacro-arg NAME:=VALUE``, as on xacro's command line.
 """
 
 from __future__ import annotations
@@ -73,16 +74,20 @@ def find_package(name: str, source: Path, package_dirs: Sequence[Path]) -> Path 
 @contextlib.contextmanager
 def _finding_packages(source: Path, package_dirs: Sequence[Path]) -> Iterator[None]:
     """xacro's ``$(find PKG)`` (and ``find()`` in expressions) by :func:`find_package` while the
-    file is expanded; xacro's own needs ROS's package index."""
+    file is expanded, then by xacro's own lookup, which needs ROS's package index."""
     import xacro.substitution_args as substitution
+
+    saved = substitution._eval_find, substitution._eval_dict["find"]
 
     def find(name: str) -> str:
         folder = find_package(name, source, package_dirs)
-        if folder is None:
-            raise FswgenError(f"{source}: $(find {name}): no package '{name}' found (give --package-dir DIR)")
-        return str(folder)
+        if folder is not None:
+            return str(folder)
+        try:  # a ROS installation's package index, where there is one
+            return str(saved[0](name))
+        except Exception:
+            raise FswgenError(f"{source}: $(find {name}): no package '{name}' found (give --package-dir DIR)") from None
 
-    saved = substitution._eval_find, substitution._eval_dict["find"]
     substitution._eval_find = substitution._eval_dict["find"] = find
     try:
         yield
