@@ -198,3 +198,43 @@ def test_a_vendors_xacro_equals_its_committed_urdf():
             j, offset = imported.offsets[link]
             seen = rd.oMf[reference.getFrameId(link, pin.FrameType.BODY)].homogeneous
             np.testing.assert_allclose(T[j] @ offset, seen, atol=1e-12)
+
+
+UR = Path(__file__).parent / "data" / "ur_description"
+
+# Universal Robots' published table for the UR5e ("DH Parameters for calculations of kinematics
+# and dynamics": standard DH, masses and centres of mass in the DH link frames), typed as a
+# datasheet user would: mm, degrees, grams.
+UR5E_SHEET = """sigma,a,alpha,d,theta,qmin,qmax,m,cx,cy,cz
+0,0,90,162.5,0,-360,360,3761,0,-25.61,1.93
+0,-425,0,0,0,-360,360,8058,212.5,0,113.36
+0,-392.2,0,0,0,-360,360,2846,150,0,26.5
+0,0,90,133.3,0,-360,360,1370,0,-1.8,16.34
+0,0,-90,99.7,0,-360,360,1300,0,1.8,16.34
+0,0,0,99.6,0,-360,360,365,0,0,-1.159
+"""
+
+
+def test_a_vendors_xacro_and_its_published_dh_table_agree(tmp_path):
+    """Two sources from Universal Robots through the two importers: its ROS 2 description of the
+    UR5e (xacro with YAML kinematics, tests/data/README.md) and its published DH table. The flange
+    (`base` to `tool0`) has the same pose, and gravity, which needs only the masses and centres of
+    mass both give, the same torques (Pinocchio on each robot file), at 200 random states."""
+    from fswgen.robot.dh_import import import_dh
+
+    imported = import_urdf(
+        UR / "urdf" / "ur.urdf.xacro", tool_frame="tool0", xacro_args={"ur_type": "ur5e", "name": "ur5e"}
+    )
+    robot = parse_robot(robot_yaml(imported.chain), "ur5e.yaml")
+    (tmp_path / "ur5e.csv").write_text(UR5E_SHEET, encoding="utf-8")
+    chain, _ = import_dh(tmp_path / "ur5e.csv", "standard", units={"length": "mm", "angle": "deg", "mass": "g"})
+    sheet = parse_robot(robot_yaml(chain), "ur5e_sheet.yaml")
+    models = [pinocchio_model(r, with_armature=False)[0] for r in (robot, sheet)]
+    datas = [m.createData() for m in models]
+    j, offset = imported.offsets["base"]
+    for q in np.random.default_rng(14).uniform(-np.pi, np.pi, (200, 6)):
+        T = frame_transforms(robot, q)
+        flange = np.linalg.inv(T[j] @ offset) @ T[robot.tool_frame]
+        np.testing.assert_allclose(flange, frame_transforms(sheet, q)[sheet.tool_frame], atol=1e-12)
+        G = [pin.computeGeneralizedGravity(m, d, q) for m, d in zip(models, datas, strict=True)]
+        np.testing.assert_allclose(G[0], G[1], atol=1e-12 * max(1.0, np.abs(G[1]).max()))
