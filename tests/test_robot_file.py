@@ -274,3 +274,23 @@ def test_float_angles_that_are_multiples_of_pi_over_12_are_read_exactly():
     assert {k: c.compressed for k, c in a.components.items()} == {k: c.compressed for k, c in b.components.items()}
     near = parse_robot(text.replace("alpha: pi/2", "alpha: 1.5708", 1), "puma_rounded.yaml")
     assert sp.Rational("1.5708") in [f.alpha for f in near.frames]  # not within 1e-12: taken literally
+
+
+def test_info_prints_a_robot_files_numbers_as_the_decimals_it_holds():
+    """The parser keeps 0.0823 exactly (823/10000); `info` prints it as 0.0823, names and multiples
+    of pi as written, and an offset such as q2 - 1.5708751194981498 with its decimal."""
+    import sympy as sp
+
+    from fswgen.robot.summary import expression_text
+
+    for text, shown in [
+        ("823/10000", "0.0823"),
+        ("-pi/2", "-pi/2"),
+        ("2*pi/3", "2*pi/3"),
+        ("-Ltz", "-Ltz"),
+        ("q2 - 7854375597490749/5000000000000000", "q2 - 1.5708751194981498"),
+        ("3", "3"),
+    ]:
+        assert expression_text(sp.sympify(text)) == shown
+        if "q2" not in text and "L" not in text:
+            assert float(sp.sympify(shown)) == float(sp.sympify(text))  # the decimal is the same number

@@ -4,7 +4,22 @@ from __future__ import annotations
 
 from typing import Any
 
+from sympy.printing.str import StrPrinter
+
 from fswgen.robot.description import Robot
+
+
+class _DecimalPrinter(StrPrinter):
+    """sympy's text of an expression with its non-integer rationals as decimals: a robot file's
+    0.0823 reads back exactly as 823/10000, which is how it should print, not as the fraction."""
+
+    def _print_Rational(self, expr) -> str:
+        return str(expr.p) if expr.q == 1 else repr(float(expr))
+
+
+def expression_text(expr) -> str:
+    """An MDH entry as text (names and multiples of pi as written, numbers as decimals)."""
+    return _DecimalPrinter().doprint(expr)
 
 
 def robot_summary(robot: Robot) -> dict[str, Any]:
@@ -37,7 +52,7 @@ def robot_summary(robot: Robot) -> dict[str, Any]:
                 "ant": f.ant,
                 "sigma": f.sigma,
                 "mu": f.mu,
-                **{k: str(getattr(f, k)) for k in ("gamma", "b", "alpha", "d", "theta", "r")},
+                **{k: expression_text(getattr(f, k)) for k in ("gamma", "b", "alpha", "d", "theta", "r")},
             }
             for f in robot.frames
         ],
