@@ -54,6 +54,8 @@ UNITS: dict[str, dict[str, float]] = {
     "inertia": {"kg*m^2": 1.0, "kg*mm^2": 1e-6, "g*mm^2": 1e-9},
 }
 """The units a table may be in, each as its factor to SI (the first of each kind)."""
+SI_UNITS = {kind: next(iter(choices)) for kind, choices in UNITS.items()}
+"""A table's units when it names none: the first of each kind."""
 CSV_REQUIRED = ("sigma", "a", "alpha", "d", "theta", "qmin", "qmax")
 CSV_OPTIONAL = ("sign", "qd", "qdd", "m", "cx", "cy", "cz", "Ixx", "Iyy", "Izz", "Ixy", "Iyz", "Ixz", "Fc", "Fv")
 DEFAULT_QD, DEFAULT_QDD = 3.0, 10.0
@@ -95,7 +97,7 @@ class _Rows:
 
 def table_units(data: dict, overrides: dict[str, str] | None, rows: _Rows) -> dict[str, str]:
     """The table's units: SI, then its ``units`` mapping, then the command's options."""
-    units = {kind: next(iter(choices)) for kind, choices in UNITS.items()}
+    units = dict(SI_UNITS)
     given = data.get("units", {})
     if not isinstance(given, dict):
         raise rows.fail("units", "expected a mapping {length, angle, mass, inertia}")
@@ -293,7 +295,7 @@ def import_dh(
     chain, _ = build_chain(
         robot_name, path.name, joints, parts, tool, "the last link" if "tool" not in data else "tool"
     )
-    if unit_names != table_units({}, None, rows):
+    if unit_names != SI_UNITS:
         chain.notes.append(
             f"{path.name}: in " + ", ".join(f"{kind} {unit}" for kind, unit in unit_names.items()) + "; converted to SI"
         )

@@ -166,27 +166,25 @@ def robot_yaml(chain: ChainDescription) -> str:
             f"  - {{j: {j}, ant: {j - 1}, sigma: {sigma}, mu: 1, alpha: {_quote(alpha)}, d: {d}, "
             f"theta: {_quote(theta)}, r: {_quote(r)}{extra}}}   # {joint.origin}"
         )
-    for k, (t, origin) in enumerate(chain.fixed):
-        # lengths as numbers: geometry names become generators of the derivation's ring, and only
-        # the tool frame enters a model
-        j, at = n + 1 + k, f"frames[{n + k}]"
-        gamma, b = angle(f"{at}.gamma", t.gamma), _plain_length(t.b)
-        extra = "" if gamma == "0" and b == "0" else f", gamma: {_quote(gamma)}, b: {b}"
-        frames.append(
-            f"  - {{j: {j}, ant: {n}, sigma: 2, mu: 0, alpha: {_quote(angle(f'{at}.alpha', t.alpha))}, "
-            f"d: {_plain_length(t.d)}, theta: {_quote(angle(f'{at}.theta', t.theta))}, "
-            f"r: {_plain_length(t.r)}{extra}}}   # fixed frame: {origin}"
-        )
-    if chain.tool is not None:
-        t, j = chain.tool, n + 1 + len(chain.fixed)
+
+    def fixed_frame(j: int, t: MdhRow, lengths, comment: str) -> str:
+        """The robot file's line of fixed frame j (sigma 2) on the last body; ``lengths(name,
+        value)`` writes its b, d and r."""
         at = f"frames[{j - 1}]"
-        gamma, b = angle(f"{at}.gamma", t.gamma), length(f"B{j}", t.b)
+        gamma, b = angle(f"{at}.gamma", t.gamma), lengths(f"B{j}", t.b)
         extra = "" if gamma == "0" and b == "0" else f", gamma: {_quote(gamma)}, b: {b}"
-        frames.append(
+        return (
             f"  - {{j: {j}, ant: {n}, sigma: 2, mu: 0, alpha: {_quote(angle(f'{at}.alpha', t.alpha))}, "
-            f"d: {length(f'D{j}', t.d)}, theta: {_quote(angle(f'{at}.theta', t.theta))}, "
-            f"r: {length(f'R{j}', t.r)}{extra}}}   # tool frame: {chain.tool_origin}"
+            f"d: {lengths(f'D{j}', t.d)}, theta: {_quote(angle(f'{at}.theta', t.theta))}, "
+            f"r: {lengths(f'R{j}', t.r)}{extra}}}   # {comment}"
         )
+
+    # the other fixed frames' lengths as numbers: geometry names become generators of the
+    # derivation's ring, and only the tool frame enters a model
+    for k, (row, origin) in enumerate(chain.fixed):
+        frames.append(fixed_frame(n + 1 + k, row, lambda _, v: _plain_length(v), f"fixed frame: {origin}"))
+    if chain.tool is not None:
+        frames.append(fixed_frame(n + 1 + len(chain.fixed), chain.tool, length, f"tool frame: {chain.tool_origin}"))
     base = np.asarray(chain.base, float)
     xyz = [_length(v) for v in base[:3, 3]]
     rpy = [angle("base.rpy", a) for a in rpy_angles(base[:3, :3])]
