@@ -122,7 +122,7 @@ def _compare(urdf_path: Path, imported, states: int = 1000):
             worst["pose"] = max(worst["pose"], np.abs(T[j] - rd.oMf[frame].homogeneous).max())
     fixed = [f for f in robot.frames if f.sigma == 2]
     assert [f.j for f in fixed] == sorted(j for j in imported.frames.values() if j > robot.n)
-    assert fixed[-1].j == robot.tool_frame
+    assert max(imported.frames.values()) == robot.tool_frame  # the tool link's pose, checked above, is the tool frame's
     return robot, worst
 
 
