@@ -196,9 +196,23 @@ def test_reported_errors_equal_an_independent_evaluation(robots, emitted, name):
             )
     if name == "kr500_2mt":
         assert set(result.recursive) == {"M", "H", "T"}
-        harmonic = ModelPair(dataclasses.replace(result, recursive={})).errors(q, qd, qdd)
-        for key in ("M", "H", "T"):
-            assert report.global_rms[key] <= harmonic.global_rms[key] * 1.05, key
+        _assert_no_worse_than_the_harmonic_form(result, report, q, qd, qdd)
+
+
+def _assert_no_worse_than_the_harmonic_form(result, report, q, qd, qdd) -> None:
+    """Step 4's criteria (b), (c): the emitted forms' global errors and each component's are no
+    worse than the harmonic simplification's at the same states (a component's: than the larger
+    of its own and the global one; 5 % for states other than the pruning states)."""
+    from fswgen.simplify.accuracy import ModelPair
+
+    harmonic = ModelPair(dataclasses.replace(result, recursive={})).errors(q, qd, qdd)
+    for key in ("M", "H", "T"):
+        assert report.global_rms[key] <= harmonic.global_rms[key] * 1.05, key
+    largest = max(report.component_scale.values())
+    for label, error in report.component_rms.items():
+        if report.component_scale[label] > 1e-9 * largest:  # zero but for round-off
+            bound = max(harmonic.component_rms[label], harmonic.global_rms[label[0]])
+            assert error <= bound * 1.05, (label, error, harmonic.component_rms[label])
 
 
 @pytest.mark.slow  # compiles the numba module or derives in a fresh process
@@ -529,16 +543,11 @@ def test_c_forward_dynamics_matches_pinocchio_aba(robots, models, emitted, name)
         np.testing.assert_allclose(module.FD(q, qd, tau), qdd, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(qdd).max()))
 
 
-@pytest.mark.slow
-def test_a_7_axis_emission_skips_only_harmonic_sums_that_cost_more(tmp_path):
-    """The Panda (7 axes, from example-robot-data's URDF): where the emitted header says the
-    simplified model's harmonic sums were not built (the lower bound of their cost exceeds step 4's
-    pruned recursion), building them anyway confirms the recursion is the cheaper form (the bound
-    is a lower bound: tests/test_graph.py); at least one such function exists."""
+@pytest.fixture(scope="module")
+def panda(tmp_path_factory):
+    """The Panda (7 axes, from example-robot-data's URDF): its model, simplified at kt 5 %, kp 1 %."""
     import importlib.metadata
 
-    from fswgen.dynamics.graph import cost
-    from fswgen.dynamics.harmonic_graph import cheapest_costs, harmonic_functions
     from fswgen.dynamics.model import derive_model
     from fswgen.robot import load_robot
     from fswgen.robot.robot_writer import robot_yaml
@@ -546,10 +555,46 @@ def test_a_7_axis_emission_skips_only_harmonic_sums_that_cost_more(tmp_path):
 
     root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
     urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
-    (tmp_path / "panda.yaml").write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
-    robot = load_robot(tmp_path / "panda.yaml")
+    path = tmp_path_factory.mktemp("panda") / "panda.yaml"
+    path.write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
+    robot = load_robot(path)
     model = derive_model(robot)
-    result = simplify(model, box_from_limits(robot), Settings())
+    return model, simplify(model, box_from_limits(robot), Settings())
+
+
+@pytest.mark.slow
+def test_a_7_axis_wrist_is_no_worse_in_the_recursive_form(panda):
+    """Step 4 on the Panda, whose wrist components' interval norms are far above the values they
+    take: every component of the emitted Ms, Hs, Ts is no worse than the harmonic simplification's
+    (criterion (c); with (b) alone, H7 had 100 % against the harmonic form's 50 %). The exact
+    values are Pinocchio's crba and rnea."""
+    from fswgen.simplify.accuracy import ModelPair
+
+    model, result = panda
+    assert set(result.recursive) == {"M", "H", "T"}
+    q, qd, qdd = result.box.sample(1000, 11)
+    pair = ModelPair(result)
+    report = pair.errors(q, qd, qdd)
+    pmodel, _ = pinocchio_model(model.robot)
+    data = pmodel.createData()
+    H = pair.full.bias(q[:50], qd[:50])  # the error analysis' exact model is Pinocchio's
+    for x, v, h in zip(q[:50], qd[:50], H, strict=True):
+        np.testing.assert_allclose(h, pin.rnea(pmodel, data, x, v, 0 * v), rtol=0, atol=1e-9 * np.abs(h).max())
+    _assert_no_worse_than_the_harmonic_form(result, report, q, qd, qdd)
+
+
+@pytest.mark.slow
+def test_a_7_axis_emission_skips_only_harmonic_sums_that_cost_more(panda):
+    """The Panda (7 axes, from example-robot-data's URDF): where the emitted header says the
+    simplified model's harmonic sums were not built (the lower bound of their cost exceeds step 4's
+    pruned recursion), building them anyway confirms the recursion is the cheaper form (the bound
+    is a lower bound: tests/test_graph.py); at least one such function exists. At kt 2 %: Hs and Ts
+    then have longer sums than at 5 %, whose sums are all built."""
+    from fswgen.dynamics.graph import cost
+    from fswgen.dynamics.harmonic_graph import cheapest_costs, harmonic_functions
+
+    model, _ = panda
+    result = simplify(model, box_from_limits(model.robot), Settings(kt=0.02))
     emitted = emit_model(model, result)
     skipped = [c for c in emitted.choices if c.endswith("(not built)") and "step 4" in c]
     assert skipped

@@ -12,9 +12,12 @@ Newton–Euler for H and T; :func:`fswgen.dynamics.recursive_graph.recursive_fun
   first, each node is tried as the constant 0, then as its mean over the states; the
   replacement is kept when, with every replacement kept so far, (a) each output's largest
   change stays within kt of its interval norm (the component's after step 1, as eq. 3.31
-  measures terms; T_i: its largest value on the states), and (b) the global RMS error of M, H
+  measures terms; T_i: its largest value on the states), (b) the global RMS error of M, H
   or T (eq. 3.43–3.44) stays within 98 % of that of the harmonic simplification at the same
-  settings on the same states;
+  settings on the same states, and (c) so does each output's RMS error (eq. 3.41–3.42) within
+  98 % of the harmonic simplification's for that output, or of its global error where it is
+  less: (b) alone let a small output (a 7-axis wrist's H5–H7, whose interval norms are far
+  above the values they take) take 46–66 % where the harmonic form has 0–19 %;
 - the constants are then folded into their users, constant factors and signs carried forward
   and what no output needs is dropped (:func:`fswgen.dynamics.graph.with_constants`,
   :func:`fswgen.dynamics.graph.rescaled`); the parameters of step 3 are in the graph's
@@ -47,14 +50,14 @@ from fswgen.dynamics.harmonic_graph import harmonic_costs, sum_exceeds
 from fswgen.dynamics.model import SymbolicModel
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.dynamics.recursive_graph import recursive_function
-from fswgen.simplify.error_measures import global_rms
+from fswgen.simplify.error_measures import global_rms, rms
 from fswgen.simplify.steps import Simplification
 
 PRUNE_POINTS = 2000
 PRUNE_SEED = 7
 KEYS = ("M", "H", "T")
 BUDGET_MARGIN = 0.98
-"""Criterion (b) holds the recursive form to 98 % of the harmonic form's global RMS error on the
+"""Criteria (b), (c) hold the recursive form to 98 % of the harmonic form's RMS errors on the
 pruning states, so that on the error analysis' other states it stays no worse."""
 
 
@@ -95,12 +98,16 @@ def _harmonic_outputs(result: Simplification, states: dict[str, np.ndarray]) -> 
 
 
 def prune_graph(
-    function: Function, states: dict[str, np.ndarray], norms: np.ndarray, kt: float, budget: float
+    function: Function, states: dict[str, np.ndarray], norms: np.ndarray, kt: float, harmonic: np.ndarray
 ) -> dict[int, float]:
-    """The nodes of ``function`` fixed to constants under the criteria (a), (b) of the module."""
+    """The nodes of ``function`` fixed to constants under the criteria (a)–(c) of the module;
+    ``harmonic`` the harmonic simplification's outputs at the states, the reference of (b), (c)."""
     values = node_values(function, states)
     exact = output_values(function, values)
     points = exact.shape[0]
+    budget = BUDGET_MARGIN * global_rms(exact, harmonic)
+    scale = rms(exact)
+    allowed = BUDGET_MARGIN * np.maximum(rms(harmonic - exact), global_rms(exact, harmonic) * scale)
     users: list[list[int]] = [[] for _ in function.ops]
     for op in function.ops:
         if op.kind != "input":
@@ -139,8 +146,10 @@ def prune_graph(
                 args = [trial.get(a.index, current[a.index]) if isinstance(a, Var) else a for a in op.args]
                 trial[j] = NUMPY_OPS[op.kind](args)  # an array: the builder folds ops on constants alone
             hit = [(cols, trial[j]) for j, cols in columns.items() if j in trial]
-            # (a) on the outputs the trial changes (the others met it already), then (b) on all
+            # (a), (c) on the outputs the trial changes (the others met them already), then (b) on all
             if not all(np.all(np.max(np.abs(x[:, None] - exact[:, cols]), axis=0) <= limit[cols]) for cols, x in hit):
+                continue
+            if not all(np.all(rms(x[:, None] - exact[:, cols]) <= allowed[cols]) for cols, x in hit):
                 continue
             changed = outputs.copy()
             for cols, x in hit:
@@ -177,8 +186,7 @@ def recursive_forms(result: Simplification) -> dict[str, PrunedGraph]:
         norms = _interval_norms(result, key, model.n) if key != "T" else None
         if norms is None:
             norms = np.max(np.abs(exact), axis=0)
-        budget = BUDGET_MARGIN * global_rms(exact, harmonic[key])
-        fixed = prune_graph(exact_function, states, norms, result.settings.kt, budget)
+        fixed = prune_graph(exact_function, states, norms, result.settings.kt, harmonic[key])
         graph = PrunedGraph(key, len(exact_function.ops), tuple(sorted(fixed.items())))
         pruned = cost(pruned_function(model, graph, exact_function))
         over = sum_exceeds(result.simplified, key, pruned) is not None  # the bound decides, nothing built

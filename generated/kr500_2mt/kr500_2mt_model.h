@@ -14,8 +14,8 @@
  *   J: 51 adds, 75 multiplies, 14 negations, 10 trig, 0 other
  *   Y: 358 adds, 566 multiplies, 39 negations, 10 trig, 6 other
  *   Ys: 0 adds, 0 multiplies, 0 negations, 0 trig, 0 other
- *   Ms: 52 adds, 100 multiplies, 0 negations, 8 trig, 0 other
- *   Hs: 60 adds, 103 multiplies, 0 negations, 8 trig, 0 other
+ *   Ms: 53 adds, 101 multiplies, 0 negations, 8 trig, 0 other
+ *   Hs: 62 adds, 105 multiplies, 0 negations, 8 trig, 0 other
  *   Ts: 94 adds, 128 multiplies, 0 negations, 8 trig, 5 other
  *   kinematics: 0 adds, 0 multiplies, 0 negations, 12 trig, 0 other
  *   M_k: 91 adds, 147 multiplies, 0 negations, 0 trig, 0 other
@@ -23,8 +23,8 @@
  *   G_k: 13 adds, 30 multiplies, 0 negations, 0 trig, 0 other
  *   T_k: 183 adds, 249 multiplies, 0 negations, 0 trig, 6 other
  *   JtF_k: 27 adds, 49 multiplies, 0 negations, 0 trig, 0 other
- *   Ms_k: 52 adds, 100 multiplies, 0 negations, 0 trig, 0 other
- *   Hs_k: 60 adds, 103 multiplies, 0 negations, 0 trig, 0 other
+ *   Ms_k: 53 adds, 101 multiplies, 0 negations, 0 trig, 0 other
+ *   Hs_k: 62 adds, 105 multiplies, 0 negations, 0 trig, 0 other
  *   Ts_k: 94 adds, 128 multiplies, 0 negations, 0 trig, 5 other
  * Code shapes (cost = adds + multiplies + negations + 20 x trig + other):
  *   M: composite links with named intermediates, cost 398; the straight-line harmonic form of the full IR would cost 903
@@ -37,8 +37,8 @@
  *   J: the MDH transforms' axes and origins with named intermediates, cost 340
  *   Y: recursive Newton-Euler per parameter, 48 columns, cost 1169
  *   Ys: a call of Y without the columns of YZ2, XZ3, YZ3, XY4, YZ4, MY4R
- *   Ms: the exact recursion with 56 nodes fixed by step 4, cost 312; the harmonic sums would cost 578
- *   Hs: the exact recursion with 166 nodes fixed by step 4, cost 323; the harmonic sums would cost 1100
+ *   Ms: the exact recursion with 55 nodes fixed by step 4, cost 314; the harmonic sums would cost 578
+ *   Hs: the exact recursion with 161 nodes fixed by step 4, cost 327; the harmonic sums would cost 1100
  *   Ts: the exact recursion with 154 nodes fixed by step 4, cost 387; the harmonic sums would cost 1488
  *   kinematics: q and each joint's cos/sin once per control cycle, read by M_k, H_k, G_k, T_k, JtF_k, Ms_k, Hs_k, Ts_k (cost 240; each _k function costs its own less its trig calls)
  */
@@ -81,10 +81,10 @@ void kr500_2mt_Y(const double q[], const double qd[], const double qdd[], double
 /* regressor without the simplification's negligible parameters (kp step): a call of Y, its columns 0, 1, 2, 3, 5, 6, 7, 8, 9, 12, 13, 14, 15, 17, 19, 20, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47 */
 void kr500_2mt_Ys(const double q[], const double qd[], const double qdd[], double Y[]);
 
-/* simplified inertia matrix M(q), symmetric (the exact recursion with 56 nodes fixed by step 4) */
+/* simplified inertia matrix M(q), symmetric (the exact recursion with 55 nodes fixed by step 4) */
 void kr500_2mt_Ms(const double q[], double M[]);
 
-/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 166 nodes fixed by step 4) */
+/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 161 nodes fixed by step 4) */
 void kr500_2mt_Hs(const double q[], const double qd[], double H[]);
 
 /* simplified torque T = M(q) qdd + H(q, qd) + Ffr(qd) (the exact recursion with 154 nodes fixed by step 4) */
@@ -108,10 +108,10 @@ void kr500_2mt_T_k(const double K[], const double qd[], const double qdd[], doub
 /* J(q)^T F for a tool wrench F = [f; m] in the tool frame (eq. 2.46), from K of the shared kinematics step */
 void kr500_2mt_JtF_k(const double K[], const double F[], double JtF[]);
 
-/* simplified inertia matrix M(q), symmetric (the exact recursion with 56 nodes fixed by step 4), from K of the shared kinematics step */
+/* simplified inertia matrix M(q), symmetric (the exact recursion with 55 nodes fixed by step 4), from K of the shared kinematics step */
 void kr500_2mt_Ms_k(const double K[], double M[]);
 
-/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 166 nodes fixed by step 4), from K of the shared kinematics step */
+/* simplified H(q, qd) = Coriolis + centrifugal + gravity (the exact recursion with 161 nodes fixed by step 4), from K of the shared kinematics step */
 void kr500_2mt_Hs_k(const double K[], const double qd[], double H[]);
 
 /* simplified torque T = M(q) qdd + H(q, qd) + Ffr(qd) (the exact recursion with 154 nodes fixed by step 4), from K of the shared kinematics step */
