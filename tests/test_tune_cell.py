@@ -17,7 +17,9 @@ from fswgen.robot.description import CorrectionPath
 REPO = Path(__file__).resolve().parents[1]
 MEASURED = REPO / "robots" / "displacements" / "kr500_2mt.yaml"
 PROCESS = REPO / "robots" / "processes" / "al6082_nonlinear.yaml"
-TABLE_5_2_Z = (0.9876, 0.0952, 0.6811)  # Kdis, TR, xi_R (thesis Table 5.2)
+TABLE_5_2 = {"x": (0.9888, 0.0954, 0.6921), "y": (0.9890, 0.0916, 0.7109), "z": (0.9876, 0.0952, 0.6811)}
+"""Kdis, TR, xi_R of the KR500's measured displacement models (thesis Table 5.2)."""
+TABLE_5_2_Z = TABLE_5_2["z"]
 
 
 def second_order_step(t, K, T, xi):
@@ -47,11 +49,42 @@ def test_the_path_is_the_zero_order_hold_of_its_low_pass_and_a_whole_cycle_dead_
     assert same.step(np.array([0.3]))[0] == 0.3
 
 
+def test_the_cartesian_path_filters_each_direction_by_its_own_low_pass():
+    """A path with x and y low-passes of its own acts on the twist J o: at a fixed pose, a joint
+    offset step whose twist is (1, −2, 3, 0.1, 0, 0) comes out, mapped back by J, as each
+    component's own zero-order-hold low-pass step (closed form, the rotation through z's) after
+    the dead time; with the low-passes all equal it is the joint path's output."""
+    from fswgen.sim.correction_path import CYCLE, CartesianPathState, PathState
+
+    rng = np.random.default_rng(3)
+    J = rng.normal(size=(6, 6)) + 4 * np.eye(6)
+    twist = np.array([1.0, -2.0, 3.0, 0.1, 0.0, 0.0])
+    offset = np.linalg.solve(J, twist)
+    path = CorrectionPath(2, 14.0, 0.6, x=(30.0, 1.2), y=(9.0, 0.4))
+    state = CartesianPathState(path)
+    out = np.array([J @ state.step(offset, J) for _ in range(50)])
+    k = np.arange(50)
+    for c, (w, xi) in enumerate([(30.0, 1.2), (9.0, 0.4), (14.0, 0.6), (14.0, 0.6)]):
+        if xi < 1:
+            closed = second_order_step((k - 2 + 1) * CYCLE, 1.0, 1 / w, xi)
+        else:  # overdamped: two real poles p1, p2
+            p1, p2 = -w * (xi - np.sqrt(xi * xi - 1)), -w * (xi + np.sqrt(xi * xi - 1))
+            tk = (k - 2 + 1) * CYCLE
+            closed = 1 + (p2 * np.exp(p1 * tk) - p1 * np.exp(p2 * tk)) / (p1 - p2)
+        expected = np.where(k >= 2, closed, 0.0) * twist[c]
+        assert np.allclose(out[:, c], expected, atol=1e-12), c
+    same = CorrectionPath(2, 14.0, 0.6, x=(14.0, 0.6), y=(14.0, 0.6))
+    cartesian, joints = CartesianPathState(same), PathState(CorrectionPath(2, 14.0, 0.6), 6)
+    for _ in range(20):
+        assert np.allclose(cartesian.step(offset, J), joints.step(offset), atol=1e-12)
+
+
 def test_tune_cell_reproduces_table_5_2_and_makes_the_fast_design_safe_on_the_real_loop(
     models, kr500_cell, cell_dir, tmp_path, capsys
 ):
-    """tune-cell on the bundled KR500 and Table 5.2: the tuned cell's simulated 2 mm z step, fitted
-    here by the closed-form step (scipy curve_fit), has the measured TR and xi_R within 10 %; the
+    """tune-cell on the bundled KR500 and Table 5.2: the tuned cell's simulated 2 mm steps in x, y
+    and z, fitted here by the closed-form step (scipy curve_fit), have the measured TR and xi_R
+    within 10 % (x and y through low-passes of their own: with z's alone their xi_R were 23 % low); the
     robot file it writes loads with the path; and the fast/soft force controller designed on the
     tuned cell keeps a safe margin on the measured model (> 40 deg; measured 42 deg: at the 8.3 rad/s
     crossover the tuned cell lags the eq. 5.26 model by 13 deg, dynamics of the cascade and the
@@ -81,7 +114,8 @@ def test_tune_cell_reproduces_table_5_2_and_makes_the_fast_design_safe_on_the_re
     assert data["format"] == "fswgen-cell-tuning/1" and data["met"] is True
     tuned = load_robot(out)
     path = tuned.drives.correction_path
-    assert path == CorrectionPath(**data["correction_path"]) and path.omega > 0
+    written = {k: tuple(v) if isinstance(v, list) else v for k, v in data["correction_path"].items()}
+    assert path == CorrectionPath(**written) and path.omega > 0 and path.per_direction
     assert tuned.drives.cascade_poles == models["kr500_2mt"].robot.drives.cascade_poles  # kept by default
 
     model = models["kr500_2mt"]
@@ -94,20 +128,19 @@ def test_tune_cell_reproduces_table_5_2_and_makes_the_fast_design_safe_on_the_re
         seam.near_for(model.robot, seam.start),
         1.5,
         0.1,
-        "z",
     )
-    t, _, y = steps["z"]
-    after = t >= 0.1
-    (_, TR, xi), _ = optimize.curve_fit(
-        second_order_step,
-        t[after] - 0.1,
-        y[after] / STEP,
-        p0=[1.0, 0.1, 0.7],
-        bounds=([0.5, 1e-3, 0.05], [1.5, 1, 0.99]),
-    )
-    assert abs(TR / TABLE_5_2_Z[1] - 1.0) <= 0.10
-    assert abs(xi / TABLE_5_2_Z[2] - 1.0) <= 0.10
-    assert data["after"]["z"]["TR"] == pytest.approx(TR, rel=0.02)  # the report's fit is this one
+    for direction, (t, _, y) in steps.items():
+        after = t >= 0.1
+        (_, TR, xi), _ = optimize.curve_fit(
+            second_order_step,
+            t[after] - 0.1,
+            y[after] / STEP,
+            p0=[1.0, 0.1, 0.7],
+            bounds=([0.5, 1e-3, 0.05], [1.5, 1, 0.99]),
+        )
+        assert abs(TR / TABLE_5_2[direction][1] - 1.0) <= 0.10, direction
+        assert abs(xi / TABLE_5_2[direction][2] - 1.0) <= 0.10, direction
+        assert data["after"][direction]["TR"] == pytest.approx(TR, rel=0.02)  # the report's fit is this one
 
     # the design on the tuned cell (same model, so the robot keeps the bundled file's cache key)
     robot = dataclasses.replace(model.robot, drives=dataclasses.replace(model.robot.drives, correction_path=path))
@@ -135,6 +168,9 @@ def test_tune_cell_reproduces_table_5_2_and_makes_the_fast_design_safe_on_the_re
         ("{xi: 0.7}", "drives.correction_path.xi: a damping ratio needs the low-pass's omega"),
         ("{omega: 10, xi: 0}", "drives.correction_path.xi: the low-pass's damping ratio must be positive"),
         ("{omega: 10, zeta: 0.7}", "drives.correction_path.zeta: unknown key 'zeta'"),
+        ("{omega: 10, x: {xi: 0.7}}", "drives.correction_path.x: missing required key 'omega'"),
+        ("{omega: 10, y: {omega: -1}}", "drives.correction_path.y.omega: the low-pass's natural frequency"),
+        ("{omega: 10, x: 3}", "drives.correction_path.x: expected a mapping"),
     ],
 )
 def test_bad_correction_paths_are_one_line_errors(entry, words):

@@ -327,10 +327,17 @@ def tune_cell_command(
             )
         click.echo(table(["direction", "measured TR [s] / xi", "cell before", "tuned cell", "tuned fit [%]"], rows))
         p, errors = tuning.path, tuning.errors()
-        click.echo(
-            f"correction path: dead time {p.delay_cycles} x 12 ms, low-pass omega {p.omega:.4g} rad/s, xi {p.xi:.4g}; "
-            f"cascade poles {', '.join(pole_text(v) for v in tuning.poles)} rad/s"
+        lateral = "".join(
+            f"; {name}: omega {lp[0]:.4g} rad/s, xi {lp[1]:.4g}" for name, lp in (("x", p.x), ("y", p.y)) if lp
         )
+        click.echo(
+            f"correction path: dead time {p.delay_cycles} x 12 ms, low-pass omega {p.omega:.4g} rad/s, xi {p.xi:.4g}"
+            f"{lateral}; cascade poles {', '.join(pole_text(v) for v in tuning.poles)} rad/s"
+        )
+        for name in ("x", "y"):
+            if name in tuning.measured:
+                e = tuning.errors(name)
+                click.echo(f"{name}: TR {e['TR'] * 100:+.1f} %, xi {e['xi'] * 100:+.1f} % of the measured model")
         verdict = "met" if tuning.met else "NOT met"
         click.echo(
             f"z: TR {errors['TR'] * 100:+.1f} %, xi {errors['xi'] * 100:+.1f} % of the measured model "

@@ -5,7 +5,7 @@ The thesis designs the force controller on the real robot's measured Zd → Zc m
 faster and overdamped, so a force loop that the cell says is stable may not be on the robot. Here
 the cell gets a correction path (dead time d cycles and a low-pass ω, ξ:
 :mod:`fswgen.sim.correction_path`), and optionally slower cascade poles, chosen so that its
-simulated z step matches the measured model's:
+simulated steps match the measured model's (z first, then x and y):
 
 1. per cascade speed tried (the robot file's poles, or with ``tune_poles`` those poles scaled by
    0.25–1.4, the faster ones only while the velocity loop keeps Kv T λ ≤ 1:
@@ -19,8 +19,13 @@ simulated z step matches the measured model's:
 3. from the best (speed, d, ω, ξ), ω and ξ are refined on the simulated z step until eq. 5.26
    fitted to it gives the measured TR and ξR (:func:`_matched_in_the_cell`: the joints' Coulomb
    friction makes step 2's superposition inexact);
-4. the result is simulated in full in x, y and z, and eq. 5.26 is fitted to the responses as for
-   a real robot: TR and ξR of z must come within 10 % of the measured ones.
+4. x and y get low-passes of their own, fitted and refined as in steps 2–3 at z's dead time and
+   cascade (:func:`_lateral_low_pass`: the cell's x and y steps are not z's, and z's low-pass alone
+   leaves their ξR 23 % low); the path then acts on the Cartesian correction
+   (:class:`fswgen.sim.correction_path.CartesianPathState`);
+5. the result is simulated in full in x, y and z, and eq. 5.26 is fitted to the responses as for
+   a real robot: TR and ξR of z must come within 10 % of the measured ones (the goal; x's and y's
+   are reported).
 
 What step 2 fits is the step response, not the two numbers: a path that only makes a 2nd-order
 fit report ξR = 0.68 without the overshoot would not load the force loop as the robot does; step
@@ -74,9 +79,9 @@ class CellTuning:
     responses: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]  # z: (t, before, after)
     target: np.ndarray  # the measured model's z step at the same t
 
-    def errors(self) -> dict[str, float]:
-        """Relative errors of the tuned z fit against the measured model (TR, xi)."""
-        m, a = self.measured["z"], self.after["z"]
+    def errors(self, direction: str = "z") -> dict[str, float]:
+        """Relative errors of the tuned fit in ``direction`` against the measured model (TR, xi)."""
+        m, a = self.measured[direction], self.after[direction]
         return {"TR": a.TR / m.TR - 1.0, "xi": a.xi / m.xi - 1.0}
 
     @property
@@ -90,10 +95,11 @@ def _model_step(model: DisplacementModel, t: np.ndarray, u: np.ndarray, gain: fl
     return forced_response([K], [model.TR**2, 2 * model.xi * model.TR, 1.0], t, u)
 
 
-def _step_response(plant, numeric, poles, start, near) -> tuple[np.ndarray, np.ndarray]:
-    """(t, s): the cell's z response to a unit correction applied from t = 0, without a path."""
+def _step_response(plant, numeric, poles, start, near, direction: str = "z") -> tuple[np.ndarray, np.ndarray]:
+    """(t, s): the cell's response in ``direction`` to a unit correction applied from t = 0,
+    without a path."""
     controller = CascadeController(numeric, poles=poles, path=CorrectionPath())
-    t, _, y = displacement_steps(plant, controller, start, near, DURATION, T_STEP, "z")["z"]
+    t, _, y = displacement_steps(plant, controller, start, near, DURATION, T_STEP, direction)[direction]
     k0 = round(T_STEP / (t[1] - t[0]))
     s = y[k0:] / STEP
     return t, np.concatenate([s, np.full(k0, s[-1])])
@@ -103,6 +109,24 @@ def path_output(path: CorrectionPath, u: np.ndarray) -> np.ndarray:
     """The offset the position loop holds over each cycle for the corrections ``u`` (one per cycle)."""
     state = PathState(path, 1)
     return np.array([state.step(np.array([value]))[0] for value in u])
+
+
+def with_low_pass(path: CorrectionPath, direction: str, omega: float, xi: float) -> CorrectionPath:
+    """``path`` with the low-pass of ``direction`` (x, y, or z: the path's own) set to (ω, ξ)."""
+    if direction == "z":
+        return dataclasses.replace(path, omega=omega, xi=xi)
+    return dataclasses.replace(path, **{direction: (omega, xi)})
+
+
+def _shape_fit(step: np.ndarray, target: np.ndarray, u: np.ndarray, d: int, start: list[float]):
+    """Step 2 for one dead time: the (ω, ξ) whose path makes the superposed step closest to
+    ``target`` (scipy least squares on log ω, ξ); (RMS residual, ω, ξ)."""
+
+    def residual(p):
+        return superposed(step, path_output(CorrectionPath(d, float(np.exp(p[0])), float(p[1])), u)) - target
+
+    fit = optimize.least_squares(residual, start, bounds=([np.log(1.0), 0.05], [np.log(500.0), 3.0]))
+    return float(np.sqrt(np.mean(fit.fun**2))), float(np.exp(fit.x[0])), float(fit.x[1])
 
 
 def superposed(step: np.ndarray, applied: np.ndarray) -> np.ndarray:
@@ -127,9 +151,12 @@ def _matched_in_the_cell(
     path: CorrectionPath,
     measured: DisplacementModel,
     say: Callable[[str], None],
+    direction: str = "z",
+    refinements: int = REFINEMENTS,
 ) -> CorrectionPath:
-    """Step 3: the path's ω and ξ moved from the step-shape fit until eq. 5.26 fitted to the cell's
-    simulated z step gives the measured TR and ξR (within a third of the tolerance), by a fixed point
+    """Step 3: the ω and ξ of ``direction``'s low-pass moved from the step-shape fit until eq. 5.26
+    fitted to the cell's simulated step in that direction gives the measured TR and ξR (within a
+    third of the tolerance), by a fixed point
     on the simulation: ω ← ω TR/TR_m, ξ ← ξ (ξ_m/ξR)^(3/2) (TR scales as 1/ω; ξR grows with the
     path's ξ). The superposition of step 2 is exact only for a linear cell, and the joints' Coulomb
     friction is not: a correction's joint motion starts against it, which a 2 mm step and the
@@ -137,24 +164,66 @@ def _matched_in_the_cell(
     leaves ξR 13–20 % high). Starting from the shape fit keeps its overshoot; the best of the
     simulated paths is kept."""
     best = None
-    for _ in range(REFINEMENTS):
+    for _ in range(refinements):
         controller = CascadeController(numeric, poles=poles, path=path)
-        data = displacement_steps(plant, controller, seam.start, near, DURATION, T_STEP, "z")["z"]
-        fitted = fit_displacement("z", *data)
+        data = displacement_steps(plant, controller, seam.start, near, DURATION, T_STEP, direction)[direction]
+        fitted = fit_displacement(direction, *data)
         errors = (fitted.TR / measured.TR - 1.0, fitted.xi / measured.xi - 1.0)
         worst = max(abs(e) for e in errors)
         if best is None or worst < best[0]:
             best = (worst, path)
         if worst <= TOLERANCE / 3:
             break
-        say(f"refining the path on the cell: TR {100 * errors[0]:+.1f} %, xi {100 * errors[1]:+.1f} %")
-        path = CorrectionPath(
-            path.delay_cycles,
-            path.omega * fitted.TR / measured.TR,
-            float(np.clip(path.xi * (measured.xi / fitted.xi) ** 1.5, 0.05, 3.0)),
+        say(f"refining the path's {direction} on the cell: TR {100 * errors[0]:+.1f} %, xi {100 * errors[1]:+.1f} %")
+        omega, xi = path.low_pass(direction)
+        path = with_low_pass(
+            path,
+            direction,
+            omega * fitted.TR / measured.TR,
+            float(np.clip(xi * (measured.xi / fitted.xi) ** 1.5, 0.05, 3.0)),
         )
     assert best is not None
     return best[1]
+
+
+LATERAL = ("x", "y")
+"""The directions whose low-passes are fitted after z's, at z's dead time and cascade."""
+LATERAL_REFINEMENTS = 10
+"""Simulated steps at most of the lateral refinement (its fixed point converges more slowly than z's)."""
+
+
+def _lateral_low_pass(
+    plant: Plant,
+    numeric: NumericModel,
+    poles: tuple[Pole, Pole, Pole],
+    seam: SeamSettings,
+    near: np.ndarray,
+    path: CorrectionPath,
+    measured: DisplacementModel,
+    direction: str,
+    say: Callable[[str], None],
+) -> CorrectionPath:
+    """Steps 2–3 for x or y: the cell's step in that direction is not z's (the arm's stiffness and
+    its cascade differ across the tool), so one low-pass leaves its ξR 23 % low. Its own low-pass
+    is fitted to the measured step's shape at z's dead time, then refined on the simulated cell."""
+    say(f"simulating the cell's 2 mm {direction} step with the poles {pole_list(poles)} rad/s")
+    t, step = _step_response(plant, numeric, poles, seam.start, near, direction)
+    u = (t >= 0).astype(float)
+    target = _model_step(measured, t, u, gain=step[-1])
+    _, omega, xi = _shape_fit(step, target, u, path.delay_cycles, [np.log(1.0 / measured.TR), measured.xi])
+    path = with_low_pass(path, direction, omega, xi)
+    return _matched_in_the_cell(plant, numeric, poles, seam, near, path, measured, say, direction, LATERAL_REFINEMENTS)
+
+
+def rounded(path: CorrectionPath) -> CorrectionPath:
+    """The path with its numbers as the robot file writes them (6 significant digits)."""
+
+    def pair(low_pass: tuple[float, float] | None) -> tuple[float, float] | None:
+        return None if low_pass is None else (float(_number(low_pass[0])), float(_number(low_pass[1])))
+
+    return CorrectionPath(
+        path.delay_cycles, float(_number(path.omega)), float(_number(path.xi)), pair(path.x), pair(path.y)
+    )
 
 
 def scales_within_margin(
@@ -188,7 +257,7 @@ def tune_cell(
     progress: Callable[[str], None] | None = None,
 ) -> CellTuning:
     """Choose the cell's correction path (and with ``tune_poles`` its cascade speed) so that its
-    z step matches the measured displacement model of ``displacement_path`` (see the module)."""
+    steps (z, then x and y) match the measured displacement model of ``displacement_path`` (see the module)."""
     say = progress or (lambda message: None)
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: tune-cell needs the flexible joints and the cascade")
@@ -213,21 +282,18 @@ def tune_cell(
         # the shape of the measured step at the cell's own static gain (a path cannot change it)
         target = _model_step(target_model, t, u, gain=step[-1])
         for d in delays:
-
-            def residual(p, d=d, step=step, target=target, u=u):
-                path = CorrectionPath(d, float(np.exp(p[0])), float(p[1]))
-                return superposed(step, path_output(path, u)) - target
-
             start = [np.log(1.0 / target_model.TR), target_model.xi]
-            fit = optimize.least_squares(residual, start, bounds=([np.log(1.0), 0.05], [np.log(500.0), 3.0]))
-            cost = float(np.sqrt(np.mean(fit.fun**2)))
+            cost, omega, xi = _shape_fit(step, target, u, d, start)
             if best is None or cost < best[0] - 1e-12:
-                best = (cost, poles, CorrectionPath(d, float(np.exp(fit.x[0])), float(fit.x[1])))
+                best = (cost, poles, CorrectionPath(d, omega, xi))
     assert best is not None
     cost, poles, path = best
     path = _matched_in_the_cell(plant, numeric, poles, seam, near, path, target_model, say)
+    for direction in LATERAL:
+        if direction in measured:
+            path = _lateral_low_pass(plant, numeric, poles, seam, near, path, measured[direction], direction, say)
     # the values as the robot file writes them: what is verified below is what a user gets
-    path = CorrectionPath(path.delay_cycles, float(_number(path.omega)), float(_number(path.xi)))
+    path = rounded(path)
     poles = cascade_poles(pole_text(p) for p in poles)
     say(f"the tuned cell's 2 mm steps in x, y, z (dead time {path.delay_cycles} cycles, omega {path.omega:.3g} rad/s)")
     before_steps = displacement_steps(
@@ -273,13 +339,24 @@ def tuned_robot_text(text: str, tuning: CellTuning, displacement_source: str) ->
         skipping = False
         kept.append(line)
     last = max((i for i, line in enumerate(kept) if line.strip() and not line.lstrip().startswith("#")), default=-1)
-    m, a = tuning.measured["z"], tuning.after["z"]
     p = tuning.path
+    fits = [
+        f"  # {d}: measured TR {tuning.measured[d].TR:.4g} s, xi {tuning.measured[d].xi:.4g}; this cell's 2 mm {d} step"
+        f" fits TR {tuning.after[d].TR:.4g} s, xi {tuning.after[d].xi:.4g}"
+        for d in ("x", "y", "z")
+        if d in tuning.measured and d in tuning.after
+    ]
     added = [
-        f"  # fswgen tune-cell --displacement {displacement_source}: the measured z model TR {m.TR:.4g} s,",
-        f"  # xi {m.xi:.4g}; this cell's 2 mm z step fits TR {a.TR:.4g} s, xi {a.xi:.4g} (eq. 5.26).",
+        f"  # fswgen tune-cell --displacement {displacement_source} (eq. 5.26 fitted to the steps):",
+        *fits,
         "  cascade_poles: " + pole_list(tuning.poles),
-        f"  correction_path: {{delay_cycles: {p.delay_cycles}, omega: {_number(p.omega)}, xi: {_number(p.xi)}}}",
+        f"  correction_path: {{delay_cycles: {p.delay_cycles}, omega: {_number(p.omega)}, xi: {_number(p.xi)}"
+        + "".join(
+            f", {name}: {{omega: {_number(lp[0])}, xi: {_number(lp[1])}}}"
+            for name, lp in (("x", p.x), ("y", p.y))
+            if lp is not None
+        )
+        + "}",
     ]
     kept[last + 1 : last + 1] = added
     out = lines[: start + 1] + kept + lines[end:]
@@ -299,6 +376,7 @@ def tuning_report(tuning: CellTuning, robot: Robot, displacement_source: str) ->
         "tolerance": TOLERANCE,
         "met": tuning.met,
         "relative_errors_z": tuning.errors(),
+        "relative_errors": {k: tuning.errors(k) for k in sorted(tuning.measured) if k in tuning.after},
         "cascade_poles": [p if isinstance(p, float) else pole_text(p) for p in tuning.poles],
         "correction_path": dataclasses.asdict(tuning.path),
         "superposition_rms_m": tuning.residual,

@@ -112,11 +112,25 @@ class Limits:
 class CorrectionPath:
     """The path of an external (RSI) correction into the position loop: a dead time of
     ``delay_cycles`` 12 ms cycles and the low-pass ω² / (s² + 2 ξ ω s + ω²), ``omega`` 0 for
-    none (:mod:`fswgen.sim.correction_path`)."""
+    none (:mod:`fswgen.sim.correction_path`). ``x`` and ``y``: (ω, ξ) of the low-pass of the
+    correction's x and y components where they differ from z's (``omega``, ``xi``, which also
+    hold for its rotations); with either given, the low-passes act on the Cartesian correction."""
 
     delay_cycles: int = 0
     omega: float = 0.0  # rad/s
     xi: float = 1.0
+    x: tuple[float, float] | None = None
+    y: tuple[float, float] | None = None
+
+    def low_pass(self, direction: str) -> tuple[float, float]:
+        """(ω, ξ) of the low-pass of a component of the correction: x, y, z or a rotation."""
+        own = {"x": self.x, "y": self.y}.get(direction)
+        return own if own is not None else (self.omega, self.xi)
+
+    @property
+    def per_direction(self) -> bool:
+        """Whether the correction's components have low-passes of their own (the Cartesian path)."""
+        return self.x is not None or self.y is not None
 
 
 Pole = float | complex

@@ -573,15 +573,28 @@ class _Parser:
         return Drives(ratio, rotor, stiffness, damping, kt, friction, poles, path)
 
     def correction_path(self, raw: Any) -> CorrectionPath:
-        """drives.correction_path: {delay_cycles, omega, xi} (all optional; none by default)."""
+        """drives.correction_path: {delay_cycles, omega, xi, x: {omega, xi}, y: {omega, xi}} (all
+        optional; none by default; x and y: low-passes of those directions of their own)."""
         if raw is None:
             return CorrectionPath()
         loc = "drives.correction_path"
         section = self.mapping(raw, loc)
-        self.keys(section, loc, (), ("delay_cycles", "omega", "xi"))
+        self.keys(section, loc, (), ("delay_cycles", "omega", "xi", "x", "y"))
         delay = self.integer(section.get("delay_cycles", 0), f"{loc}.delay_cycles")
         if not 0 <= delay <= 50:
             raise self.fail(f"{loc}.delay_cycles", f"expected 0..50 whole 12 ms cycles, got {delay}")
+        omega, xi = self.low_pass(section, loc)
+        own = {}
+        for direction in ("x", "y"):
+            if direction in section:
+                where = f"{loc}.{direction}"
+                part = self.mapping(section[direction], where)
+                self.keys(part, where, ("omega",), ("xi",))
+                own[direction] = self.low_pass(part, where)
+        return CorrectionPath(delay, omega, xi, own.get("x"), own.get("y"))
+
+    def low_pass(self, section: dict, loc: str) -> tuple[float, float]:
+        """(omega, xi) of a correction path's low-pass (omega 0: none)."""
         omega = self.real(section.get("omega", 0.0), f"{loc}.omega")
         if omega < 0:
             raise self.fail(f"{loc}.omega", f"the low-pass's natural frequency must not be negative, got {omega}")
@@ -590,7 +603,7 @@ class _Parser:
             raise self.fail(f"{loc}.xi", f"the low-pass's damping ratio must be positive, got {xi}")
         if omega == 0 and "xi" in section:
             raise self.fail(f"{loc}.xi", "a damping ratio needs the low-pass's omega (rad/s)")
-        return CorrectionPath(delay, omega, xi)
+        return omega, xi
 
     def joint_torques(self, raw: Any, n: int, joint_names: set[str], geometry: dict[str, float]) -> dict[int, sp.Expr]:
         if raw is None:

@@ -27,7 +27,7 @@ from fswgen.observer import DeflectionObserver, EmittedObserver, ObserverResult
 from fswgen.robot.description import CorrectionPath, pole_text
 from fswgen.sim.cell import ContactData, no_contact
 from fswgen.sim.controller import CascadeController
-from fswgen.sim.correction_path import PathState
+from fswgen.sim.correction_path import CartesianPathState, PathState
 from fswgen.sim.plant import Plant
 
 COMPENSATION_BANDWIDTH = 10.0
@@ -295,6 +295,7 @@ def simulate(
     integral, velocity_command, offset = np.zeros(n), np.zeros(n), np.zeros(n)
     assert controller.path is not None  # set in CascadeController.__post_init__
     path = PathState(controller.path, n)  # no path: the offset as it is
+    cartesian = CartesianPathState(controller.path) if controller.path.per_direction else None
     smoothing = PathState(CorrectionPath(0, settings.compensation_bandwidth, 1.0), n)  # ω = 0: none
     if initial_state is None:
         # a settled cabinet: the integrator holds what the rigid feed-forward at q_d (H, the friction,
@@ -349,7 +350,10 @@ def simulate(
         if cycle == cycles:
             break
         span = slice(k, k + per_log)
-        applied = path.step(offset)
+        if cartesian is None:
+            applied = path.step(offset)
+        else:  # x, y and z low-passes of their own: on the twist at the pose the offset is for
+            applied = cartesian.step(offset, jacobian(plant.model.robot, desired[min(k, times.size - 1), :n]))
         try:
             current = plant.cell.run_cycle(
                 data,
