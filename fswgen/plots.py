@@ -224,16 +224,20 @@ def lumped_along_figure(along: dict) -> bytes:
     return png_bytes(fig)
 
 
-def cell_tuning_figure(t: np.ndarray, target: np.ndarray, before: np.ndarray, after: np.ndarray) -> bytes:
-    """The 2 mm z step (§5.4): the measured displacement model, the cell before and after tuning."""
-    fig, ax = plt.subplots(figsize=(7.0, 4.0))
-    ax.plot(t, target * 1e3, color="#222222", linewidth=1.4, label="measured model G_R (eq. 5.26)")
-    ax.plot(t, before * 1e3, color="#999999", linestyle=":", linewidth=1.1, label="cell before tuning")
-    ax.plot(t, after * 1e3, color="#cc3311", linestyle="--", linewidth=1.1, label="tuned cell")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("tool position Zc [mm]")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+def cell_tuning_figure(responses: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]) -> bytes:
+    """The 2 mm steps (§5.4), one panel per direction: the measured displacement model (eq. 5.26),
+    the cell before and after tuning; ``responses[d]`` = (t, measured, before, after) in m."""
+    names = [d for d in ("x", "y", "z") if d in responses]
+    fig, axes = plt.subplots(len(names), 1, figsize=(7.0, 2.4 * len(names) + 0.6), sharex=True, squeeze=False)
+    for ax, name in zip(axes[:, 0], names, strict=True):
+        t, target, before, after = responses[name]
+        ax.plot(t, target * 1e3, color="#222222", linewidth=1.4, label="measured model G_R (eq. 5.26)")
+        ax.plot(t, before * 1e3, color="#999999", linestyle=":", linewidth=1.1, label="cell before tuning")
+        ax.plot(t, after * 1e3, color="#cc3311", linestyle="--", linewidth=1.1, label="tuned cell")
+        ax.set_ylabel(f"tool position {name.upper()}c [mm]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
     return png_bytes(fig)
 

@@ -213,7 +213,7 @@ def test_the_tuned_file_keeps_a_payload_given_with_payload(tmp_path):
     z = DisplacementModel("z", 0.99, 0.095, 0.68, 99.0, 1e-5, ([1.0], [1.0]), 99.0, 1e-5)
     poles = (-4.0, -27 + 20j, -27 - 20j)
     path = CorrectionPath(0, 17.6652, 0.471381)
-    tuning = CellTuning({"z": z}, {"z": z}, {"z": z}, poles, path, 0.0, {}, np.zeros(1))
+    tuning = CellTuning({"z": z}, {"z": z}, {"z": z}, poles, path, 0.0, {})
     out = tmp_path / "tuned.yaml"
     write_tuned_robot(tuning, robot, out, "table.yaml")
     tuned = load_robot(out)

@@ -288,7 +288,7 @@ def identify_displacement_command(log_path, out_path) -> None:
     help="Also scale the cascade poles (0.25-1.4 x the robot file's); by default they are kept.",
 )
 @json_option("the tuning report (fswgen-cell-tuning/1)")
-@plots_option("tune_cell.png (the z step: measured model, cell before and after)")
+@plots_option("tune_cell.png (the x, y, z steps: measured model, cell before and after)")
 @model_dir_option
 @poles_option
 @quiet_option
@@ -348,8 +348,7 @@ def tune_cell_command(
         if plots_dir is not None:
             from fswgen import plots
 
-            t, before, after = tuning.responses["z"]
-            write_figures(plots_dir, {"tune_cell.png": plots.cell_tuning_figure(t, tuning.target, before, after)})
+            write_figures(plots_dir, {"tune_cell.png": plots.cell_tuning_figure(tuning.responses)})
             click.echo(f"plots: {Path(plots_dir) / 'tune_cell.png'}")
     report = json.dumps(tuning_report(tuning, robot, str(displacement_path)), indent=2, sort_keys=True) + "\n"
     write_json(json_target, report, "tuning report")

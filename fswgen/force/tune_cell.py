@@ -76,8 +76,8 @@ class CellTuning:
     poles: tuple[Pole, Pole, Pole]
     path: CorrectionPath
     residual: float  # m, RMS difference of step 2's superposed z step from the measured one
-    responses: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]  # z: (t, before, after)
-    target: np.ndarray  # the measured model's z step at the same t
+    responses: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]
+    """Per direction (t, the measured model's step, the cell's before, the tuned cell's), m."""
 
     def errors(self, direction: str = "z") -> dict[str, float]:
         """Relative errors of the tuned fit in ``direction`` against the measured model (TR, xi)."""
@@ -304,10 +304,12 @@ def tune_cell(
     )
     before = {name: fit_displacement(name, *data) for name, data in before_steps.items()}
     after = {name: fit_displacement(name, *data) for name, data in after_steps.items()}
-    t, u, y_before = before_steps["z"]
-    y_after = after_steps["z"][2]
-    target = STEP * _model_step(target_model, t, u / STEP)
-    return CellTuning(measured, before, after, poles, path, cost * STEP, {"z": (t, y_before, y_after)}, target)
+    responses = {
+        name: (t, STEP * _model_step(measured[name], t, u / STEP), y, after_steps[name][2])
+        for name, (t, u, y) in before_steps.items()
+        if name in measured
+    }
+    return CellTuning(measured, before, after, poles, path, cost * STEP, responses)
 
 
 def _number(value: float) -> str:
