@@ -95,11 +95,28 @@ def _model_step(model: DisplacementModel, t: np.ndarray, u: np.ndarray, gain: fl
     return forced_response([K], [model.TR**2, 2 * model.xi * model.TR, 1.0], t, u)
 
 
-def _step_response(plant, numeric, poles, start, near, direction: str = "z") -> tuple[np.ndarray, np.ndarray]:
+@dataclass(frozen=True)
+class StepCell:
+    """The cell whose 2 mm correction steps are simulated (§5.4): its plant and model, the cascade
+    poles tried, and the seam's start pose where the steps are made."""
+
+    plant: Plant
+    numeric: NumericModel
+    poles: tuple[Pole, Pole, Pole]
+    seam: SeamSettings
+    near: np.ndarray
+
+    def step(self, path: CorrectionPath, direction: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, u, y) of the 2 mm step in ``direction`` through ``path`` (:func:`displacement_steps`)."""
+        controller = CascadeController(self.numeric, poles=self.poles, path=path)
+        start = self.seam.start
+        return displacement_steps(self.plant, controller, start, self.near, DURATION, T_STEP, direction)[direction]
+
+
+def _step_response(cell: StepCell, direction: str = "z") -> tuple[np.ndarray, np.ndarray]:
     """(t, s): the cell's response in ``direction`` to a unit correction applied from t = 0,
     without a path."""
-    controller = CascadeController(numeric, poles=poles, path=CorrectionPath())
-    t, _, y = displacement_steps(plant, controller, start, near, DURATION, T_STEP, direction)[direction]
+    t, _, y = cell.step(CorrectionPath(), direction)
     k0 = round(T_STEP / (t[1] - t[0]))
     s = y[k0:] / STEP
     return t, np.concatenate([s, np.full(k0, s[-1])])
@@ -143,11 +160,7 @@ REFINEMENTS = 6
 
 
 def _matched_in_the_cell(
-    plant: Plant,
-    numeric: NumericModel,
-    poles: tuple[Pole, Pole, Pole],
-    seam: SeamSettings,
-    near: np.ndarray,
+    cell: StepCell,
     path: CorrectionPath,
     measured: DisplacementModel,
     say: Callable[[str], None],
@@ -165,9 +178,7 @@ def _matched_in_the_cell(
     simulated paths is kept."""
     best = None
     for _ in range(refinements):
-        controller = CascadeController(numeric, poles=poles, path=path)
-        data = displacement_steps(plant, controller, seam.start, near, DURATION, T_STEP, direction)[direction]
-        fitted = fit_displacement(direction, *data)
+        fitted = fit_displacement(direction, *cell.step(path, direction))
         errors = (fitted.TR / measured.TR - 1.0, fitted.xi / measured.xi - 1.0)
         worst = max(abs(e) for e in errors)
         if best is None or worst < best[0]:
@@ -193,11 +204,7 @@ LATERAL_REFINEMENTS = 10
 
 
 def _lateral_low_pass(
-    plant: Plant,
-    numeric: NumericModel,
-    poles: tuple[Pole, Pole, Pole],
-    seam: SeamSettings,
-    near: np.ndarray,
+    cell: StepCell,
     path: CorrectionPath,
     measured: DisplacementModel,
     direction: str,
@@ -206,13 +213,13 @@ def _lateral_low_pass(
     """Steps 2–3 for x or y: the cell's step in that direction is not z's (the arm's stiffness and
     its cascade differ across the tool), so one low-pass leaves its ξR 23 % low. Its own low-pass
     is fitted to the measured step's shape at z's dead time, then refined on the simulated cell."""
-    say(f"simulating the cell's 2 mm {direction} step with the poles {pole_list(poles)} rad/s")
-    t, step = _step_response(plant, numeric, poles, seam.start, near, direction)
+    say(f"simulating the cell's 2 mm {direction} step with the poles {pole_list(cell.poles)} rad/s")
+    t, step = _step_response(cell, direction)
     u = (t >= 0).astype(float)
     target = _model_step(measured, t, u, gain=step[-1])
     _, omega, xi = _shape_fit(step, target, u, path.delay_cycles, [np.log(1.0 / measured.TR), measured.xi])
     path = with_low_pass(path, direction, omega, xi)
-    return _matched_in_the_cell(plant, numeric, poles, seam, near, path, measured, say, direction, LATERAL_REFINEMENTS)
+    return _matched_in_the_cell(cell, path, measured, say, direction, LATERAL_REFINEMENTS)
 
 
 def rounded(path: CorrectionPath) -> CorrectionPath:
@@ -277,7 +284,7 @@ def tune_cell(
     for scale in scales_within_margin(numeric, base, scales, say):
         poles = (base[0] * scale, base[1] * scale, base[2] * scale)
         say(f"simulating the cell's 2 mm z step with the poles {pole_list(poles)} rad/s")
-        t, step = _step_response(plant, numeric, poles, seam.start, near)
+        t, step = _step_response(StepCell(plant, numeric, poles, seam, near))
         u = (t >= 0).astype(float)
         # the shape of the measured step at the cell's own static gain (a path cannot change it)
         target = _model_step(target_model, t, u, gain=step[-1])
@@ -288,10 +295,11 @@ def tune_cell(
                 best = (cost, poles, CorrectionPath(d, omega, xi))
     assert best is not None
     cost, poles, path = best
-    path = _matched_in_the_cell(plant, numeric, poles, seam, near, path, target_model, say)
+    cell = StepCell(plant, numeric, poles, seam, near)
+    path = _matched_in_the_cell(cell, path, target_model, say)
     for direction in LATERAL:
         if direction in measured:
-            path = _lateral_low_pass(plant, numeric, poles, seam, near, path, measured[direction], direction, say)
+            path = _lateral_low_pass(cell, path, measured[direction], direction, say)
     # the values as the robot file writes them: what is verified below is what a user gets
     path = rounded(path)
     poles = cascade_poles(pole_text(p) for p in poles)
