@@ -19,7 +19,6 @@ MEASURED = REPO / "robots" / "displacements" / "kr500_2mt.yaml"
 PROCESS = REPO / "robots" / "processes" / "al6082_nonlinear.yaml"
 TABLE_5_2 = {"x": (0.9888, 0.0954, 0.6921), "y": (0.9890, 0.0916, 0.7109), "z": (0.9876, 0.0952, 0.6811)}
 """Kdis, TR, xi_R of the KR500's measured displacement models (thesis Table 5.2)."""
-TABLE_5_2_Z = TABLE_5_2["z"]
 
 
 def second_order_step(t, K, T, xi):

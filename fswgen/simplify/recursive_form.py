@@ -14,9 +14,9 @@ Newton–Euler for H and T; :func:`fswgen.dynamics.recursive_graph.recursive_fun
   change stays within kt of its interval norm (the component's after step 1, as eq. 3.31
   measures terms; T_i: its largest value on the states), (b) the global RMS error of M, H
   or T (eq. 3.43–3.44) stays within 98 % of that of the harmonic simplification at the same
-  settings on the same states, and (c) so does each output's RMS error (eq. 3.41–3.42) within
-  98 % of the harmonic simplification's for that output, or of its global error where it is
-  less: (b) alone let a small output (a 7-axis wrist's H5–H7, whose interval norms are far
+  settings on the same states, and (c) each output's RMS error (eq. 3.41–3.42) stays within
+  98 % of the larger of the harmonic simplification's for that output and its global one: (b)
+  alone let a small output (a 7-axis wrist's H5–H7, whose interval norms are far
   above the values they take) take 46–66 % where the harmonic form has 0–19 %;
 - the constants are then folded into their users, constant factors and signs carried forward
   and what no output needs is dropped (:func:`fswgen.dynamics.graph.with_constants`,
