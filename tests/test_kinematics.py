@@ -200,3 +200,79 @@ def test_inverse_kinematic_model_refuses_singular_wrist(kr500):
         inverse_kinematic_velocity(kr500, q, np.ones(6))
     with pytest.raises(SingularConfigurationError):
         inverse_kinematic_acceleration(kr500, q, np.zeros(6), np.ones(6))
+
+
+@pytest.fixture(scope="module")
+def panda(tmp_path_factory):
+    """The Panda (7 axes, a redundant arm), imported from example-robot-data's URDF."""
+    import importlib.metadata
+    from pathlib import Path
+
+    from fswgen.robot import load_robot
+    from fswgen.robot.robot_writer import robot_yaml
+    from fswgen.robot.urdf_import import import_urdf
+
+    root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
+    urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+    path = tmp_path_factory.mktemp("panda") / "panda.yaml"
+    path.write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
+    return load_robot(path)
+
+
+def test_a_redundant_arm_gets_the_minimum_norm_joint_rates(panda):
+    """7 axes: the inverse kinematic models give the joint rates that Pinocchio's frame velocity
+    and classical acceleration turn back into the twist and the acceleration asked for, with no
+    motion in J's null space (the minimum-norm solution: scipy's null space of Pinocchio's J).
+    Before, every 7-axis configuration was called singular (fewer singular values than joints)."""
+    from scipy.linalg import null_space
+
+    from fswgen.kinematics.jacobians import joint_offset
+
+    model, ids = pinocchio_model(panda)
+    data = model.createData()
+    tool = ids[panda.tool_frame]
+    rng = np.random.default_rng(5)
+    for q in random_states(panda, 20, seed=21):
+        twist, accel = rng.uniform(-0.5, 0.5, 6), rng.uniform(-2, 2, 6)
+        qd = inverse_kinematic_velocity(panda, q, twist)
+        qdd = inverse_kinematic_acceleration(panda, q, qd, accel)
+        pin.forwardKinematics(model, data, q, qd, qdd)
+        pin.updateFramePlacements(model, data)
+        v = pin.getFrameVelocity(model, data, tool, WORLD)
+        a = pin.getFrameClassicalAcceleration(model, data, tool, WORLD)
+        np.testing.assert_allclose(np.concatenate([v.linear, v.angular]), twist, atol=1e-9)
+        np.testing.assert_allclose(np.concatenate([a.linear, a.angular]), accel, atol=1e-8)
+        J = pin.computeFrameJacobian(model, data, q, tool, WORLD)
+        N = null_space(np.vstack([J[:3], J[3:]]))
+        assert N.shape[1] == 1 and abs(float(N[:, 0] @ qd)) <= 1e-9 * np.linalg.norm(qd)
+        assert abs(float(N[:, 0] @ qdd)) <= 1e-9 * np.linalg.norm(qdd)
+        np.testing.assert_allclose(joint_offset(np.vstack([J[:3], J[3:]]), twist), qd, atol=1e-9)
+
+
+def test_a_redundant_arm_follows_a_straight_seam(panda):
+    """The linear-seam generator on the Panda (it refused every point as singular): the joint
+    rates turn back into the seam's velocity through Pinocchio's frame velocity, and they are the
+    derivative of the joint positions the inverse geometric model gives (finite differences)."""
+    from fswgen.kinematics.reference_trajectories import SeamSettings, linear_seam
+
+    ready = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)  # Franka's ready posture: the hand down at (0.31, 0, 0.59) m
+    seam = SeamSettings(
+        start=(0.31, -0.1, 0.55),
+        direction=(0.0, 1.0, 0.0),
+        duration=3.0,
+        ramp=0.6,
+        near=ready,
+        orientation=(np.pi, 0, 0),
+    )
+    traj = linear_seam(panda, seam)
+    model, ids = pinocchio_model(panda)
+    data = model.createData()
+    tool = ids[panda.tool_frame]
+    for k in range(0, traj.t.size, 25):
+        pin.forwardKinematics(model, data, traj.q[k], traj.qd[k])
+        pin.updateFramePlacements(model, data)
+        v = pin.getFrameVelocity(model, data, tool, WORLD)
+        np.testing.assert_allclose(v.angular, 0.0, atol=1e-10)
+        assert v.linear[0] == pytest.approx(0.0, abs=1e-10) and v.linear[2] == pytest.approx(0.0, abs=1e-10)
+    speed = np.gradient(traj.q, traj.t, axis=0)
+    assert np.max(np.abs(speed - traj.qd)[2:-2]) <= 0.01 * np.max(np.abs(traj.qd))

@@ -112,35 +112,43 @@ def analytic_jacobian(robot: Robot, q: np.ndarray, frame: int | None = None) -> 
 
 
 def singular(J: np.ndarray) -> np.ndarray:
-    """Per configuration of a (batched) Jacobian (…, 6, n): fewer than n singular values, or
-    σ_min/σ_max ≤ SINGULAR_RATIO, where the inverse kinematic model is undefined."""
+    """Per configuration of a (batched) Jacobian (…, 6, n): J loses rank, σ_min/σ_max ≤
+    SINGULAR_RATIO over its min(6, n) singular values, where the inverse kinematic model is
+    undefined (n < 6: the joints' own directions; n > 6, a redundant arm: the task's six)."""
     sigma = np.linalg.svd(J, compute_uv=False)
-    n = J.shape[-1]
-    if sigma.shape[-1] < n:
-        return np.ones(sigma.shape[:-1], dtype=bool)
-    return sigma[..., n - 1] <= SINGULAR_RATIO * sigma[..., 0]
+    return sigma[..., -1] <= SINGULAR_RATIO * sigma[..., 0]
+
+
+def joint_offset(J: np.ndarray, twist: np.ndarray) -> np.ndarray:
+    """The joint offset of a small Cartesian one, J⁻¹ twist to first order (eq. 2.48): for a
+    redundant arm (n > 6, e.g. on a linear track) the minimum-norm one J⁺ twist, for n < 6 the
+    least-squares one. No singularity check (the caller's corrections are millimetres at poses
+    it has checked)."""
+    if J.shape[0] == J.shape[1]:
+        return np.linalg.solve(J, twist)
+    solution, *_ = np.linalg.lstsq(J, twist, rcond=None)
+    return solution
 
 
 def _solve_jacobian(J: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    n = J.shape[1]
+    """J⁻¹ rhs: the solution for n = 6, the least-squares one for n < 6 (exact when rhs is
+    feasible) and the minimum-norm one for a redundant arm, n > 6 (J⁺ rhs, no motion in J's null
+    space)."""
     if singular(J):
         sigma = np.linalg.svd(J, compute_uv=False)
-        ratio = sigma[min(n, sigma.size) - 1] / sigma[0] if sigma[0] > 0 else 0.0
+        ratio = sigma[-1] / sigma[0] if sigma[0] > 0 else 0.0
         raise SingularConfigurationError(
             f"singular configuration: sigma_min/sigma_max of J = {ratio:.3g} "
             f"<= {SINGULAR_RATIO:g}; the inverse kinematic model is undefined here"
         )
-    if J.shape[0] == n:
-        return np.linalg.solve(J, rhs)
-    solution, *_ = np.linalg.lstsq(J, rhs, rcond=None)
-    return solution
+    return joint_offset(J, rhs)
 
 
 def inverse_kinematic_velocity(robot: Robot, q: np.ndarray, twist: np.ndarray, frame: int | None = None) -> np.ndarray:
     """q̇ = J(q)⁻¹ Ẋ (eq. 2.48), Ẋ = [v; ω] of the frame in the base frame.
 
     Raises SingularConfigurationError at singular configurations. For n < 6 the least-squares
-    solution is returned (exact when the twist is feasible).
+    solution is returned (exact when the twist is feasible), for n > 6 the minimum-norm one.
     """
     J = jacobian(robot, np.asarray(q, dtype=float), frame)
     if J.ndim != 2:

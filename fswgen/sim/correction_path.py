@@ -35,6 +35,7 @@ import numpy as np
 from scipy import linalg
 
 from fswgen.kinematics.cycle import CYCLE  # the 12 ms RSI exchange period (§5.4)
+from fswgen.kinematics.jacobians import joint_offset
 from fswgen.robot.description import CorrectionPath
 
 
@@ -94,7 +95,8 @@ CARTESIAN = ("x", "y", "z", "z", "z", "z")
 class CartesianPathState:
     """The path acting on the Cartesian correction (a path with x or y low-passes of their own):
     ``step(offset, J)`` once per 12 ms cycle maps the joint offset to the twist J offset, delays it,
-    filters each component by its direction's low-pass and returns J⁻¹ of the result."""
+    filters each component by its direction's low-pass and returns J⁻¹ of the result
+    (:func:`fswgen.kinematics.jacobians.joint_offset`)."""
 
     def __init__(self, path: CorrectionPath) -> None:
         self.path = path
@@ -113,4 +115,4 @@ class CartesianPathState:
             twist = self.queue.popleft()
         self.state = np.einsum("cij,jc->ic", self.Phi, self.state) + self.Gamma * twist
         held = np.where(self.filtered, self.state[0], twist)
-        return np.linalg.solve(J, held)
+        return joint_offset(J, held)

@@ -19,7 +19,7 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.fsw.environment import ProcessEnvironment
-from fswgen.kinematics.jacobians import jacobian
+from fswgen.kinematics.jacobians import jacobian, joint_offset
 from fswgen.kinematics.reference_trajectories import CYCLE
 from fswgen.kinematics.trajectory import Trajectory
 from fswgen.kinematics.transforms import frame_transform
@@ -346,7 +346,7 @@ def simulate(
                 axis = frame_transform(plant.model.robot, q_next)[:3, 2]
                 deflection[:3] -= (deflection[:3] @ axis) * axis
                 twist = twist + deflection
-            offset = np.linalg.solve(J, twist)
+            offset = joint_offset(J, twist)
         if cycle == cycles:
             break
         span = slice(k, k + per_log)
