@@ -690,3 +690,64 @@ def test_the_thesis_medium_controller_eq_5_56(tmp_path):
     assert pytest.approx(1.446e-5, rel=0.10) == rule.gain
     assert pytest.approx(1.1898, rel=0.10) == T1 and pytest.approx(6.3242, rel=0.10) == T2
     assert check_margins(rule, plant_system(plant, measured["z"]))[0].phase_margin == pytest.approx(55.0, abs=0.5)
+
+
+def test_the_cartesian_matrix_of_a_redundant_arm_is_its_least_kinetic_energy(tmp_path):
+    """cartesian_matrix(J, A) = (J A⁻¹ Jᵀ)⁻¹, the form lumped_z uses for n > 6: on the Panda (7 axes,
+    Pinocchio's J and crba M at random q) ẋᵀ Λ ẋ is the least q̇ᵀ M q̇ over the joint rates with
+    J q̇ = ẋ (Gauss's principle, solved here through M's Cholesky factor and a pseudo-inverse), and
+    on the KR500 (square J) it equals eq. 5.11's J⁻ᵀ A J⁻¹ for M, Kr and D."""
+    import importlib.metadata
+
+    import pinocchio as pin
+    from pinocchio_reference import pinocchio_model
+
+    from fswgen.force.plant import cartesian_matrix
+    from fswgen.robot import load_robot
+    from fswgen.robot.robot_file import bundled_robot_path
+    from fswgen.robot.robot_writer import robot_yaml
+    from fswgen.robot.urdf_import import import_urdf
+
+    root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
+    urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+    (tmp_path / "panda.yaml").write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
+    rng = np.random.default_rng(8)
+    for robot in (load_robot(bundled_robot_path("kr500_2mt")), load_robot(tmp_path / "panda.yaml")):
+        model, ids = pinocchio_model(robot)
+        data = model.createData()
+        tool = ids[robot.tool_frame]
+        for _ in range(10):
+            q = np.array([rng.uniform(lo, hi) for lo, hi in robot.limits.q])
+            M = pin.crba(model, data, q)
+            M = np.triu(M) + np.triu(M, 1).T
+            pin.framesForwardKinematics(model, data, q)
+            J = pin.computeFrameJacobian(model, data, q, tool, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            if robot.n == 6:
+                Ji = np.linalg.inv(J)
+                for A in (M, np.diag(robot.drives.stiffness), np.diag(robot.drives.damping)):
+                    expected = Ji.T @ A @ Ji
+                    np.testing.assert_allclose(cartesian_matrix(J, A), expected, atol=1e-7 * np.abs(expected).max())
+                continue
+            Lam = cartesian_matrix(J, M)
+            L = np.linalg.cholesky(M)  # q̇ᵀ M q̇ = |Lᵀ q̇|²: the least-norm u = Lᵀ q̇ with J L⁻ᵀ u = ẋ
+            for _ in range(3):
+                xd = rng.normal(size=6)
+                u = np.linalg.pinv(J @ np.linalg.inv(L.T)) @ xd
+                assert float(u @ u) == pytest.approx(float(xd @ Lam @ xd), rel=1e-8)
+
+
+def test_a_design_pose_out_of_reach_is_a_one_line_error(tmp_path, capsys):
+    """design-force and tune-cell make the cell's steps at the seam's start: one the robot cannot
+    reach within its limits is a one-line error naming the point and --start, exit code 2, and no
+    file is written (before the model or the cell is built)."""
+    measured = Path(__file__).resolve().parents[1] / "robots" / "displacements" / "kr500_2mt.yaml"
+    for command in (
+        ["design-force", "--json", str(tmp_path / "c.json")],
+        ["tune-cell", "--displacement", str(measured), "--out", str(tmp_path / "t.yaml")],
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main([*command, "--start", "10,0,0", "--quiet"])
+        err = capsys.readouterr().err.strip()
+        assert exc.value.code == 2 and len(err.splitlines()) == 1, err
+        assert "the design pose, the tool down at the seam start (10, 0, 0) m" in err and "--start x,y,z" in err
+    assert not list(tmp_path.iterdir())

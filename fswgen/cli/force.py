@@ -11,6 +11,8 @@ from fswgen.cli.options import (
     NON_NEGATIVE,
     POSITIVE,
     Progress,
+    design_start,
+    design_start_option,
     json_option,
     json_to_stdout,
     load_robot_with_warnings,
@@ -93,6 +95,7 @@ from fswgen.io.files import atomic_write_text
     "or on G_R measured on the real robot (--displacement; the default with it).",
 )
 @poles_option
+@design_start_option
 @click.option(
     "--along",
     "along_path",
@@ -125,6 +128,7 @@ def design_force(
     model_dir,
     plant_kind,
     poles_text,
+    start_text,
     along_path,
     displacement_path,
     quiet,
@@ -161,6 +165,7 @@ def design_force(
             Progress(quiet).stage,
             displacement_path,
             along_path,
+            design_start(start_text),
         )
         for warning in result.warnings:
             click.echo(f"warning: {warning}", err=True)
@@ -291,6 +296,7 @@ def identify_displacement_command(log_path, out_path) -> None:
 @plots_option("tune_cell.png (the x, y, z steps: measured model, cell before and after)")
 @model_dir_option
 @poles_option
+@design_start_option
 @quiet_option
 def tune_cell_command(
     robot_path,
@@ -302,6 +308,7 @@ def tune_cell_command(
     plots_dir,
     model_dir,
     poles_text,
+    start_text,
     quiet,
 ) -> None:
     """Match the simulated cell's position loop to a measured displacement model (§5.4, eq. 5.26)."""
@@ -310,7 +317,15 @@ def tune_cell_command(
 
     with text_output(json_target):
         robot = robot_with_poles(load_robot_with_warnings(robot_path), poles_text)
-        tuning = tune_cell(robot, displacement_path, delay_cycles, tune_poles, model_dir, Progress(quiet).stage)
+        tuning = tune_cell(
+            robot,
+            displacement_path,
+            delay_cycles,
+            tune_poles,
+            model_dir,
+            Progress(quiet).stage,
+            design_start(start_text),
+        )
         rows = []
         for name in ("x", "y", "z"):
             if name not in tuning.measured:

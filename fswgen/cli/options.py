@@ -410,6 +410,25 @@ def poles_option(function):
     )(function)
 
 
+def design_start_option(function):
+    """``--start x,y,z``: where the cell's 2 mm steps are made and the force loop is designed."""
+    return click.option(
+        "--start",
+        "start_text",
+        default=None,
+        help="The tool position x,y,z (m, tool down) of the cell's 2 mm steps and the design: the linear "
+        "seam's start. Default: the thesis' IS1709J start (-0.14,-2.007,0.942).",
+    )(function)
+
+
+def design_start(start_text: str | None) -> tuple[float, float, float] | None:
+    """The ``--start`` point, or None for the thesis' seam start."""
+    if start_text is None:
+        return None
+    x, y, z = (float(v) for v in parse_vector(start_text, "--start", 3))
+    return (x, y, z)
+
+
 def robot_with_poles(robot: Robot, poles_text: str | None) -> Robot:
     """The robot with the ``--poles`` of the command line, when given (see ``with_cascade_poles``)."""
     if poles_text is None:

@@ -34,7 +34,7 @@ from fswgen.force.linearized import linear_cell
 from fswgen.force.plant import DisplacementModel, LumpedZ, displacement_steps, fit_displacement, lumped_z
 from fswgen.fsw.environment import load_process
 from fswgen.fsw.process import rates_at
-from fswgen.kinematics.reference_trajectories import SeamSettings, seam_start_posture
+from fswgen.kinematics.reference_trajectories import design_seam
 from fswgen.robot.description import Robot
 from fswgen.robot.robot_file import bundled_robot_path
 from fswgen.sim.cell import load_cell
@@ -87,8 +87,10 @@ def design_force_controller(
     progress: Callable[[str], None] | None = None,
     displacement_path: Path | None = None,
     along_path: Path | None = None,
+    start: tuple[float, float, float] | None = None,
 ) -> ForceDesign:
-    """Design the force controller at the linear seam's start pose (§5.5).
+    """Design the force controller at the linear seam's start pose (§5.5; ``start``: another
+    tool position, :func:`fswgen.kinematics.reference_trajectories.design_seam`).
 
     The environment (Ke, fe) is the process model's tangent at ``fz`` (eq. 5.1); the displacement
     models are fitted to simulated 2 mm steps of the tool position (eq. 5.26, Tables 5.1–5.3). On
@@ -118,13 +120,12 @@ def design_force_controller(
         from fswgen.kinematics.trajectory import read_trajectory
 
         along_traj = read_trajectory(along_path, robot.n)
+    seam, q0 = design_seam(robot, start)  # before the model and the cell: a start out of reach is an input error
     process_file = process_path or default_process_path()
     process = load_process(process_file)
     Ke, fe = rates_at(process.model, fz)
     model = model_for(robot, model_dir, progress=progress)[0]
     numeric = NumericModel(model)
-    seam = SeamSettings()
-    q0 = seam_start_posture(robot, seam)
     plant_z = lumped_z(robot, numeric, q0, Ke, fe)
     cell = load_cell(model, None, model_dir_for(robot, model_dir), f"{robot.name}_cell", progress)
     cell_plant = Plant(numeric, cell)

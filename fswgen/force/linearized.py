@@ -80,7 +80,7 @@ def linear_cell(
 ) -> LinearCell:
     """The cell pressing with ``force`` at the command q_d, linearised; ``environment`` scales the
     workpiece's Ke and fe (:func:`tangent_process`), ``robot`` the joints' stiffness and damping."""
-    from fswgen.kinematics.jacobians import jacobian
+    from fswgen.kinematics.jacobians import jacobian, joint_offset
     from fswgen.kinematics.transforms import frame_transform
     from fswgen.sim.simulator import static_link_position
 
@@ -148,9 +148,9 @@ def linear_cell(
         down[j] -= h
         C[j] = (force_of(up, base_surface) - force_of(down, base_surface)) / (2 * h)
     # the command: a correction Zd into the workpiece, along the pressing direction −z7 of the
-    # tool at q_d (the force loop's, fswgen.force.loop), is the joint offset J⁻¹ [−Zd z7; 0]
+    # tool at q_d (the force loop's, fswgen.force.loop), is the joint offset J⁻¹ [−Zd z7; 0] (J⁺: n > 6)
     pressing = -frame_transform(plant.model.robot, q_d)[:3, 2]
-    joint = np.linalg.solve(jacobian(plant.model.robot, q_d), np.concatenate([pressing, np.zeros(3)]))
+    joint = joint_offset(jacobian(plant.model.robot, q_d), np.concatenate([pressing, np.zeros(3)]))
     b_cmd = np.zeros(size + n)
     b_cmd[:size] = Bm @ motor_gain @ (kv * kp * joint)
     b_cmd[size:] = kp * joint

@@ -47,7 +47,7 @@ from fswgen.dynamics.numeric import NumericModel
 from fswgen.errors import FswgenError
 from fswgen.force.displacement_file import load_displacement
 from fswgen.force.plant import STEP, DisplacementModel, displacement_steps, fit_displacement, forced_response
-from fswgen.kinematics.reference_trajectories import SeamSettings
+from fswgen.kinematics.reference_trajectories import SeamSettings, design_seam
 from fswgen.robot.description import CorrectionPath, Pole, Robot, cascade_poles, pole_list, pole_text
 from fswgen.sim.cell import load_cell
 from fswgen.sim.controller import CascadeController, gains_from_poles
@@ -262,20 +262,22 @@ def tune_cell(
     tune_poles: bool = False,
     model_dir: Path | None = None,
     progress: Callable[[str], None] | None = None,
+    start: tuple[float, float, float] | None = None,
 ) -> CellTuning:
     """Choose the cell's correction path (and with ``tune_poles`` its cascade speed) so that its
-    steps (z, then x and y) match the measured displacement model of ``displacement_path`` (see the module)."""
+    steps (z, then x and y) match the measured displacement model of ``displacement_path`` (see the
+    module), the steps made at the tool position ``start`` (default: the thesis' seam start)."""
     say = progress or (lambda message: None)
     if robot.drives is None:
         raise FswgenError(f"{robot.source}: drives: tune-cell needs the flexible joints and the cascade")
     if delay_cycles is not None and not 0 <= delay_cycles <= 50:
         raise FswgenError(f"--delay-cycles: expected 0..50 whole 12 ms cycles, got {delay_cycles}")
     measured = load_displacement(displacement_path)
+    seam, _ = design_seam(robot, start)  # before the cell is built: a start out of reach is an input error
     target_model = measured["z"]
     model = model_for(robot, model_dir, progress=progress)[0]
     numeric = NumericModel(model)
     plant = Plant(numeric, load_cell(model, None, model_dir_for(robot, model_dir), f"{robot.name}_cell", progress))
-    seam = SeamSettings()
     near = seam.near_for(robot, seam.start)
     base = tuple(robot.drives.cascade_poles)
     scales = POLE_SCALES if tune_poles else (1.0,)

@@ -217,6 +217,20 @@ def circular_seam(robot: Robot, settings: SeamSettings = SeamSettings()) -> Traj
     )
 
 
+def design_seam(robot: Robot, start: tuple[float, float, float] | None = None) -> tuple[SeamSettings, np.ndarray]:
+    """The seam whose start is the cell's design pose (the thesis' IS1709J start unless ``start``)
+    and q there; a start the robot cannot reach within its limits is a one-line error naming it."""
+    seam = SeamSettings() if start is None else SeamSettings(start=start)
+    try:
+        return seam, seam_start_posture(robot, seam)
+    except FswgenError as exc:
+        point = ", ".join(f"{v:g}" for v in seam.start)
+        raise FswgenError(
+            f"{robot.source}: the design pose, the tool down at the seam start ({point}) m: {exc}; choose "
+            "another with --start x,y,z"
+        ) from None
+
+
 def seam_start_posture(robot: Robot, settings: SeamSettings = SeamSettings()) -> np.ndarray:
     """q at the linear seam's start point (the IGM solution nearest ``near_for``)."""
     T = np.eye(4)
