@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from pinocchio_reference import pinocchio_model
-from support import ROBOTS, random_rates, random_states
+from support import ROBOTS, panda_robot, random_rates, random_states
 
 from fswgen.dynamics.numeric import NumericModel
 from fswgen.emit.modules import import_generated
@@ -546,18 +546,9 @@ def test_c_forward_dynamics_matches_pinocchio_aba(robots, models, emitted, name)
 @pytest.fixture(scope="module")
 def panda(tmp_path_factory):
     """The Panda (7 axes, from example-robot-data's URDF): its model, simplified at kt 5 %, kp 1 %."""
-    import importlib.metadata
-
     from fswgen.dynamics.model import derive_model
-    from fswgen.robot import load_robot
-    from fswgen.robot.robot_writer import robot_yaml
-    from fswgen.robot.urdf_import import import_urdf
 
-    root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
-    urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
-    path = tmp_path_factory.mktemp("panda") / "panda.yaml"
-    path.write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
-    robot = load_robot(path)
+    robot = panda_robot(tmp_path_factory.mktemp("panda"))
     model = derive_model(robot)
     return model, simplify(model, box_from_limits(robot), Settings())
 

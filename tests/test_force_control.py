@@ -697,22 +697,16 @@ def test_the_cartesian_matrix_of_a_redundant_arm_is_its_least_kinetic_energy(tmp
     Pinocchio's J and crba M at random q) ẋᵀ Λ ẋ is the least q̇ᵀ M q̇ over the joint rates with
     J q̇ = ẋ (Gauss's principle, solved here through M's Cholesky factor and a pseudo-inverse), and
     on the KR500 (square J) it equals eq. 5.11's J⁻ᵀ A J⁻¹ for M, Kr and D."""
-    import importlib.metadata
-
     import pinocchio as pin
     from pinocchio_reference import pinocchio_model
+    from support import panda_robot
 
     from fswgen.force.plant import cartesian_matrix
     from fswgen.robot import load_robot
     from fswgen.robot.robot_file import bundled_robot_path
-    from fswgen.robot.robot_writer import robot_yaml
-    from fswgen.robot.urdf_import import import_urdf
 
-    root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
-    urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
-    (tmp_path / "panda.yaml").write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
     rng = np.random.default_rng(8)
-    for robot in (load_robot(bundled_robot_path("kr500_2mt")), load_robot(tmp_path / "panda.yaml")):
+    for robot in (load_robot(bundled_robot_path("kr500_2mt")), panda_robot(tmp_path)):
         model, ids = pinocchio_model(robot)
         data = model.createData()
         tool = ids[robot.tool_frame]

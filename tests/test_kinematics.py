@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 import sympy as sp
 from pinocchio_reference import pinocchio_model
-from support import ROBOTS, random_rates, random_states
+from support import ROBOTS, panda_robot, random_rates, random_states
 
 from fswgen.errors import SingularConfigurationError
 from fswgen.kinematics.jacobians import (
@@ -205,18 +205,7 @@ def test_inverse_kinematic_model_refuses_singular_wrist(kr500):
 @pytest.fixture(scope="module")
 def panda(tmp_path_factory):
     """The Panda (7 axes, a redundant arm), imported from example-robot-data's URDF."""
-    import importlib.metadata
-    from pathlib import Path
-
-    from fswgen.robot import load_robot
-    from fswgen.robot.robot_writer import robot_yaml
-    from fswgen.robot.urdf_import import import_urdf
-
-    root = Path(str(importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix")))
-    urdf = root / "share/example-robot-data/robots/panda_description/urdf/panda.urdf"
-    path = tmp_path_factory.mktemp("panda") / "panda.yaml"
-    path.write_text(robot_yaml(import_urdf(urdf, tip="panda_hand").chain), encoding="utf-8")
-    return load_robot(path)
+    return panda_robot(tmp_path_factory.mktemp("panda"))
 
 
 def test_a_redundant_arm_gets_the_minimum_norm_joint_rates(panda):
