@@ -79,21 +79,15 @@ def cartesian_matrix(J: np.ndarray, A: np.ndarray) -> np.ndarray:
 def lumped_z(robot, model, q0: np.ndarray, Ke: float, fe: float) -> LumpedZ:
     """KRz, fRz, MRz at q0 from Kr, the joint damping D and M(q0) (eq. 5.8–5.11): the Cartesian
     matrices J⁻ᵀ A J⁻¹ along the tool's axis z7 at q0, eᵀ J⁻ᵀ A J⁻¹ e with e = [z7; 0] (the
-    direction the force loop acts in; the (3, 3) entry of eq. 5.11 for a vertical tool). For a
-    redundant arm (n > 6) J has no inverse: the Cartesian matrix is then (J A⁻¹ Jᵀ)⁻¹, which is
-    J⁻ᵀ A J⁻¹ for a square J (Khatib's operational-space inertia for A = M; the inverse of the
-    Cartesian compliance J Kr⁻¹ Jᵀ for A = Kr)."""
+    direction the force loop acts in; the (3, 3) entry of eq. 5.11 for a vertical tool), computed
+    as :func:`cartesian_matrix`, (J A⁻¹ Jᵀ)⁻¹, which also holds for a redundant arm (n > 6)."""
     from fswgen.kinematics.jacobians import jacobian
     from fswgen.kinematics.transforms import frame_transform
 
     J = jacobian(robot, q0)
     d = robot.drives
     e = np.concatenate([frame_transform(robot, q0)[:3, 2], np.zeros(3)])
-    if J.shape[0] == J.shape[1]:
-        Ji = np.linalg.inv(J)
-        cart = lambda A: float(e @ Ji.T @ A @ Ji @ e)  # noqa: E731
-    else:
-        cart = lambda A: float(e @ cartesian_matrix(J, A) @ e)  # noqa: E731
+    cart = lambda A: float(e @ cartesian_matrix(J, A) @ e)  # noqa: E731
     return LumpedZ(
         cart(np.diag(d.stiffness)), cart(np.diag(d.damping)), cart(model.inertia_matrix(q0)), float(Ke), float(fe)
     )

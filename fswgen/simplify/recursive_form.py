@@ -105,9 +105,9 @@ def prune_graph(
     values = node_values(function, states)
     exact = output_values(function, values)
     points = exact.shape[0]
-    budget = BUDGET_MARGIN * global_rms(exact, harmonic)
-    scale = rms(exact)
-    allowed = BUDGET_MARGIN * np.maximum(rms(harmonic - exact), global_rms(exact, harmonic) * scale)
+    harmonic_error = global_rms(exact, harmonic)
+    budget = BUDGET_MARGIN * harmonic_error
+    allowed = BUDGET_MARGIN * np.maximum(rms(harmonic - exact), harmonic_error * rms(exact))
     users: list[list[int]] = [[] for _ in function.ops]
     for op in function.ops:
         if op.kind != "input":
