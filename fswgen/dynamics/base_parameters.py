@@ -131,13 +131,16 @@ def regrouping_rules(robot: Robot) -> tuple[dict[str, sp.Expr], set[str]]:
 class Regressor:
     """The model's exact regressor in harmonic form, rows numbered once (so that the elimination
     hashes integers, not monomials): row r is the coefficient of the geometry/gravity monomial
-    ``heads[r]`` in the polynomial ``polynomials[polynomial_of[r]]`` = (component, harmonic key,
-    "c" or "s"); ``columns[p]`` = {row: rational} of the inertial parameter p."""
+    ``heads[r]`` in the polynomial number ``polynomial_of[r]``, which is the coefficient at each of
+    the places ``polynomials[polynomial_of[r]]`` = [(component, harmonic key, "c" or "s"), …];
+    ``columns[p]`` = {row: rational} of the inertial parameter p. Equal polynomials are one
+    polynomial with several places: their rows are equal, so they add nothing to the elimination
+    (the Panda's M and G hold 22,600 coefficients, 2,300 distinct)."""
 
     columns: dict[str, dict[int, Any]]
     polynomial_of: list[int]
     heads: list[tuple]
-    polynomials: list[tuple]
+    polynomials: list[list[tuple]]
 
 
 def _columns(harmonic: dict[str, Harmonic], table: SymbolTable, kept: list[str]) -> Regressor:
@@ -153,14 +156,20 @@ def _columns(harmonic: dict[str, Harmonic], table: SymbolTable, kept: list[str])
     by_index = {v - first: columns[k] for k, v in index.items()}
     polynomial_of: list[int] = []
     heads: list[tuple] = []
-    polynomials: list[tuple] = []
+    polynomials: list[list[tuple]] = []
+    numbers: dict[frozenset, int] = {}  # a polynomial's terms → its number
     for comp, terms in harmonic.items():
         for key, (a, b) in terms.items():
             for part, poly in (("c", a), ("s", b)):
                 if not poly:
                     continue
-                number = len(polynomials)
-                polynomials.append((comp, key, part))
+                value = frozenset(poly.items())
+                number = numbers.get(value)
+                if number is not None:
+                    polynomials[number].append((comp, key, part))
+                    continue
+                number = numbers[value] = len(polynomials)
+                polynomials.append([(comp, key, part)])
                 local: dict[tuple, int] = {}
                 for monom, coeff in poly.items():
                     tail = monom[first:]
@@ -392,7 +401,8 @@ def base_parameters(
         for target, beta in combo.items():
             expressions[target] = sp.expand(expressions[target] + beta * expressions[dep])
     removed = sorted(set(combos) | set(zero))
-    touched = {regressor.polynomials[regressor.polynomial_of[r]][:2] for name in removed for r in columns[name]}
+    places = regressor.polynomials
+    touched = {place[:2] for name in removed for r in columns[name] for place in places[regressor.polynomial_of[r]]}
     final = zero_parameters(stage1, table, removed, touched)
     values = {sp.Symbol(k): v for k, v in table.values.items()}
     params = []

@@ -138,6 +138,16 @@ def velocity_terms_harmonic(
     n = table.n
     revolute = [j + 1 in table.revolute for j in range(n)]
     cache: dict[tuple[int, int, int], dict] = {}
+    equal: dict[frozenset, PolyElement] = {}  # a polynomial's terms → the first of M's equal to it
+    shared_of: dict[int, PolyElement] = {}  # id of a polynomial of M → that one
+
+    def shared(poly: PolyElement) -> PolyElement:
+        """The first of M's polynomials equal to ``poly``: M's 21,000 coefficients on the Panda are
+        2,300 distinct ones, so the scaled copies and sums below are made once per distinct value."""
+        got = shared_of.get(id(poly))
+        if got is None:
+            got = shared_of[id(poly)] = equal.setdefault(frozenset(poly.items()), poly) if poly else poly
+        return got
 
     def derivative(a: int, b: int, m: int) -> dict:
         """∂M_ab/∂q_m as (k, q_p exponents) → (cos poly, its factor, sin poly, its factor): the
@@ -149,10 +159,10 @@ def velocity_terms_harmonic(
         for (k, qp, _), (ca, sb) in _lower(M, a, b).items():
             if revolute[m]:
                 if k[m]:  # (a, b) → (k_m b, −k_m a)
-                    out[(k, qp)] = (sb, _rational(k[m]), ca, _rational(-k[m]))
+                    out[(k, qp)] = (shared(sb), _rational(k[m]), shared(ca), _rational(-k[m]))
             elif qp[m]:
                 e = _rational(qp[m])
-                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (ca, e, sb, e)
+                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (shared(ca), e, shared(sb), e)
         cache[key] = out
         return out
 
@@ -184,11 +194,18 @@ def velocity_terms_harmonic(
             }
         return got
 
+    sums: dict[tuple[int, ...], PolyElement] = {}
+
     def summed(parts: list[PolyElement]) -> PolyElement:
-        """Σ parts, the first copied by a dict copy, the others' monomials added one by one."""
+        """Σ parts, the first copied by a dict copy, the others' monomials added one by one; each
+        distinct sum made once (its parts are shared, so their ids are stable keys)."""
         if len(parts) == 1:
             return parts[0]
-        acc = parts[0].new(parts[0])
+        key = tuple(sorted(map(id, parts)))
+        got = sums.get(key)
+        if got is not None:
+            return got
+        acc = sums[key] = parts[0].new(parts[0])
         get = acc.get
         for poly in parts[1:]:
             for monom, c in poly.items():

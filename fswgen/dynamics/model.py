@@ -88,11 +88,17 @@ def mij(i: int, j: int) -> str:
 
 
 def _sorted_terms(terms: dict) -> tuple[Term, ...]:
-    def order(item):
-        (k, qp, qd), _ = item
-        return (qd, qp, tuple(map(abs, k)), k)
+    """The terms in the IR's order: by q̇ monomial, prismatic monomial, |k|, k."""
+    magnitudes: dict[tuple[int, ...], tuple[int, ...]] = {}  # |k| of each distinct k (H: 10⁵ terms, 10³ k)
 
-    return tuple(Term(k, qp, qd, a, b) for (k, qp, qd), (a, b) in sorted(terms.items(), key=order))
+    def order(key: tuple) -> tuple:
+        k, qp, qd = key
+        size = magnitudes.get(k)
+        if size is None:
+            size = magnitudes[k] = tuple(map(abs, k))
+        return (qd, qp, size, k)
+
+    return tuple(Term(*key, *terms[key]) for key in sorted(terms, key=order))
 
 
 def _compressed(terms: tuple[Term, ...]) -> int:
