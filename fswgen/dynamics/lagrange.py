@@ -141,7 +141,7 @@ def velocity_terms_harmonic(
     equal: dict[frozenset, PolyElement] = {}  # a polynomial's terms → the first of M's equal to it
     shared_of: dict[int, PolyElement] = {}  # id of a polynomial of M → that one
 
-    def shared(poly: PolyElement) -> PolyElement:
+    def first_equal(poly: PolyElement) -> PolyElement:
         """The first of M's polynomials equal to ``poly``: M's 21,000 coefficients on the Panda are
         2,300 distinct ones, so the scaled copies and sums below are made once per distinct value."""
         got = shared_of.get(id(poly))
@@ -157,12 +157,14 @@ def velocity_terms_harmonic(
             return cache[key]
         out: dict[tuple, tuple] = {}
         for (k, qp, _), (ca, sb) in _lower(M, a, b).items():
+            if not (ca or sb):  # none in a harmonic form; below, every pair is non-zero
+                continue
             if revolute[m]:
                 if k[m]:  # (a, b) → (k_m b, −k_m a)
-                    out[(k, qp)] = (shared(sb), _rational(k[m]), shared(ca), _rational(-k[m]))
+                    out[(k, qp)] = (first_equal(sb), _rational(k[m]), first_equal(ca), _rational(-k[m]))
             elif qp[m]:
                 e = _rational(qp[m])
-                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (shared(ca), e, shared(sb), e)
+                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (first_equal(ca), e, first_equal(sb), e)
         cache[key] = out
         return out
 
@@ -223,9 +225,7 @@ def velocity_terms_harmonic(
             for y in range(x + 1, len(parts)):
                 shared |= parts[x].keys() & parts[y].keys()
         for terms in parts:
-            for key, pair in terms.items():
-                if key not in shared and (pair[0] or pair[1]):
-                    out[(*key, qd)] = pair
+            out.update({(*key, qd): pair for key, pair in terms.items() if key not in shared})
         for key in shared:
             cos_parts = [terms[key][0] for terms in parts if key in terms and terms[key][0]]
             sin_parts = [terms[key][1] for terms in parts if key in terms and terms[key][1]]
