@@ -107,8 +107,8 @@ def _compressed(terms: tuple[Term, ...]) -> int:
 
 MAX_TERMS = 500_000
 """Expanded terms of the model (M and H) above which a derivation stops with a message instead of
-exhausting the memory. Measured peaks of a whole derivation (make bench): the Panda's 44,600 terms
-0.36 GB, a 9-axis chain's 107,000 terms 0.68 GB (the harmonic form of H, made after this check, is
+exhausting the memory. Measured peaks of derive, simplify and emit (make bench): the Panda's 44,600 terms
+0.37 GB, a 9-axis chain's 107,000 terms 0.62 GB (the harmonic form of H, made after this check, is
 what takes the memory)."""
 
 
@@ -161,7 +161,7 @@ def derive_model(
     if size > max_terms:
         raise FswgenError(
             f"{robot.source}: the model expands to {size} terms, over the limit of {max_terms} "
-            "(a 9-axis chain's 107,000 peak at 0.7 GB); raise it with derive --max-terms if the memory is there"
+            "(a 9-axis chain's 107,000 peak at 0.6 GB); raise it with derive --max-terms if the memory is there"
         )
     text = "H = C(q, qd) qd + G by the Lagrange equations (Christoffel symbols of M)"
     if steps is None:
