@@ -13,6 +13,8 @@ import pytest
 from support import files_below
 
 from fswgen.cli import main
+from fswgen.errors import FswgenError
+from fswgen.robot import load_robot
 from fswgen.robot.robot_file import bundled_robot_path
 
 SCARA = bundled_robot_path("scara_rrpr")
@@ -37,7 +39,7 @@ def workdir(tmp_path, monkeypatch):
 def cached_model(workdir: Path, robot_file: Path = SCARA) -> Path:
     """Where the commands keep the robot file's model.json by default."""
     digest = __import__("hashlib").sha256(robot_file.read_bytes()).hexdigest()[:12]
-    return workdir.parent / "cache" / f"scara_rrpr-{digest}" / "model.json"
+    return workdir.parent / "cache" / f"{load_robot(robot_file).name}-{digest}" / "model.json"
 
 
 def test_derive_writes_model_json_and_reuses_it(workdir, capsys):
@@ -161,16 +163,41 @@ def test_json_is_one_convention_file_or_stdout(workdir, capsys):
 
 def test_derive_stops_with_a_message_over_max_terms(workdir, capsys):
     """A derivation whose M and H expand to more than --max-terms (the totals of derive's own
-    table) stops before the harmonic form of H with one line and writes nothing."""
-    code, out, _ = run(["derive", "-r", str(SCARA), "--model-dir", "kept"], capsys)
+    table) stops before the harmonic form of H with one line and writes nothing. The KR500: its M
+    and H are 7x its M and G, which pass the first check (a fifth of the limit)."""
+    kr500 = bundled_robot_path("kr500_2mt")
+    code, out, _ = run(["derive", "-r", str(kr500), "--model-dir", "kept"], capsys)
     totals = dict(re.findall(r"total ([MH]): expanded (\d+)", out))
     size = int(totals["M"]) + int(totals["H"])
-    code, _, err = run(["derive", "-r", str(SCARA), "--max-terms", str(size - 1)], capsys)
+    code, _, err = run(["derive", "-r", str(kr500), "--max-terms", str(size - 1)], capsys)
     assert code == 2 and err.strip().splitlines()[-1].startswith("fswgen: error: ")
     assert f"expands to {size} terms, over the limit of {size - 1}" in err
-    assert "H = C(q, qd) qd + G" not in err and not cached_model(workdir).exists()
-    code, _, err = run(["derive", "-r", str(SCARA), "--max-terms", str(size)], capsys)
-    assert code == 0 and cached_model(workdir).is_file()
+    assert "H = C(q, qd) qd + G" not in err and not cached_model(workdir, kr500).exists()
+    code, _, err = run(["derive", "-r", str(kr500), "--max-terms", str(size)], capsys)
+    assert code == 0 and cached_model(workdir, kr500).is_file()
+
+
+def test_a_model_whose_m_and_g_are_too_large_stops_before_the_harmonic_stage():
+    """M and G over a fifth of max_terms stop the derivation right after Newton-Euler, naming the
+    constant angles that multiply the terms and the importer's option; at the limit it derives."""
+    from fswgen.dynamics.model import INERTIA_SHARE, derive_model
+
+    robot = load_robot(Path(__file__).parent / "data" / "oblique_arm.yaml")
+    stages: list[str] = []
+    model = derive_model(robot, progress=stages.append)
+    size = int(stages[1].split("(")[1].split()[0])  # "harmonic form of M and G: … (N expanded terms)"
+    assert size == sum(c.expanded for name, c in model.components.items() if name.startswith("M")) + sum(
+        c.expanded for name, c in model.components.items() if name.startswith("G")
+    )
+    stages.clear()
+    with pytest.raises(FswgenError) as exc:
+        derive_model(robot, progress=stages.append, max_terms=INERTIA_SHARE * size - 1)
+    text = str(exc.value)
+    assert f"M and G alone expand to {size} terms, over 1/{INERTIA_SHARE} of the limit" in text
+    assert "(alpha2, alpha3, theta2)" in text and "--snap-angles" in text and "\n" not in text
+    assert len(stages) == 1 and stages[0].startswith("Newton-Euler")  # the harmonic stage not begun
+    whole = sum(c.expanded for name, c in model.components.items() if not name.startswith("G"))  # M and H
+    derive_model(robot, max_terms=max(INERTIA_SHARE * size, whole))
 
 
 def test_a_derivation_counts_the_joints_of_h_as_steps(workdir, capsys):

@@ -111,7 +111,8 @@ def _format_counts(model: SymbolicModel) -> str:
     "--max-terms",
     type=click.IntRange(min=1),
     default=None,
-    help="Stop a derivation whose M and H expand to more terms (default 500,000; the Panda has 44,600).",
+    help="Stop a derivation whose M and H expand to more terms, or whose M and G alone expand to more than a "
+    "fifth of it, before the harmonic form (default 500,000; the Panda has 44,600 and 4,464).",
 )
 @click.option("--quiet", is_flag=True, help="Print only where the model went.")
 def derive(

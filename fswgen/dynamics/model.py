@@ -112,6 +112,31 @@ exhausting the memory. Measured peaks of derive, simplify and emit (make bench):
 what takes the memory)."""
 
 
+INERTIA_SHARE = 5
+"""The expanded M and G alone are refused above ``max_terms`` / INERTIA_SHARE terms, before the
+harmonic stage, whose memory grows with them: with H, a model expands to 1.9–12× its M and G
+(measured: the SCARA 1.9, the oblique arm 5.3, the KR500 7.3, the Panda 10, example-robot-data's
+xArm7 with its 1.5708 angles kept 12: 372,000 terms of M and G after 39 s and 1.8 GB of
+Newton–Euler, 4.5 million in all, 10 GB at the harmonic stage)."""
+
+
+def _too_large_before_harmonics(robot: Robot, table: SymbolTable, total: int, max_terms: int) -> str:
+    """The one-line refusal of a model whose M and G already expand past ``max_terms`` / INERTIA_SHARE,
+    naming the constant angles that multiply its terms when it has some."""
+    named = sorted({name.split("_", 1)[1] for pair in table.angle_pairs for name in pair if isinstance(name, str)})
+    cause = (
+        f"; its constant angles that are not multiples of pi/12 ({', '.join(named)}) multiply the terms (a URDF's "
+        "rounded pi/2: import urdf --snap-angles)"
+        if named
+        else ""
+    )
+    return (
+        f"{robot.source}: M and G alone expand to {total} terms, over 1/{INERTIA_SHARE} of the limit of {max_terms} "
+        f"(with H a model expands to 2-12x its M and G; the Panda: 4464 and 44647){cause}; raise the limit with "
+        "derive --max-terms if the memory is there"
+    )
+
+
 def _merged(velocity: dict, gravity: dict) -> dict:
     out = dict(velocity)
     for key, (a, b) in gravity.items():
@@ -133,7 +158,8 @@ def derive_model(
     and in the expanded form. The base parameters come from M and G, which determine H.
     ``progress(message)`` as each stage starts, ``steps(count, text)`` a progress bar for the
     harmonic stage (see :func:`fswgen.dynamics.harmonic.harmonic_forms`). More than ``max_terms``
-    expanded terms stops it with a one-line error."""
+    expanded terms of M and H stops it with a one-line error, and so do more than ``max_terms`` /
+    ``INERTIA_SHARE`` of M and G alone, before the harmonic stage."""
     if robot.n > 9:
         raise FswgenError(f"{robot.source}: frames: {robot.n} joints; the model IR supports at most 9")
     say = progress or (lambda message: None)
@@ -148,6 +174,8 @@ def derive_model(
     polys = {f"M{i + 1}{j + 1}": M[i][j] for i in range(n) for j in range(i + 1)}
     polys.update({f"G{i + 1}": G[i] for i in range(n)})
     total = sum(len(p) for p in polys.values())
+    if total > max_terms // INERTIA_SHARE:
+        raise FswgenError(_too_large_before_harmonics(robot, table, total, max_terms))
     say(f"harmonic form of M and G: {len(polys)} components ({total} expanded terms)")
     harmonic = harmonic_forms(polys, table, steps=steps)
     say("base parameters (exact elimination of the regressor's columns)")
