@@ -155,6 +155,56 @@ def test_awkward_urdf_equals_pinocchio(tmp_path):
     assert robot.frames[-1].gamma_value or robot.frames[-1].b_value  # the tilted tool needs gamma, b
 
 
+def _exact_multiples(text: str, tolerance: float) -> str:
+    """The URDF text with every rpy angle within ``tolerance`` of a multiple of pi/12 written as
+    that multiple to full precision (what --snap-angles means, made by hand for Pinocchio)."""
+    import math
+    import re
+
+    def number(match: re.Match) -> str:
+        value = float(match.group(0))
+        multiple = round(value / (math.pi / 12)) * math.pi / 12
+        return repr(multiple) if abs(value - multiple) <= tolerance else match.group(0)
+
+    def rpy(match: re.Match) -> str:
+        return 'rpy="' + re.sub(r"[-+0-9.eE]+", number, match.group(1)) + '"'
+
+    return re.sub(r'rpy="([^"]*)"', rpy, text)
+
+
+@pytest.mark.parametrize("name", ["xarm7", "so101"])
+def test_rounded_right_angles_are_named_and_snapped_on_request(tmp_path, capsys, name):
+    """example-robot-data's xArm7 and SO-101 write pi/2 as 1.5708 (3.7e-6 rad off) in their joint
+    origins: kept exactly, with a warning naming the chain's joints and --snap-angles; with
+    --snap-angles 1e-5 the frames get exact right angles and lengths without the um offsets the
+    rounding left, and the robot equals Pinocchio on the URDF with those angles written exactly."""
+    relative, options = ARMS[name]
+    urdf = ROBOTS / relative
+    kept, snapped = tmp_path / "kept.yaml", tmp_path / "snapped.yaml"
+    tip = [f"--tip={options['tip']}"] if "tip" in options else []
+    for extra, out in (([], kept), (["--snap-angles", "1e-5"], snapped)):
+        with pytest.raises(SystemExit) as exc:
+            main(["import", "urdf", str(urdf), *tip, *extra, "--out", str(out)])
+        assert exc.value.code == 0
+        err = capsys.readouterr().err
+        if extra:
+            assert "--snap-angles 1e-05: the origin angles of joint(s)" in err and "kept as written" not in err
+            assert "--snap-angles 1e-05" in out.read_text(encoding="utf-8").splitlines()[0]
+        else:
+            assert "origin angles up to 3.7e-06 rad from multiples of pi/12, kept as written" in err
+            assert "--snap-angles 1e-05 reads them" in err
+    robot_kept, robot_snapped = load_robot(kept), load_robot(snapped)
+    quarter = {0.0, np.pi / 2, -np.pi / 2, np.pi, -np.pi}
+    assert any(float(f.alpha) not in quarter for f in robot_kept.joint_frames)
+    assert all(float(f.alpha) in quarter for f in robot_snapped.joint_frames)
+    lengths = [abs(v) for v in robot_snapped.geometry.values()]
+    assert lengths and min(lengths) > 1e-4  # no um offsets left
+    exact = tmp_path / urdf.name
+    exact.write_text(_exact_multiples(urdf.read_text(encoding="utf-8"), 1e-5), encoding="utf-8")
+    _, worst = _compare(exact, import_urdf(urdf, snap_angles=1e-5, **options), states=200)
+    assert max(worst.values()) < 1e-9, worst
+
+
 def test_cad_exported_urdf_without_limits_needs_and_takes_the_stand_ins(tmp_path, capsys):
     """example-robot-data's double pendulum was exported from CAD with lower = upper = 0 and
     velocity 0 on both revolute joints: refused, naming the joint and the option; with --q-limit
@@ -246,6 +296,7 @@ def _bad(tmp_path, text: str) -> Path:
             "joint 'j5': mimic joints (of 'j4')",
         ),
         (("", ""), {"base": "l2", "tip": "l1"}, "link 'l1' does not descend from the base link 'l2'"),
+        (("", ""), {"snap_angles": 0.01}, "--snap-angles: 0.01 rad is not in (0, 0.001]"),
     ],
 )
 def test_bad_urdfs_are_one_error_naming_the_joint_or_link(tmp_path, edit, options, words):

@@ -77,6 +77,14 @@ def import_group() -> None:
     default=None,
     help="Velocity limit (rad/s, m/s) of the joints whose <limit velocity> is missing or 0.",
 )
+@click.option(
+    "--snap-angles",
+    type=POSITIVE,
+    default=None,
+    metavar="RAD",
+    help="Read joint origins' angles within RAD (at most 1e-3) of a multiple of pi/12 as that multiple (URDFs "
+    "print pi/2 as 1.5708; kept, such an angle multiplies the symbolic model's terms).",
+)
 @click.option("--name", default=None, help="Robot name (an identifier; default: the URDF's).")
 @click.option(
     "--xacro-arg",
@@ -103,6 +111,7 @@ def import_urdf_command(
     qdd_limit,
     q_limit,
     qd_limit,
+    snap_angles,
     name,
     xacro_arg_texts,
     package_dirs,
@@ -120,10 +129,22 @@ def import_urdf_command(
         raise click.BadParameter(f"LOWER {q_limit[0]:g} is not below UPPER {q_limit[1]:g}", param_hint="--q-limit")
     arguments = xacro_arguments(xacro_arg_texts)
     imported = import_urdf(
-        urdf_path, base_link, tip_link, tool_link, qdd_limit, name, q_limit, qd_limit, arguments, package_dirs
+        urdf_path,
+        base_link,
+        tip_link,
+        tool_link,
+        qdd_limit,
+        name,
+        q_limit,
+        qd_limit,
+        arguments,
+        package_dirs,
+        snap_angles,
     )
-    imported.chain.command = f"fswgen import urdf {urdf_path.name}" + "".join(
-        f" --xacro-arg {key}:={value}" for key, value in arguments.items()
+    imported.chain.command = (
+        f"fswgen import urdf {urdf_path.name}"
+        + "".join(f" --xacro-arg {key}:={value}" for key, value in arguments.items())
+        + (f" --snap-angles {snap_angles:g}" if snap_angles is not None else "")
     )
     text = robot_yaml(imported.chain)
     robot = parse_robot(text, str(out_path))  # what is written must load

@@ -17,6 +17,11 @@ without ROS). From the base link to the tip link:
   last; so does every other link fixed to the last moving body (the tip's fixed frames: ``tool0``,
   a flange, a sensor), before it, each named in a comment, for ``fk --frame`` and payloads (a link
   whose frame is the last joint frame itself needs none);
+- joint origins' angles (the rpy of ``<origin>``) within ``snap_angles`` rad of a multiple of π/12
+  are read as that multiple: URDFs print π/2 as 1.5708, 3.7e-6 rad off, and such an angle, kept,
+  puts its cos and sin into the symbolic model as constants (example-robot-data's xArm7: M and G
+  expand to 372,000 terms where the multiples give 4,500). Without it, angles from 1e-9 to
+  ``NEAR_ANGLE`` rad off a multiple get a warning that names the joints and the option;
 - limits from ``<limit>`` (continuous joints: ±π), accelerations from ``qdd_limit``;
   ``<dynamics damping friction>`` become Fv and Fc. A joint whose ``<limit>`` gives no range
   (missing, or lower = upper: CAD exporters write ``lower="0" upper="0" velocity="0"``) or no
@@ -41,11 +46,14 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.robot.chain_builder import JointSpec, Part, build_chain
-from fswgen.robot.robot_writer import ChainDescription, identifier
+from fswgen.robot.robot_writer import ANGLE_SNAP, ChainDescription, identifier
 
 MOVING = ("revolute", "continuous", "prismatic")
 DEFAULT_QDD_LIMIT = 10.0
 """rad/s² (m/s² for prismatic joints): URDF has no acceleration limits."""
+NEAR_ANGLE = 1e-3
+"""rad: a joint origin's angle this close to a multiple of π/12, and farther than the robot
+writer's ``ANGLE_SNAP``, is named in a warning (a rounded π/2, not a designed angle)."""
 
 
 class UrdfImportError(FswgenError):
@@ -103,6 +111,68 @@ def _number(value, default: float = 0.0) -> float:
     return default if value is None else float(value)
 
 
+def _rpy_gaps(rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(rpy, multiples): the URDF roll, pitch, yaw of ``rotation`` (R = Rz(y) Ry(p) Rx(r)) and each
+    one's nearest multiple of π/12."""
+    import warnings as python_warnings
+
+    from scipy.spatial.transform import Rotation
+
+    with python_warnings.catch_warnings():  # at pitch ±π/2 roll and yaw are one angle: scipy says so
+        python_warnings.simplefilter("ignore", UserWarning)
+        rpy = Rotation.from_matrix(rotation).as_euler("xyz")
+    return rpy, np.round(rpy / (math.pi / 12)) * (math.pi / 12)
+
+
+def _origins(urdf, snap_angles: float | None) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, float]]:
+    """(origins, near, moved): each joint's ``<origin>`` as a 4×4 matrix, its angles within
+    ``snap_angles`` of a multiple of π/12 read as that multiple; the joints whose angles lie
+    between ``ANGLE_SNAP`` and ``NEAR_ANGLE`` of one and were kept, and those read so, each with its
+    largest gap."""
+    from scipy.spatial.transform import Rotation
+
+    out: dict[str, np.ndarray] = {}
+    near: dict[str, float] = {}
+    moved: dict[str, float] = {}
+    for j in urdf.joints:
+        origin = np.asarray(j.origin if j.origin is not None else np.eye(4), float)
+        rpy, multiples = _rpy_gaps(origin[:3, :3])
+        gaps = np.abs(rpy - multiples)
+        off = [k for k in range(3) if ANGLE_SNAP < gaps[k] <= NEAR_ANGLE]
+        if snap_angles is not None and any(gaps[k] <= snap_angles for k in off):
+            origin = origin.copy()
+            origin[:3, :3] = Rotation.from_euler("xyz", np.where(gaps <= snap_angles, multiples, rpy)).as_matrix()
+            moved[j.name] = float(max(gaps[k] for k in off if gaps[k] <= snap_angles))
+            off = [k for k in off if gaps[k] > snap_angles]
+        if off:
+            near[j.name] = float(max(gaps[k] for k in off))
+        out[j.name] = origin
+    return out, near, moved
+
+
+def _angle_warnings(
+    path: Path, snap_angles: float | None, near: dict[str, float], moved: dict[str, float]
+) -> list[str]:
+    """The warnings of :func:`_origins`' findings (``near``: the chain's joints only, whose origins
+    make the frames; the others only move inertial parameters)."""
+    out = []
+    if moved:
+        names = ", ".join(f"'{name}'" for name in moved)
+        out.append(
+            f"{path.name}: --snap-angles {snap_angles:g}: the origin angles of joint(s) {names} read as multiples "
+            f"of pi/12 (moved by up to {max(moved.values()):.2g} rad)"
+        )
+    if near:
+        names = ", ".join(f"'{name}'" for name in near)
+        gap = max(near.values())
+        out.append(
+            f"{path.name}: joint(s) {names}: origin angles up to {gap:.2g} rad from multiples of pi/12, kept as "
+            "written, so the symbolic model carries their cos and sin (many times the terms); "
+            f"--snap-angles {10.0 ** math.ceil(math.log10(gap)):g} reads them as the multiples"
+        )
+    return out
+
+
 def import_urdf(
     path: str | Path,
     base: str | None = None,
@@ -114,15 +184,23 @@ def import_urdf(
     qd_limit: float | None = None,
     xacro_args: dict[str, str] | None = None,
     package_dirs: Sequence[Path] = (),
+    snap_angles: float | None = None,
 ) -> UrdfImport:
     """Read the URDF at ``path`` and convert the chain from ``base`` (default: the root link) to
     ``tip`` (default: the end of the only chain of moving joints) into a robot description;
     ``q_limit`` and ``qd_limit`` stand in for the position ranges and velocity limits the URDF
     leaves empty; ``xacro_args`` and ``package_dirs`` serve a xacro file's ``<xacro:arg>`` and
-    ``$(find PKG)``."""
+    ``$(find PKG)``; ``snap_angles`` (rad) reads joint origins' angles that close to a multiple of
+    π/12 as that multiple."""
     path = Path(path)
+    if snap_angles is not None and not 0.0 < snap_angles <= NEAR_ANGLE:
+        raise UrdfImportError(
+            f"{path}: --snap-angles: {snap_angles:g} rad is not in (0, {NEAR_ANGLE:g}]: it reads rounded angles "
+            "(1.5708 for pi/2), it does not move designed ones"
+        )
     warnings: list[str] = []
     urdf = _load(path, xacro_args, package_dirs, warnings)
+    origins, near, moved = _origins(urdf, snap_angles)
     links = {link.name: link for link in urdf.links}
     parent_joint = {j.child: j for j in urdf.joints}
     children: dict[str, list] = {}
@@ -159,18 +237,20 @@ def import_urdf(
     moving = [j for j in chain_joints if j.type in MOVING]
     if not moving:
         raise UrdfImportError(f"{path}: no moving joint between '{base}' and '{tip}'")
+    on_chain = {j.name for j in chain_joints}
+    warnings += _angle_warnings(path, snap_angles, {k: v for k, v in near.items() if k in on_chain}, moved)
 
     # world (base link) poses at q = 0 of every link below the base
     pose = {base: np.eye(4)}
     order = [base]
     for link in order:
         for j in children.get(link, []):
-            pose[j.child] = pose[link] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
+            pose[j.child] = pose[link] @ origins[j.name]
             order.append(j.child)
 
     specs = []
     for j in moving:
-        frame = pose[j.parent] @ np.asarray(j.origin if j.origin is not None else np.eye(4), float)
+        frame = pose[j.parent] @ origins[j.name]
         axis = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], float)
         if np.linalg.norm(axis) < 1e-12:
             raise UrdfImportError(f"{path}: joint '{j.name}': axis is zero")
@@ -242,7 +322,7 @@ def import_urdf(
     if base_mass:
         warnings.append(f"{path.name}: {base_mass:g} kg fixed to the base link does not move: left out")
     if base != roots[0]:
-        chain.gravity = _gravity_in(base, parent_joint, warnings, path)
+        chain.gravity = _gravity_in(base, parent_joint, origins, warnings, path)
     chain.notes = list(warnings)
     n = len(moving)
     frames: dict[str, int] = {}
@@ -262,7 +342,9 @@ def import_urdf(
     return result
 
 
-def _gravity_in(base: str, parent_joint: dict, warnings: list[str], path: Path) -> tuple[float, float, float]:
+def _gravity_in(
+    base: str, parent_joint: dict, origins: dict[str, np.ndarray], warnings: list[str], path: Path
+) -> tuple[float, float, float]:
     """Gravity, [0, 0, −9.81] in the URDF's root link, in the frame of the inner link ``base``,
     the joints from the root to it at 0; a warning names those on which it depends (revolute
     joints whose axis is not vertical; floating and planar joints)."""
@@ -272,7 +354,7 @@ def _gravity_in(base: str, parent_joint: dict, warnings: list[str], path: Path) 
         link = parent_joint[link].parent
     rotation, depends = np.eye(3), []
     for joint in reversed(above):  # root to base
-        rotation = rotation @ np.asarray(joint.origin if joint.origin is not None else np.eye(4), float)[:3, :3]
+        rotation = rotation @ origins[joint.name][:3, :3]
         axis = rotation @ np.asarray(joint.axis if joint.axis is not None else [1.0, 0.0, 0.0], float)
         tilted = np.linalg.norm(np.cross(axis, [0.0, 0.0, 1.0])) > 1e-12 * np.linalg.norm(axis)
         if joint.type in ("floating", "planar") or (joint.type in ("revolute", "continuous") and tilted):
