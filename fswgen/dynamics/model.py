@@ -125,8 +125,8 @@ def _too_large_before_harmonics(robot: Robot, table: SymbolTable, total: int, ma
     naming the constant angles that multiply its terms when it has some."""
     named = sorted({name.split("_", 1)[1] for pair in table.angle_pairs for name in pair if isinstance(name, str)})
     cause = (
-        f"; its constant angles that are not multiples of pi/12 ({', '.join(named)}) multiply the terms (a URDF's "
-        "rounded pi/2: import urdf --snap-angles)"
+        f"; its constant angles that are not multiples of pi/12 ({', '.join(named)}) multiply the terms (a rounded "
+        "pi/2 such as 1.5708: write pi/2, or import urdf --snap-angles)"
         if named
         else ""
     )
