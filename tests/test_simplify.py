@@ -165,6 +165,31 @@ def test_kr500_targets_at_kt_5_kp_1(bare_kr500_model):
     assert t["M"]["compressed"] == 269 and t["M"]["symbolic"] == 988
 
 
+def test_the_thesis_figures_appear_only_beside_its_own_case(models, kr500_result):
+    """The reports put the thesis' removed fractions (Tables 3.7-3.8: 61 % of M, 76 % of H, the
+    arm without its tool at kt 5 %, kp 1 %) beside the KR500's own, labelled for the arm with its
+    spindle; never beside another robot's or another setting's."""
+    from fswgen.simplify.report import console_table, markdown_report
+
+    def texts(result):
+        errors = ModelPair(result).errors(*result.box.sample(50, 0))
+        return console_table(result, errors, {}), markdown_report(result, errors, {})
+
+    console, markdown = texts(kr500_result)
+    assert (
+        "% removed (thesis, arm without its tool: 61 %)" in console
+        and "(thesis, arm without its tool: 76 %)" in console
+    )
+    assert "| removed | thesis, arm without its tool |" in markdown and "| 61 % |" in markdown
+    scara = models["scara_rrpr"]
+    for result in (
+        simplify(scara, box_from_limits(scara.robot), Settings()),
+        simplify(kr500_result.original, kr500_result.box, Settings(kt=0.1)),
+    ):
+        console, markdown = texts(result)
+        assert "% removed" in console and "thesis" not in console and "thesis" not in markdown
+
+
 def test_the_spindle_keeps_more_of_the_model_and_makes_more_parameters_negligible(kr500_result):
     """With its 390 kg spindle the wrist terms dominate: fewer terms fall below kt (M 43 % removed,
     the bare arm 58 %), the small inertia products of bodies 3 and 4 fall below kp, and the errors
