@@ -90,6 +90,28 @@ def angle_text(value: float) -> tuple[str, bool]:
     return repr(float(value)), False
 
 
+NEAR_ANGLE = 1e-3
+"""rad: a written angle this close to a multiple of π/12, and farther than ``ANGLE_SNAP``, is a
+rounded one (1.5708 for π/2) rather than a designed one: :func:`near_multiples` names it."""
+
+
+def near_multiples(chain: ChainDescription) -> list[str]:
+    """The chain's frame angles (γ, α, θ of the joint rows and the tool) that lie between
+    ``ANGLE_SNAP`` and ``NEAR_ANGLE`` of a multiple of π/12, as "frame <j> <angle> <value>" texts
+    (the robot file's frames): each is written as a decimal and enters the symbolic model as
+    constants cos, sin (many times the terms: a 7-axis arm's M and G 372,000 against 4,464)."""
+    rows = [(f"frame {k}", joint.row) for k, joint in enumerate(chain.joints, start=1)]
+    rows += [("tool", chain.tool)] if chain.tool is not None else []
+    out = []
+    for where, row in rows:
+        for name in ("gamma", "alpha", "theta"):
+            value = getattr(row, name)
+            gap = abs(value - round(value / (math.pi / 12)) * math.pi / 12)
+            if ANGLE_SNAP < gap <= NEAR_ANGLE:
+                out.append(f"{where} {name} {value:.10g}")
+    return out
+
+
 def _length(value: float) -> float:
     rounded = round(float(value), 12)
     return 0.0 if rounded == 0 else rounded

@@ -46,14 +46,11 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.robot.chain_builder import JointSpec, Part, build_chain
-from fswgen.robot.robot_writer import ANGLE_SNAP, ChainDescription, identifier
+from fswgen.robot.robot_writer import ANGLE_SNAP, NEAR_ANGLE, ChainDescription, identifier
 
 MOVING = ("revolute", "continuous", "prismatic")
 DEFAULT_QDD_LIMIT = 10.0
 """rad/s² (m/s² for prismatic joints): URDF has no acceleration limits."""
-NEAR_ANGLE = 1e-3
-"""rad: a joint origin's angle this close to a multiple of π/12, and farther than the robot
-writer's ``ANGLE_SNAP``, is named in a warning (a rounded π/2, not a designed angle)."""
 
 
 class UrdfImportError(FswgenError):
