@@ -274,6 +274,10 @@ def test_float_angles_that_are_multiples_of_pi_over_12_are_read_exactly():
     assert {k: c.compressed for k, c in a.components.items()} == {k: c.compressed for k, c in b.components.items()}
     near = parse_robot(text.replace("alpha: pi/2", "alpha: 1.5708", 1), "puma_rounded.yaml")
     assert sp.Rational("1.5708") in [f.alpha for f in near.frames]  # not within 1e-12: taken literally
+    rounded = [w for w in near.warnings if "from multiples of pi/12, kept as written" in w]
+    j = next(k for k, f in enumerate(near.frames) if f.alpha == sp.Rational("1.5708"))
+    assert len(rounded) == 1 and f"frames[{j}].alpha 1.5708: up to 3.7e-06 rad" in rounded[0], near.warnings
+    assert not [w for w in exact.warnings + snapped.warnings if "kept as written" in w]
 
 
 def test_info_prints_a_robot_files_numbers_as_the_decimals_it_holds():

@@ -26,6 +26,12 @@ LINEAR = 1e-12
 """Lengths (m) and sines below this are zero."""
 
 
+NEAR_ANGLE = 1e-3
+"""rad: a frame angle this close to a multiple of π/12 (and not within round-off of it) is a
+rounded one, as 1.5708 for π/2, rather than a designed one: the importers and the robot file's
+reader name it, since it enters the symbolic model as constants cos, sin (many times the terms)."""
+
+
 @dataclass(frozen=True)
 class MdhRow:
     """``ant T j = Rot(z,γ) Trans(z,b) Rot(x,α) Trans(x,d) Rot(z,θ) Trans(z,r)`` (θ, r at q = 0)."""

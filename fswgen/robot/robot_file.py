@@ -34,6 +34,7 @@ from fswgen.robot.description import (
     cascade_poles,
 )
 from fswgen.robot.expressions import RESERVED, closest, parse_expression
+from fswgen.robot.mdh_frames import NEAR_ANGLE
 from fswgen.robot.payload import Payload, lump_payloads
 
 INERTIA_KEYS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
@@ -144,6 +145,7 @@ class _Parser:
         self.source = source
         self.sha256 = sha256
         self.warnings: list[str] = []
+        self.rounded: list[tuple[str, float, float]] = []  # (location, angle, gap): near a multiple of pi/12
 
     # -- helpers ------------------------------------------------------------------------------
 
@@ -203,18 +205,23 @@ class _Parser:
         except ExpressionError as exc:
             raise self.fail(location, str(exc)) from None
 
-    def angle(self, value: Any, location: str, names: set[str]) -> sp.Expr:
+    def angle(self, value: Any, location: str, names: set[str], symbolic: bool = True) -> sp.Expr:
         """An angle expression whose decimal constants within 1e-12 of a multiple of pi/12 are
         read as that multiple (1.5707963267948966 is pi/2), with a note: a float pi/2 kept
-        literally makes cos and sin irrational coefficients, a larger and slower model."""
+        literally makes cos and sin irrational coefficients, a larger and slower model. Those within
+        ``NEAR_ANGLE`` (1.5708) are kept, and a frame's (``symbolic``) named in one warning of the
+        file (:meth:`rounded_warning`)."""
         expr = self.expression(value, location, names)
         snapped = {}
         for atom in expr.atoms(sp.Rational):
             if atom.is_Integer and abs(atom) <= 1:
                 continue  # a slope or 0, not a written angle
             k = round(float(atom) / (math.pi / 12))
-            if k and abs(float(atom) - k * math.pi / 12) <= 1e-12:
+            gap = abs(float(atom) - k * math.pi / 12)
+            if k and gap <= 1e-12:
                 snapped[atom] = sp.pi * sp.Rational(k, 12)
+            elif k and gap <= NEAR_ANGLE and symbolic:  # a frame's angle: its cos, sin enter the model
+                self.rounded.append((location, float(atom), gap))
         if snapped:
             expr = expr.xreplace(snapped)
             read = ", ".join(f"{float(a)!r} as {v}" for a, v in sorted(snapped.items(), key=lambda x: float(x[0])))
@@ -261,11 +268,22 @@ class _Parser:
             limits=limits,
             drives=drives,
             joint_torques=MappingProxyType(joint_torques),
-            warnings=tuple(self.warnings),
+            warnings=tuple(self.warnings + self.rounded_warning()),
             base=tuple(tuple(float(x) for x in row) for row in base),
             payloads=payloads,
             file=self.source,
         )
+
+    def rounded_warning(self) -> list[str]:
+        """One warning naming the angles within ``NEAR_ANGLE`` of a multiple of π/12 (none if none)."""
+        if not self.rounded:
+            return []
+        named = ", ".join(f"{where} {value!r}" for where, value, _ in self.rounded)
+        return [
+            f"{self.source}: {named}: up to {max(gap for *_, gap in self.rounded):.2g} rad from multiples of pi/12, "
+            "kept as written, so the symbolic model carries their cos and sin (many times the terms); write the "
+            "multiples (pi/2) if that is what they are"
+        ]
 
     def payloads(self, raw: Any, frames: tuple[Frame, ...], where: str) -> tuple[Payload, ...]:
         """``payload``: one ``{frame, mass, com, inertia}`` mapping or a list of them."""
@@ -305,7 +323,9 @@ class _Parser:
         rpy_raw = section.get("rpy", [0, 0, 0])
         if not isinstance(rpy_raw, list) or len(rpy_raw) != 3:
             raise self.fail("base.rpy", "expected a list of 3 angles [roll, pitch, yaw]")
-        roll, pitch, yaw = (float(self.angle(a, f"base.rpy[{i}]", set())) for i, a in enumerate(rpy_raw))
+        roll, pitch, yaw = (
+            float(self.angle(a, f"base.rpy[{i}]", set(), symbolic=False)) for i, a in enumerate(rpy_raw)
+        )
         values = []
         for angle in (roll, pitch, yaw):
             c, s = math.cos(angle), math.sin(angle)

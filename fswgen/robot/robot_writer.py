@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fswgen.robot.mdh_frames import MdhRow
+from fswgen.robot.mdh_frames import NEAR_ANGLE, MdhRow
 
 ANGLE_SNAP = 1e-9
 """rad: angles this close to a multiple of π/12 are written as that multiple."""
@@ -88,11 +88,6 @@ def angle_text(value: float) -> tuple[str, bool]:
         text = head + body + ("" if den == 1 else f"/{den}")
         return text, abs(value - k * math.pi / 12) > 0
     return repr(float(value)), False
-
-
-NEAR_ANGLE = 1e-3
-"""rad: a written angle this close to a multiple of π/12, and farther than ``ANGLE_SNAP``, is a
-rounded one (1.5708 for π/2) rather than a designed one: :func:`near_multiples` names it."""
 
 
 def near_multiples(chain: ChainDescription) -> list[str]:

@@ -46,7 +46,8 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.robot.chain_builder import JointSpec, Part, build_chain
-from fswgen.robot.robot_writer import ANGLE_SNAP, NEAR_ANGLE, ChainDescription, identifier
+from fswgen.robot.mdh_frames import NEAR_ANGLE
+from fswgen.robot.robot_writer import ANGLE_SNAP, ChainDescription, identifier
 
 MOVING = ("revolute", "continuous", "prismatic")
 DEFAULT_QDD_LIMIT = 10.0
