@@ -130,8 +130,9 @@ def velocity_terms_expanded(M: dict[tuple[int, int], PolyElement], table: Symbol
 def velocity_terms_harmonic(
     M: dict[tuple[int, int], Harmonic], table: SymbolTable, done: Callable[[], None] | None = None
 ) -> list[Harmonic]:
-    """H_i − G_i in harmonic form, from the harmonic forms of M_ab (0-based (a ≥ b) keys);
-    ``done()`` after each H_i (a progress bar).
+    """H_i − G_i in harmonic form, from the harmonic forms of M_ab (0-based (a ≥ b) keys), each
+    H_i's terms in the IR's order (q̇ monomial, q_p monomial, |k|, k: :func:`fswgen.dynamics.model.
+    derive_model` puts G's first and sorts nothing); ``done()`` after each H_i (a progress bar).
 
     M has no q̇, so each of eq. 2.54's monomials q̇_j q̇_k collects just its own two or three
     derivatives of M, each computed once (keyed by (k, q_p exponents))."""
@@ -216,17 +217,30 @@ def velocity_terms_harmonic(
             del acc[monom]
         return acc
 
+    # every key of a derivative: M's (k, q_p exponents), and those with a prismatic joint's
+    # exponent lowered by one; ranked once in the IR's order within one q̇ monomial (q_p, |k|, k)
+    keys = {(k, qp) for terms in M.values() for k, qp, _ in terms}
+    for m in range(n):
+        if not revolute[m]:
+            keys |= {(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :])) for k, qp in keys if qp[m]}
+    ordered = sorted(keys, key=lambda key: (key[1], tuple(map(abs, key[0])), key[0]))
+    rank = {key: r for r, key in enumerate(ordered)}
+
     def combination(parts: list[dict], qd: tuple[int, ...], out: Harmonic) -> None:
         """Adds the sum of two or three scaled derivatives of M to ``out`` as the coefficient of
-        the q̇ monomial ``qd``. Most keys occur in one derivative: their polynomials are taken as
-        they are; only the shared keys are summed."""
+        the q̇ monomial ``qd``, in the IR's order. Most keys occur in one derivative: their
+        polynomials are taken as they are; only the shared keys are summed."""
         shared: set = set()
         for x in range(len(parts)):
             for y in range(x + 1, len(parts)):
                 shared |= parts[x].keys() & parts[y].keys()
+        merged: dict = {}
         for terms in parts:
-            out.update({(*key, qd): pair for key, pair in terms.items() if key not in shared})
-        for key in shared:
+            merged.update(terms)
+        for key in sorted(merged, key=rank.__getitem__):
+            if key not in shared:
+                out[(*key, qd)] = merged[key]
+                continue
             cos_parts = [terms[key][0] for terms in parts if key in terms and terms[key][0]]
             sin_parts = [terms[key][1] for terms in parts if key in terms and terms[key][1]]
             if not cos_parts and not sin_parts:
@@ -237,11 +251,13 @@ def velocity_terms_harmonic(
             if ca or sb:
                 out[(*key, qd)] = (ca, sb)
 
+    monomials = sorted((tuple((x == j) + (x == k) for x in range(n)), j, k) for j in range(n) for k in range(j, n))
     out = []
     for i in range(n):
         terms: Harmonic = {}
-        for j, k, parts in _christoffel(i, n):
-            qd = tuple((x == j) + (x == k) for x in range(n))
+        symbols = {(j, k): parts for j, k, parts in _christoffel(i, n)}
+        for qd, j, k in monomials:  # the IR's order: by q̇ monomial first
+            parts = symbols[(j, k)]
             combination([scaled_derivative(a, b, m, scale) for a, b, m, scale in parts], qd, terms)
         out.append(terms)
         if done is not None:

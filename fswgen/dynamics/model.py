@@ -137,16 +137,6 @@ def _too_large_before_harmonics(robot: Robot, table: SymbolTable, total: int, ma
     )
 
 
-def _merged(velocity: dict, gravity: dict) -> dict:
-    out = dict(velocity)
-    for key, (a, b) in gravity.items():
-        if key in out:
-            a, b = out[key][0] + a, out[key][1] + b
-        if a or b:
-            out[key] = (a, b)
-    return out
-
-
 @fewer_collections()
 def derive_model(
     robot: Robot, progress: Callable[[str], None] | None = None, max_terms: int = MAX_TERMS, steps=None
@@ -205,7 +195,8 @@ def derive_model(
             terms = _sorted_terms(final[name])
             components[name] = Component(name, terms, len(M_expanded[(i, j)]), _compressed(terms), M_expanded[(i, j)])
     for i in range(n):
-        terms = _sorted_terms(_merged(velocity[i], final[f"G{i + 1}"]))
+        # G's terms (q̇ = 0) come first in the IR's order, then the velocity terms, already in order
+        terms = _sorted_terms(final[f"G{i + 1}"]) + tuple(Term(*key, *pair) for key, pair in velocity[i].items())
         components[f"H{i + 1}"] = Component(f"H{i + 1}", terms, len(H_expanded[i]), _compressed(terms), H_expanded[i])
     for i in range(n):
         g_terms = tuple(t for t in components[f"H{i + 1}"].terms if not any(t.qd))
