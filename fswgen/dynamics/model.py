@@ -196,7 +196,8 @@ def derive_model(
             components[name] = Component(name, terms, len(M_expanded[(i, j)]), _compressed(terms), M_expanded[(i, j)])
     for i in range(n):
         # G's terms (q̇ = 0) come first in the IR's order, then the velocity terms, already in order
-        terms = _sorted_terms(final[f"G{i + 1}"]) + tuple(Term(*key, *pair) for key, pair in velocity[i].items())
+        velocity_terms = tuple(Term(k, qp, qd, a, b) for (k, qp, qd), (a, b) in velocity[i].items())
+        terms = _sorted_terms(final[f"G{i + 1}"]) + velocity_terms
         components[f"H{i + 1}"] = Component(f"H{i + 1}", terms, len(H_expanded[i]), _compressed(terms), H_expanded[i])
     for i in range(n):
         g_terms = tuple(t for t in components[f"H{i + 1}"].terms if not any(t.qd))
