@@ -338,9 +338,18 @@ def test_export_then_import_gives_the_same_model(robots, tmp_path, capsys, name)
     robot = robots[name]
     urdf = tmp_path / f"{name}.urdf"
     with pytest.raises(SystemExit) as exc:
-        main(["export", "urdf", "-r", str(robot.source), "--out", str(urdf)])
+        main(["export", "urdf", str(robot.source), "--out", str(urdf)])  # the form; -r works too
     assert exc.value.code == 0
     assert "have no URDF field: left out" in capsys.readouterr().err  # Ia (PUMA, SCARA), drives (KR500)
+    with pytest.raises(SystemExit) as exc:
+        main(["export", "urdf", "-r", str(robot.source), "--out", str(tmp_path / "r.urdf")])
+    assert exc.value.code == 0 and (tmp_path / "r.urdf").read_bytes() == urdf.read_bytes()
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exc:
+        main(["export", "urdf", str(robot.source), "-r", str(robot.source), "--out", str(tmp_path / "twice.urdf")])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "give the robot file once" in err and err.count("\n") == 1
+    assert not (tmp_path / "twice.urdf").exists()
     back = parse_robot(robot_yaml(import_urdf(urdf, tool_frame=f"frame{robot.tool_frame}").chain), "back.yaml")
     models = [pinocchio_model(r, with_armature=False)[0] for r in (robot, back)]
     models.append(pin.buildModelFromUrdf(str(urdf)))

@@ -278,15 +278,19 @@ def export_group() -> None:
 
 
 @export_group.command(name="urdf")
+@click.argument("robot_file", required=False, type=click.Path(dir_okay=False, path_type=Path))
 @robot_option
 @click.option(
     "--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path), help="URDF file to write."
 )
-def export_urdf_command(robot_path, out_path) -> None:
-    """The robot file as a URDF (one link per MDH frame), to view and check in ROS tools."""
+def export_urdf_command(robot_file, robot_path, out_path) -> None:
+    """The robot file (ROBOT_FILE or -r; default the bundled KR500) as a URDF, one link per MDH
+    frame, to view and check in ROS tools."""
     from fswgen.robot.urdf_export import urdf_text
 
-    robot = load_robot_with_warnings(robot_path)
+    if robot_file is not None and robot_path is not None:
+        raise click.UsageError(f"give the robot file once: {robot_file} or -r {robot_path}")
+    robot = load_robot_with_warnings(robot_file if robot_file is not None else robot_path)
     text, warnings = urdf_text(robot)
     atomic_write_text(out_path, text)
     for warning in warnings:
