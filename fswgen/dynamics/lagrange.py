@@ -139,16 +139,14 @@ def velocity_terms_harmonic(
     n = table.n
     revolute = [j + 1 in table.revolute for j in range(n)]
     cache: dict[tuple[int, int, int], dict] = {}
-    equal: dict[frozenset, PolyElement] = {}  # a polynomial's terms → the first of M's equal to it
-    shared_of: dict[int, PolyElement] = {}  # id of a polynomial of M → that one
+    # M with equal polynomials made one (the first of them): the Panda's 21,000 coefficients are
+    # 2,300 distinct ones, so the scaled copies and sums below are made once per distinct value
+    equal: dict[frozenset, PolyElement] = {}
 
     def first_equal(poly: PolyElement) -> PolyElement:
-        """The first of M's polynomials equal to ``poly``: M's 21,000 coefficients on the Panda are
-        2,300 distinct ones, so the scaled copies and sums below are made once per distinct value."""
-        got = shared_of.get(id(poly))
-        if got is None:
-            got = shared_of[id(poly)] = equal.setdefault(frozenset(poly.items()), poly) if poly else poly
-        return got
+        return equal.setdefault(frozenset(poly.items()), poly) if poly else poly
+
+    M = {ab: {key: (first_equal(ca), first_equal(sb)) for key, (ca, sb) in terms.items()} for ab, terms in M.items()}
 
     def derivative(a: int, b: int, m: int) -> dict:
         """∂M_ab/∂q_m as (k, q_p exponents) → (cos poly, its factor, sin poly, its factor): the
@@ -162,10 +160,10 @@ def velocity_terms_harmonic(
                 continue
             if revolute[m]:
                 if k[m]:  # (a, b) → (k_m b, −k_m a)
-                    out[(k, qp)] = (first_equal(sb), _rational(k[m]), first_equal(ca), _rational(-k[m]))
+                    out[(k, qp)] = (sb, _rational(k[m]), ca, _rational(-k[m]))
             elif qp[m]:
                 e = _rational(qp[m])
-                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (first_equal(ca), e, first_equal(sb), e)
+                out[(k, (*qp[:m], qp[m] - 1, *qp[m + 1 :]))] = (ca, e, sb, e)
         cache[key] = out
         return out
 
