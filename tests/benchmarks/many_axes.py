@@ -191,7 +191,7 @@ STAGES = {
     "Newton-Euler": "Newton-Euler",
     "harmonic": "harmonic M, G",
     "base": "base parameters, expanded H",
-    "H": "Lagrange H, sorting",
+    "H": "Lagrange H, components",
 }
 """Short names of derive_model's progress messages, by their first word."""
 
