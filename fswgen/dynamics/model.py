@@ -132,7 +132,8 @@ def _too_large_before_harmonics(robot: Robot, table: SymbolTable, total: int, ma
     )
     return (
         f"{robot.source}: M and G alone expand to {total} terms, over 1/{INERTIA_SHARE} of the limit of {max_terms} "
-        f"(with H a model expands to 2-12x its M and G; the Panda: 4464 and 44647){cause}; raise the limit with "
+        f"(with H a model expands to 1.9-12x its M and G: the Panda's M and G 4464 terms, M and H 44647){cause}; "
+        "raise the limit with "
         "derive --max-terms if the memory is there"
     )
 
