@@ -71,6 +71,43 @@ def test_plant_is_pinocchio_aba_under_the_held_torques(frictionless_scara):
     assert worst < 1e-9
 
 
+def test_stiff_viscous_friction_takes_the_rk4_steps_it_needs():
+    """URDF damping can be stiff (example-robot-data's xArm7: Fv 5-10 N m s/rad on a 1e-4 kg m^2
+    wrist; the default 0.25 ms RK4 step diverged, with a traceback from the kernel's solve). The
+    SCARA with Fv4 = 500 N m s/rad and no other friction: the fastest friction mode is
+    Fv4 (M^-1)_44 (a rank-one damping, closed form; M from Pinocchio's crba), the simulation takes
+    the RK4 steps that mode needs, and its states equal scipy's DOP853 on Pinocchio's ABA with the
+    same friction under the logged torques."""
+    from fswgen.sim.rigid import friction_rate
+
+    text = SCARA.read_text(encoding="utf-8")
+    stiff = "\nfriction:\n" + "".join(f"  {j}: {{Fc: 0.0, Fv: {500.0 if j == 4 else 0.0}}}\n" for j in range(1, 5))
+    robot = parse_robot(re.sub(r"\nfriction:.*?\nlimits:", stiff + "limits:", text, flags=re.S), "stiff_scara.yaml")
+    model, _ = pinocchio_model(robot)
+    data = model.createData()
+    Q = np.random.default_rng(3).uniform(*np.array(robot.limits.q).T, size=(5, 4))
+    M = np.array([pin.crba(model, data, q) for q in Q])
+    M = np.triu(M) + np.transpose(np.triu(M, 1), (0, 2, 1))
+    expected = max(500.0 * np.linalg.inv(m)[3, 3] for m in M)
+    assert friction_rate(robot, M) == pytest.approx(expected, rel=1e-10)
+    period = 0.002
+    assert period * expected / RigidSettings().substeps > 2.79  # the old fixed steps: beyond RK4's stability
+    traj = identification_trajectory(robot, 0.3)
+    log = simulate_rigid(robot, traj, RigidSettings(bandwidth=30.0, period=period))
+    n = robot.n
+    worst = 0.0
+    for k in range(log.tau.shape[0]):
+
+        def derivative(_t, state, tau=log.tau[k]):
+            q, qd = state[:n], state[n:]
+            return np.concatenate([qd, pin.aba(model, data, q, qd, tau - np.array([0, 0, 0, 500.0]) * qd)])
+
+        x = np.concatenate([log.q[k], log.qd[k]])
+        step = solve_ivp(derivative, (0.0, period), x, rtol=1e-11, atol=1e-12, method="DOP853")
+        worst = max(worst, float(np.max(np.abs(step.y[:n, -1] - log.q[k + 1]))))
+    assert np.all(np.isfinite(log.q)) and worst < 1e-8
+
+
 def test_simulate_rigid_on_the_puma_from_the_command_line(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit):

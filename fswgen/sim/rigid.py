@@ -16,6 +16,7 @@ simplified one the remaining error is what the simplification costs in closed lo
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,6 +36,24 @@ from fswgen.simplify.box import box_from_limits
 from fswgen.simplify.steps import Settings, simplify
 
 CONTROLLER_MODELS = ("exact", "simplified")
+RK4_STEP = 2.0
+"""The largest h·λ the RK4 steps take on the plant's fastest friction mode (RK4 is stable on the
+negative real axis up to h·λ = 2.79)."""
+STIFFNESS_SAMPLES = 20
+"""States of the trajectory at which that mode is evaluated (the inertia varies with q)."""
+
+
+def friction_rate(robot: Robot, M: np.ndarray) -> float:
+    """The plant's fastest viscous-friction mode (1/s) over the inertia matrices ``M`` (P, n, n):
+    the largest λ of Fv v = λ M v, the rate at which Fv q̇ stops a joint against its inertia.
+    URDF damping can make it stiff: example-robot-data's xArm7 has Fv 5-10 N·m·s/rad on a wrist
+    of 1e-4 kg·m², λ ≈ 4e4 1/s, where the default 0.25 ms RK4 step diverges."""
+    from scipy.linalg import eigh
+
+    damping = np.diag([f.Fv for f in robot.friction])
+    if not np.any(damping):
+        return 0.0
+    return float(max(eigh(damping, m, eigvals_only=True)[-1] for m in M))
 
 
 @dataclass(frozen=True)
@@ -162,10 +181,18 @@ def simulate_rigid(
     if x0.shape != (2 * robot.n,):
         raise FswgenError(f"the initial state must have {2 * robot.n} values (q, qd), got shape {x0.shape}")
     desired = np.ascontiguousarray(np.hstack([q_d, qd_d, qdd_d])[:-1])
-    say(f"simulating {t[-1] - t[0]:.3f} s ({ticks} control periods of {settings.period * 1000:g} ms)")
-    states, torques = module.rigid_run(
-        x0, desired, np.ascontiguousarray(-wrench), settings.gains, settings.period, settings.substeps
+    rate = friction_rate(robot, module.M_batch(np.ascontiguousarray(q_d[:: max(1, ticks // STIFFNESS_SAMPLES)])))
+    substeps = max(settings.substeps, math.ceil(settings.period * rate / RK4_STEP))
+    say(
+        f"simulating {t[-1] - t[0]:.3f} s ({ticks} control periods of {settings.period * 1000:g} ms, "
+        f"{substeps} RK4 steps each)"
     )
+    try:
+        states, torques = module.rigid_run(
+            x0, desired, np.ascontiguousarray(-wrench), settings.gains, settings.period, substeps
+        )
+    except np.linalg.LinAlgError:  # the kernel's solve met a non-finite M: the state had diverged
+        states = np.full((ticks + 1, 2 * robot.n), np.nan)
     n = robot.n
     if not np.all(np.isfinite(states)):
         raise FswgenError("the rigid simulation diverged: lower --bandwidth or --period")
