@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+import sympy as sp
 from pinocchio_reference import pinocchio_model
 
 from fswgen.cli import main
@@ -228,8 +229,8 @@ def test_standard_puma_gives_the_toolboxs_published_gravity_and_the_bundled_mode
 
 def test_a_rounded_right_angle_in_a_table_is_named_and_kept(tmp_path, capsys):
     """The standard PUMA with alpha written 1.5708 (pi/2 to four decimals, 3.7e-6 rad off) in
-    rows 1 and 4: kept as written (the model is the table's), with one warning naming both angles
-    and what to write, also in the robot file's notes; the exact table gives none."""
+    rows 1 and 4: kept as written (the model is the table's), with the robot file's one warning
+    naming both angles, as every command on the file will; the exact table gives none."""
     rounded = STANDARD.replace("{a: 0, alpha: pi/2, d: 0.6718", "{a: 0, alpha: 1.5708, d: 0.6718").replace(
         "{a: 0, alpha: pi/2, d: 0.4318", "{a: 0, alpha: 1.5708, d: 0.4318"
     )
@@ -241,13 +242,12 @@ def test_a_rounded_right_angle_in_a_table_is_named_and_kept(tmp_path, capsys):
         err = capsys.readouterr().err
         assert exc.value.code == 0
         assert ("kept as written" in err) is warned
-        written = (tmp_path / "robot.yaml").read_text(encoding="utf-8")
-        assert ("kept as written" in written) is warned
-    assert err.count("\n") == 1 and "write the multiples (pi/2) or degrees" in err
     robot = load_robot(tmp_path / "robot.yaml")
-    angles = [f.alpha for f in robot.joint_frames]
-    rows = [k + 1 for k, a in enumerate(angles) if abs(float(a) - 1.5708) < 1e-12]
-    assert rows and all(f"frame {k} alpha 1.5708" in err for k in rows), (rows, err)
+    assert [w for w in robot.warnings if "kept as written" in w] == [
+        line.removeprefix("warning: ") for line in err.splitlines() if "kept as written" in line
+    ]
+    places = [f"frames[{i}].alpha 1.5708" for i, f in enumerate(robot.frames) if f.alpha == sp.Rational("1.5708")]
+    assert len(places) == 2 and all(place in err for place in places), err
 
 
 def test_csv_table_and_bad_tables(tmp_path):

@@ -177,7 +177,7 @@ def import_dh_command(
     inertia carried over exactly."""
     from fswgen.robot import parse_robot
     from fswgen.robot.dh_import import import_dh
-    from fswgen.robot.robot_writer import near_multiples, robot_yaml
+    from fswgen.robot.robot_writer import robot_yaml
 
     given = {"length": length_unit, "angle": angle_unit, "mass": mass_unit, "inertia": inertia_unit}
     units = {kind: unit for kind, unit in given.items() if unit is not None}
@@ -186,17 +186,11 @@ def import_dh_command(
         f" --{kind}-unit {unit}" for kind, unit in units.items()
     )
     chain.command = f"fswgen import dh {table_path.name}{options}"
-    near = near_multiples(chain)
-    if near:
-        chain.notes.append(
-            f"{table_path.name}: {', '.join(near)} rad: within 1e-3 of multiples of pi/12, kept as written, so the "
-            "symbolic model carries their cos and sin (many times the terms); write the multiples (pi/2) or degrees"
-        )
     text = robot_yaml(chain)
     robot = parse_robot(text, str(out_path))
     atomic_write_text(out_path, text)
-    if near:
-        click.echo(f"warning: {chain.notes[-1]}", err=True)
+    for warning in robot.warnings:  # what every command on the file will say (a rounded pi/2 in the table)
+        click.echo(f"warning: {warning}", err=True)
     write_frames_figure(robot, plots_dir)
     click.echo(f"{robot.name}: {robot.n} joints, tool frame {robot.tool_frame} -> {out_path}")
 

@@ -32,6 +32,12 @@ rounded one, as 1.5708 for π/2, rather than a designed one: the importers and t
 reader name it, since it enters the symbolic model as constants cos, sin (many times the terms)."""
 
 
+def nearest_multiple(angle: float) -> tuple[int, float]:
+    """(k, gap): the multiple kπ/12 nearest ``angle`` and |angle − kπ/12| (rad)."""
+    k = round(angle / (math.pi / 12))
+    return k, abs(angle - k * math.pi / 12)
+
+
 @dataclass(frozen=True)
 class MdhRow:
     """``ant T j = Rot(z,γ) Trans(z,b) Rot(x,α) Trans(x,d) Rot(z,θ) Trans(z,r)`` (θ, r at q = 0)."""

@@ -34,7 +34,7 @@ from fswgen.robot.description import (
     cascade_poles,
 )
 from fswgen.robot.expressions import RESERVED, closest, parse_expression
-from fswgen.robot.mdh_frames import NEAR_ANGLE
+from fswgen.robot.mdh_frames import NEAR_ANGLE, nearest_multiple
 from fswgen.robot.payload import Payload, lump_payloads
 
 INERTIA_KEYS = ("XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M")
@@ -216,8 +216,7 @@ class _Parser:
         for atom in expr.atoms(sp.Rational):
             if atom.is_Integer and abs(atom) <= 1:
                 continue  # a slope or 0, not a written angle
-            k = round(float(atom) / (math.pi / 12))
-            gap = abs(float(atom) - k * math.pi / 12)
+            k, gap = nearest_multiple(float(atom))
             if k and gap <= 1e-12:
                 snapped[atom] = sp.pi * sp.Rational(k, 12)
             elif k and gap <= NEAR_ANGLE and symbolic:  # a frame's angle: its cos, sin enter the model

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fswgen.robot.mdh_frames import NEAR_ANGLE, MdhRow
+from fswgen.robot.mdh_frames import MdhRow, nearest_multiple
 
 ANGLE_SNAP = 1e-9
 """rad: angles this close to a multiple of π/12 are written as that multiple."""
@@ -77,8 +77,8 @@ def identifier(name: str) -> str:
 
 def angle_text(value: float) -> tuple[str, bool]:
     """(text, snapped): a multiple of π/12 as an expression, else the decimal."""
-    k = round(value / (math.pi / 12))
-    if abs(value - k * math.pi / 12) <= ANGLE_SNAP:
+    k, gap = nearest_multiple(value)
+    if gap <= ANGLE_SNAP:
         if k == 0:
             return "0", abs(value) > 0
         g = math.gcd(abs(k), 12)
@@ -86,25 +86,8 @@ def angle_text(value: float) -> tuple[str, bool]:
         head = "-" if num < 0 else ""
         body = "pi" if abs(num) == 1 else f"{abs(num)}*pi"
         text = head + body + ("" if den == 1 else f"/{den}")
-        return text, abs(value - k * math.pi / 12) > 0
+        return text, gap > 0
     return repr(float(value)), False
-
-
-def near_multiples(chain: ChainDescription) -> list[str]:
-    """The chain's frame angles (γ, α, θ of the joint rows and the tool) that lie between
-    ``ANGLE_SNAP`` and ``NEAR_ANGLE`` of a multiple of π/12, as "frame <j> <angle> <value>" texts
-    (the robot file's frames): each is written as a decimal and enters the symbolic model as
-    constants cos, sin (many times the terms: a 7-axis arm's M and G 372,000 against 4,464)."""
-    rows = [(f"frame {k}", joint.row) for k, joint in enumerate(chain.joints, start=1)]
-    rows += [("tool", chain.tool)] if chain.tool is not None else []
-    out = []
-    for where, row in rows:
-        for name in ("gamma", "alpha", "theta"):
-            value = getattr(row, name)
-            gap = abs(value - round(value / (math.pi / 12)) * math.pi / 12)
-            if ANGLE_SNAP < gap <= NEAR_ANGLE:
-                out.append(f"{where} {name} {value:.10g}")
-    return out
 
 
 def _length(value: float) -> float:
