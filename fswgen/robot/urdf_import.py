@@ -46,8 +46,8 @@ import numpy as np
 
 from fswgen.errors import FswgenError
 from fswgen.robot.chain_builder import JointSpec, Part, build_chain
-from fswgen.robot.mdh_frames import NEAR_ANGLE
-from fswgen.robot.robot_writer import ANGLE_SNAP, ChainDescription, identifier
+from fswgen.robot.mdh_frames import NEAR_ANGLE, nearest_multiple
+from fswgen.robot.robot_writer import ANGLE_SNAP, ChainDescription, identifier, rpy_angles
 
 MOVING = ("revolute", "continuous", "prismatic")
 DEFAULT_QDD_LIMIT = 10.0
@@ -109,24 +109,11 @@ def _number(value, default: float = 0.0) -> float:
     return default if value is None else float(value)
 
 
-def _rpy_gaps(rotation: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(rpy, multiples): the URDF roll, pitch, yaw of ``rotation`` (R = Rz(y) Ry(p) Rx(r)) and each
-    one's nearest multiple of π/12."""
-    import warnings as python_warnings
-
-    from scipy.spatial.transform import Rotation
-
-    with python_warnings.catch_warnings():  # at pitch ±π/2 roll and yaw are one angle: scipy says so
-        python_warnings.simplefilter("ignore", UserWarning)
-        rpy = Rotation.from_matrix(rotation).as_euler("xyz")
-    return rpy, np.round(rpy / (math.pi / 12)) * (math.pi / 12)
-
-
 def _origins(urdf, snap_angles: float | None) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, float]]:
-    """(origins, near, moved): each joint's ``<origin>`` as a 4×4 matrix, its angles within
-    ``snap_angles`` of a multiple of π/12 read as that multiple; the joints whose angles lie
-    between ``ANGLE_SNAP`` and ``NEAR_ANGLE`` of one and were kept, and those read so, each with its
-    largest gap."""
+    """(origins, near, moved): each joint's ``<origin>`` as a 4×4 matrix, its roll, pitch, yaw
+    within ``snap_angles`` of a multiple of π/12 read as that multiple; the joints with angles
+    between ``ANGLE_SNAP`` and ``NEAR_ANGLE`` of one that were kept, and those that were read so,
+    each with its largest gap."""
     from scipy.spatial.transform import Rotation
 
     out: dict[str, np.ndarray] = {}
@@ -134,16 +121,18 @@ def _origins(urdf, snap_angles: float | None) -> tuple[dict[str, np.ndarray], di
     moved: dict[str, float] = {}
     for j in urdf.joints:
         origin = np.asarray(j.origin if j.origin is not None else np.eye(4), float)
-        rpy, multiples = _rpy_gaps(origin[:3, :3])
-        gaps = np.abs(rpy - multiples)
-        off = [k for k in range(3) if ANGLE_SNAP < gaps[k] <= NEAR_ANGLE]
-        if snap_angles is not None and any(gaps[k] <= snap_angles for k in off):
+        rpy = rpy_angles(origin[:3, :3])
+        nearest = [nearest_multiple(angle) for angle in rpy]
+        snap = [snap_angles is not None and gap <= snap_angles for _, gap in nearest]
+        kept = [gap for (_, gap), s in zip(nearest, snap, strict=True) if ANGLE_SNAP < gap <= NEAR_ANGLE and not s]
+        read = [gap for (_, gap), s in zip(nearest, snap, strict=True) if gap > ANGLE_SNAP and s]
+        if read:
+            multiples = [k * math.pi / 12 if s else a for (k, _), s, a in zip(nearest, snap, rpy, strict=True)]
             origin = origin.copy()
-            origin[:3, :3] = Rotation.from_euler("xyz", np.where(gaps <= snap_angles, multiples, rpy)).as_matrix()
-            moved[j.name] = float(max(gaps[k] for k in off if gaps[k] <= snap_angles))
-            off = [k for k in off if gaps[k] > snap_angles]
-        if off:
-            near[j.name] = float(max(gaps[k] for k in off))
+            origin[:3, :3] = Rotation.from_euler("xyz", multiples).as_matrix()  # R = Rz(y) Ry(p) Rx(r)
+            moved[j.name] = max(read)
+        if kept:
+            near[j.name] = max(kept)
         out[j.name] = origin
     return out, near, moved
 
