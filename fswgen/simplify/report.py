@@ -18,13 +18,13 @@ spindle), with the label its figures get beside theirs: the reports compare with
 these robots at its settings (for any other robot or setting they are a number of another model)."""
 
 
-def thesis_removed(result: Simplification) -> tuple[dict[str, float], str] | None:
-    """The thesis' removed fractions of M and H (Tables 3.7–3.8) and their label when ``result`` is
-    its case: a KR500 at kt 5 %, kp 1 %, kw 0 and the max norm; None otherwise."""
+def thesis_label(result: Simplification) -> str | None:
+    """The label of the thesis' removed fractions (``THESIS_REMOVED``, Tables 3.7–3.8) beside
+    ``result``'s when it is their case, a KR500 at kt 5 %, kp 1 %, kw 0 and the max norm; None
+    otherwise."""
     s = result.settings
-    label = THESIS_ROBOTS.get(result.original.robot.name)
     same = (s.kt, s.kp, s.kw, s.norm) == (0.05, 0.01, 0.0, "max")
-    return (THESIS_REMOVED, label) if same and label else None
+    return THESIS_ROBOTS.get(result.original.robot.name) if same else None
 
 
 def totals(result: Simplification) -> dict[str, dict[str, float]]:
@@ -141,12 +141,12 @@ def console_table(result: Simplification, errors: ErrorReport, trajectories: dic
         ["component", "symbolic", "terms (step 1 -> 2 -> 3)", "interval step 1", "interval simplified", "RMS error"],
         rows,
     )
-    thesis = thesis_removed(result)
+    thesis = thesis_label(result)
     for key, t in totals(result).items():
         lines.append(
             f"total {key}: {t['compressed']} non-zero terms (symbolic {t['symbolic']}) -> {t['simplified']}, "
             f"{100 * t['removed_fraction']:.1f} % removed"
-            + (f" ({thesis[1]}: {100 * thesis[0][key]:.0f} %)" if thesis else "")
+            + (f" ({thesis}: {100 * THESIS_REMOVED[key]:.0f} %)" if thesis else "")
         )
     lines.append(f"code forms (step 4; the errors are theirs): {code_forms(result)}")
     lines.append("global RMS error: " + ", ".join(f"{k} {_pct(v)}" for k, v in errors.global_rms.items()))
@@ -193,13 +193,13 @@ def markdown_report(result: Simplification, errors: ErrorReport, trajectories: d
             f"{_interval(st.intervals['compressed'])} | {_interval(st.intervals['simplified'])} | "
             f"{_pct(errors.component_rms[name])} |"
         )
-    thesis = thesis_removed(result)
-    columns = ["", "non-zero terms", "simplified", "removed"] + ([thesis[1]] if thesis else [])
+    thesis = thesis_label(result)
+    columns = ["", "non-zero terms", "simplified", "removed"] + ([thesis] if thesis else [])
     out += ["", "| " + " | ".join(columns).strip() + " |", "|---" * len(columns) + "|"]
     for key, t in totals(result).items():
         out.append(
             f"| {key} | {t['compressed']} | {t['simplified']} | {100 * t['removed_fraction']:.1f} % |"
-            + (f" {100 * thesis[0][key]:.0f} % |" if thesis else "")
+            + (f" {100 * THESIS_REMOVED[key]:.0f} % |" if thesis else "")
         )
     out += [
         "",
