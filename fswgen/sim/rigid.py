@@ -187,15 +187,16 @@ def simulate_rigid(
         f"simulating {t[-1] - t[0]:.3f} s ({ticks} control periods of {settings.period * 1000:g} ms, "
         f"{substeps} RK4 steps each)"
     )
+    diverged = FswgenError("the rigid simulation diverged: lower --bandwidth or --period")
     try:
         states, torques = module.rigid_run(
             x0, desired, np.ascontiguousarray(-wrench), settings.gains, settings.period, substeps
         )
     except np.linalg.LinAlgError:  # the kernel's solve met a non-finite M: the state had diverged
-        states = np.full((ticks + 1, 2 * robot.n), np.nan)
+        raise diverged from None
     n = robot.n
     if not np.all(np.isfinite(states)):
-        raise FswgenError("the rigid simulation diverged: lower --bandwidth or --period")
+        raise diverged
     q = states[:, :n]
     return RigidLog(
         t=t,
